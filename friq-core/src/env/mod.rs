@@ -1,0 +1,205 @@
+//! The benchmark plants, kept `no_std` so that the host's runs, the benches and the firmware all
+//! step the very same dynamics, and the observation quantizers that feed them to FIVE.
+//!
+//! Plants always compute in `f64`; the controller's scalar type is independent of them.
+
+pub mod mountain_car;
+
+use crate::error::{Error, Result};
+use heapless::Vec;
+
+/// The trigonometric functions a plant uses. Results that must agree bit for bit between host
+/// and device need the same implementation on both ([`LibmTrig`] is available everywhere; the
+/// host also offers the platform's C library).
+pub trait Trig {
+    /// Sine.
+    fn sin(x: f64) -> f64;
+    /// Cosine.
+    fn cos(x: f64) -> f64;
+}
+
+/// `sin`/`cos` from the pure-Rust `libm` crate (a port of musl's).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct LibmTrig;
+
+impl Trig for LibmTrig {
+    #[inline]
+    fn sin(x: f64) -> f64 {
+        libm::sin(x)
+    }
+    #[inline]
+    fn cos(x: f64) -> f64 {
+        libm::cos(x)
+    }
+}
+
+/// The result of one environment step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Transition {
+    /// Reward of the new state.
+    pub reward: f64,
+    /// The episode ends here.
+    pub done: bool,
+    /// The episode ends because the task was solved (as opposed to failed).
+    pub success: bool,
+}
+
+/// A plant stepped by the learner.
+pub trait Environment {
+    /// Number of state dimensions.
+    fn state_dims(&self) -> usize;
+    /// Puts the plant into state `start`.
+    ///
+    /// # Errors
+    /// [`Error::WrongDimensionCount`] or [`Error::NotFinite`].
+    fn reset(&mut self, start: &[f64]) -> Result<()>;
+    /// The current raw state.
+    fn state(&self) -> &[f64];
+    /// Applies the action *value* for one step.
+    fn step(&mut self, action: f64) -> Transition;
+}
+
+/// Maps a raw state to the state FIVE sees.
+pub trait Quantizer {
+    /// Writes the quantized form of `state` into `out` (same length).
+    ///
+    /// # Errors
+    /// [`Error::WrongDimensionCount`] or [`Error::NotFinite`].
+    fn quantize(&self, state: &[f64], out: &mut [f64]) -> Result<()>;
+}
+
+/// One dimension of the generic observation quantizer: the grid values and their step.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ObservationGrid<const P: usize> {
+    values: Vec<f64, P>,
+    step: f64,
+}
+
+impl<const P: usize> ObservationGrid<P> {
+    /// A grid of at least one value with a positive finite step.
+    ///
+    /// # Errors
+    /// [`Error::InvalidGrid`] or [`Error::InvalidParameter`].
+    pub fn new(values: &[f64], step: f64, dim: u8) -> Result<Self> {
+        if !(step.is_finite() && step > 0.0) {
+            return Err(Error::InvalidParameter {
+                name: "grid step",
+                value: step,
+            });
+        }
+        if values.is_empty() || values.iter().any(|v| !v.is_finite()) {
+            return Err(Error::InvalidGrid { dim, index: 0 });
+        }
+        let values = Vec::from_slice(values).map_err(|_| Error::InvalidGrid {
+            dim,
+            index: P as u16,
+        })?;
+        Ok(Self { values, step })
+    }
+
+    /// The grid values.
+    pub fn values(&self) -> &[f64] {
+        &self.values
+    }
+
+    /// The step.
+    pub fn step(&self) -> f64 {
+        self.step
+    }
+
+    /// FRIRL's `quantize_observations` (spec §4.11): `w = round((x + |G[0]|) / step)` (half away
+    /// from zero), clamped to the grid — the method's own clamp at the grid ends — and `G[w]`.
+    ///
+    /// # Errors
+    /// [`Error::NotFinite`] for NaN or ±∞.
+    #[inline]
+    pub fn quantize(&self, x: f64, dim: u8) -> Result<f64> {
+        if !x.is_finite() {
+            return Err(Error::NotFinite { dim, value: x });
+        }
+        let first = self.values.first().copied().unwrap_or(0.0);
+        let w = libm::round((x + libm::fabs(first)) / self.step) as i64;
+        let last = self.values.len().saturating_sub(1) as i64;
+        let w = w.clamp(0, last) as usize;
+        Ok(self.values.get(w).copied().unwrap_or(first))
+    }
+}
+
+/// Most state dimensions a quantizer (or a rule, with its action) supports.
+pub const MAX_STATE_DIMS: usize = 7;
+
+/// The generic round-to-grid quantizer of mountain car and acrobot: one [`ObservationGrid`] per
+/// state dimension.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GridQuantizer<const P: usize> {
+    grids: Vec<ObservationGrid<P>, MAX_STATE_DIMS>,
+}
+
+impl<const P: usize> GridQuantizer<P> {
+    /// One grid per state dimension.
+    ///
+    /// # Errors
+    /// [`Error::WrongDimensionCount`] for more than [`MAX_STATE_DIMS`] grids.
+    pub fn new(grids: &[ObservationGrid<P>]) -> Result<Self> {
+        let grids = Vec::from_slice(grids).map_err(|_| Error::WrongDimensionCount {
+            expected: MAX_STATE_DIMS as u8,
+            found: grids.len().min(255) as u8,
+        })?;
+        Ok(Self { grids })
+    }
+
+    /// The grids.
+    pub fn grids(&self) -> &[ObservationGrid<P>] {
+        &self.grids
+    }
+}
+
+impl<const P: usize> Quantizer for GridQuantizer<P> {
+    fn quantize(&self, state: &[f64], out: &mut [f64]) -> Result<()> {
+        let k = self.grids.len();
+        if state.len() != k || out.len() != k {
+            return Err(Error::WrongDimensionCount {
+                expected: k as u8,
+                found: state.len().min(255) as u8,
+            });
+        }
+        for (d, ((g, &x), o)) in self.grids.iter().zip(state).zip(out.iter_mut()).enumerate() {
+            *o = g.quantize(x, d as u8)?;
+        }
+        Ok(())
+    }
+}
+
+/// Checks a state vector's length and finiteness.
+pub(crate) fn check_state(state: &[f64], dims: usize) -> Result<()> {
+    if state.len() != dims {
+        return Err(Error::WrongDimensionCount {
+            expected: dims as u8,
+            found: state.len().min(255) as u8,
+        });
+    }
+    for (k, &x) in state.iter().enumerate() {
+        if !x.is_finite() {
+            return Err(Error::NotFinite {
+                dim: k as u8,
+                value: x,
+            });
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quantizer_rounds_and_clamps_to_the_grid() {
+        let p = [-1.5, -1.295, -1.09, -0.885, -0.68, -0.475, -0.27, -0.065, 0.14, 0.345];
+        let g: ObservationGrid<16> = ObservationGrid::new(&p, 0.205, 0).unwrap();
+        assert_eq!(g.quantize(0.45, 0).unwrap(), 0.345);
+        assert_eq!(g.quantize(-0.5, 0).unwrap(), -0.475);
+        assert_eq!(g.quantize(-9.0, 0).unwrap(), -1.5);
+        assert!(g.quantize(f64::NAN, 0).is_err());
+    }
+}

@@ -1,0 +1,138 @@
+//! The mountain car of FRIRL (spec §4.10): left wall at −1.5, friction factor 0.999 applied
+//! before the velocity clamp, goal at 0.45, no right wall.
+
+use super::{check_state, Environment, Transition, Trig};
+use crate::error::Result;
+use core::marker::PhantomData;
+
+/// Constants of the plant and its reward.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MountainCarParams {
+    /// Velocity change per unit of action (0.001).
+    pub force: f64,
+    /// Gravity coefficient multiplying `cos(hill_frequency · x)` (−0.0025).
+    pub gravity: f64,
+    /// Hill frequency (3.0).
+    pub hill_frequency: f64,
+    /// Velocity factor per step (0.999).
+    pub friction: f64,
+    /// Velocity bound (0.07): `v ∈ [−max_speed, max_speed]`.
+    pub max_speed: f64,
+    /// Left wall (−1.5): reaching it stops the car.
+    pub min_position: f64,
+    /// Goal position (0.45).
+    pub goal_position: f64,
+    /// Reward on reaching the goal (1000 in the reference, 100 in the paper).
+    pub goal_reward: f64,
+    /// Reward of every other step (−10).
+    pub step_reward: f64,
+}
+
+impl Default for MountainCarParams {
+    fn default() -> Self {
+        Self {
+            force: 0.001,
+            gravity: -0.0025,
+            hill_frequency: 3.0,
+            friction: 0.999,
+            max_speed: 0.07,
+            min_position: -1.5,
+            goal_position: 0.45,
+            goal_reward: 1000.0,
+            step_reward: -10.0,
+        }
+    }
+}
+
+/// The mountain-car plant, generic over the `cos` it uses.
+#[derive(Clone, Debug)]
+pub struct MountainCar<T> {
+    params: MountainCarParams,
+    state: [f64; 2],
+    trig: PhantomData<T>,
+}
+
+impl<T: Trig> MountainCar<T> {
+    /// A car at rest at (−0.5, 0).
+    pub fn new(params: MountainCarParams) -> Self {
+        Self {
+            params,
+            state: [-0.5, 0.0],
+            trig: PhantomData,
+        }
+    }
+
+    /// The plant's constants.
+    pub fn params(&self) -> &MountainCarParams {
+        &self.params
+    }
+}
+
+impl<T: Trig> Environment for MountainCar<T> {
+    fn state_dims(&self) -> usize {
+        2
+    }
+
+    fn reset(&mut self, start: &[f64]) -> Result<()> {
+        check_state(start, 2)?;
+        self.state = [start[0], start[1]];
+        Ok(())
+    }
+
+    fn state(&self) -> &[f64] {
+        &self.state
+    }
+
+    #[inline]
+    fn step(&mut self, action: f64) -> Transition {
+        let p = &self.params;
+        let [x, v] = self.state;
+        let mut v = ((v + p.force * action) + p.gravity * T::cos(p.hill_frequency * x)) * p.friction;
+        if v < -p.max_speed {
+            v = -p.max_speed;
+        }
+        if v > p.max_speed {
+            v = p.max_speed;
+        }
+        let mut x = x + v;
+        if x <= p.min_position {
+            x = p.min_position;
+            v = 0.0;
+        }
+        self.state = [x, v];
+        if x >= p.goal_position {
+            Transition {
+                reward: p.goal_reward,
+                done: true,
+                success: true,
+            }
+        } else {
+            Transition {
+                reward: p.step_reward,
+                done: false,
+                success: false,
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::env::LibmTrig;
+
+    #[test]
+    fn wall_stops_the_car_and_goal_ends_the_episode() {
+        let mut car = MountainCar::<LibmTrig>::new(MountainCarParams::default());
+        car.reset(&[-1.49, -0.07]).unwrap();
+        let t = car.step(-1.0);
+        assert_eq!(car.state(), &[-1.5, 0.0]);
+        assert!(!t.done);
+        assert_eq!(t.reward, -10.0);
+        car.reset(&[0.44, 0.07]).unwrap();
+        let t = car.step(1.0);
+        assert!(t.done && t.success);
+        assert_eq!(t.reward, 1000.0);
+        assert!(car.reset(&[0.0]).is_err());
+    }
+}

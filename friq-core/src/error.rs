@@ -1,0 +1,161 @@
+//! Error values of the core. Small, `Copy`, and carrying the context needed to say what is wrong
+//! and where (which dimension, which index, which value).
+
+use core::fmt;
+
+/// Everything that can go wrong in the core. No function of the crate panics; each failure is one
+/// of these.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum Error {
+    /// A value is NaN or infinite.
+    NotFinite {
+        /// Antecedent dimension (0-based; the action is the last one).
+        dim: u8,
+        /// The offending value, as `f64`.
+        value: f64,
+    },
+    /// A value lies outside its dimension's universe.
+    OutsideUniverse {
+        /// Antecedent dimension.
+        dim: u8,
+        /// The offending value.
+        value: f64,
+        /// Smallest universe point.
+        min: f64,
+        /// Largest universe point.
+        max: f64,
+    },
+    /// A slice has the wrong number of components.
+    WrongDimensionCount {
+        /// How many were expected.
+        expected: u8,
+        /// How many were given.
+        found: u8,
+    },
+    /// A fixed-capacity container is full.
+    CapacityExceeded {
+        /// Its capacity.
+        capacity: u32,
+    },
+    /// A universe description is unusable (fewer than two points, more than the compiled
+    /// capacity, or a step that is not positive and finite).
+    InvalidUniverse {
+        /// Dimension.
+        dim: u8,
+        /// Requested number of points.
+        points: u32,
+        /// The compiled capacity.
+        capacity: u32,
+    },
+    /// The scaling points of a dimension are not strictly increasing.
+    UnsortedScalingPoints {
+        /// Dimension.
+        dim: u8,
+        /// Index of the first point that is not greater than its predecessor.
+        index: u16,
+    },
+    /// A scaling slope is not finite and positive (a zero slope would make distinct points
+    /// indistinguishable, which breaks the exact-hit rule).
+    InvalidSlope {
+        /// Dimension.
+        dim: u8,
+        /// Index of the scaling point.
+        index: u16,
+        /// The slope.
+        value: f64,
+    },
+    /// A possible-rule-position grid is empty, unsorted or contains duplicates.
+    InvalidGrid {
+        /// Dimension.
+        dim: u8,
+        /// Index of the first bad entry.
+        index: u16,
+    },
+    /// The action set is empty or larger than the universe capacity.
+    InvalidActions {
+        /// Number of actions given.
+        count: u32,
+    },
+    /// An action index is out of range.
+    NoSuchAction {
+        /// The index.
+        index: u32,
+        /// Number of actions.
+        count: u32,
+    },
+    /// A learning or run parameter is outside its valid range.
+    InvalidParameter {
+        /// The parameter's name as in the profile.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// The rule base is empty where at least one rule is needed (FIVE cannot interpolate from
+    /// nothing).
+    EmptyRuleBase,
+}
+
+impl fmt::Display for Error {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            Error::NotFinite { dim, value } => {
+                write!(f, "dimension {dim}: value {value} is not finite")
+            }
+            Error::OutsideUniverse {
+                dim,
+                value,
+                min,
+                max,
+            } => write!(
+                f,
+                "dimension {dim}: value {value:?} lies outside the universe [{min:?}, {max:?}]"
+            ),
+            Error::WrongDimensionCount { expected, found } => {
+                write!(f, "expected {expected} components, found {found}")
+            }
+            Error::CapacityExceeded { capacity } => {
+                write!(f, "capacity of {capacity} exceeded")
+            }
+            Error::InvalidUniverse {
+                dim,
+                points,
+                capacity,
+            } => write!(
+                f,
+                "dimension {dim}: a universe needs 2..={capacity} points and a positive finite step (got {points} points)"
+            ),
+            Error::UnsortedScalingPoints { dim, index } => write!(
+                f,
+                "dimension {dim}: scaling point {index} is not greater than the one before it"
+            ),
+            Error::InvalidSlope { dim, index, value } => write!(
+                f,
+                "dimension {dim}: scaling point {index} has slope {value}, which is not finite and positive"
+            ),
+            Error::InvalidGrid { dim, index } => write!(
+                f,
+                "dimension {dim}: grid entry {index} is missing, unsorted or a duplicate"
+            ),
+            Error::InvalidActions { count } => {
+                write!(f, "an action set needs at least one action and at most the universe capacity (got {count})")
+            }
+            Error::NoSuchAction { index, count } => {
+                write!(f, "action index {index} out of range (there are {count} actions)")
+            }
+            Error::InvalidParameter { name, value } => {
+                write!(f, "parameter `{name}` has the invalid value {value}")
+            }
+            Error::EmptyRuleBase => write!(f, "the rule base is empty"),
+        }
+    }
+}
+
+#[cfg(feature = "std")]
+extern crate std;
+
+#[cfg(feature = "std")]
+impl std::error::Error for Error {}
+
+/// Shorthand for results of the core.
+pub type Result<T> = core::result::Result<T, Error>;

@@ -1,0 +1,404 @@
+//! FRIQ-learning: the Q update of the rule consequents and incremental rule insertion
+//! (paper eq. (4)–(6); spec §4.13–4.14).
+
+use crate::error::{Error, Result};
+use crate::five::{conclusion_located, distance};
+use crate::rule::{Provenance, Rule};
+use crate::rulebase::RuleBase;
+use crate::scalar::Scalar;
+use crate::space::{Located, Space};
+use heapless::Vec;
+
+/// How rule consequents take up an update `ΔQ`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum UpdateMode {
+    /// FRIRL-C and the MATLAB framework: an exact hit gets `q_h := Q_now + ΔQ`; off exact hits,
+    /// every rule with normalised weight `w_r > threshold` is *overwritten* with
+    /// `q_r := Q_now + ΔQ·w_r` (spec §4.13). The reference profile uses this.
+    #[default]
+    Reference,
+    /// The paper's eq. (4): `q_h += ΔQ` on an exact hit, otherwise `q_r += ΔQ·w_r` for the rules
+    /// with `w_r > threshold` (a threshold of 0 gives the literal formula: every rule).
+    Paper,
+}
+
+/// Learning parameters.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LearnerConfig<S> {
+    /// Step size α ∈ (0, 1].
+    pub alpha: S,
+    /// Discount factor γ ∈ [0, 1].
+    pub gamma: S,
+    /// A rule is inserted when `ΔQ > insert_above` …
+    pub insert_above: S,
+    /// … or `ΔQ < insert_below` (asymmetric in the reference: +1 / −4).
+    pub insert_below: S,
+    /// Weight significance threshold of the update (strict `>`), in [0, 1).
+    pub weight_threshold: S,
+    /// FRIRL's `skip_rules = 1`: the most recently appended rule takes no updates until the next
+    /// large-ΔQ event ("MATLAB backward compatibility"; on in the reference).
+    pub exclude_newest: bool,
+    /// How consequents are updated.
+    pub mode: UpdateMode,
+    /// Largest number of rules the learner may create (at most the rule base's compiled capacity).
+    pub capacity: usize,
+}
+
+impl<S: Scalar> LearnerConfig<S> {
+    /// Checks every parameter's range.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] naming the first bad parameter.
+    pub fn validate(&self) -> Result<()> {
+        let check = |name: &'static str, v: S, ok: bool| {
+            if v.is_finite() && ok {
+                Ok(())
+            } else {
+                Err(Error::InvalidParameter {
+                    name,
+                    value: v.to_f64(),
+                })
+            }
+        };
+        check("alpha", self.alpha, self.alpha > S::ZERO && self.alpha <= S::ONE)?;
+        check("gamma", self.gamma, self.gamma >= S::ZERO && self.gamma <= S::ONE)?;
+        check("insert_above", self.insert_above, true)?;
+        check(
+            "insert_below",
+            self.insert_below,
+            self.insert_below <= self.insert_above,
+        )?;
+        check(
+            "weight_threshold",
+            self.weight_threshold,
+            self.weight_threshold >= S::ZERO && self.weight_threshold < S::ONE,
+        )?;
+        Ok(())
+    }
+}
+
+/// The possible rule positions of one dimension ("grid") and its epsilon (the value step).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Grid<S, const P: usize> {
+    values: Vec<S, P>,
+    epsilon: S,
+}
+
+impl<S: Scalar, const P: usize> Grid<S, P> {
+    /// A grid of strictly increasing finite values with the given epsilon.
+    ///
+    /// # Errors
+    /// [`Error::InvalidGrid`] for an empty, unsorted or duplicated grid or more than `P` values,
+    /// [`Error::InvalidParameter`] for an epsilon that is not finite and positive.
+    pub fn new(values: &[S], epsilon: S, dim: u8) -> Result<Self> {
+        if !epsilon.is_finite() || epsilon <= S::ZERO {
+            return Err(Error::InvalidParameter {
+                name: "grid step",
+                value: epsilon.to_f64(),
+            });
+        }
+        let mut out = Vec::new();
+        if values.is_empty() {
+            return Err(Error::InvalidGrid { dim, index: 0 });
+        }
+        for (i, &v) in values.iter().enumerate() {
+            let bad = Error::InvalidGrid {
+                dim,
+                index: i as u16,
+            };
+            if !v.is_finite() {
+                return Err(bad);
+            }
+            if let Some(&prev) = out.last() {
+                if !(prev < v) {
+                    return Err(bad);
+                }
+            }
+            out.push(v).map_err(|_| bad)?;
+        }
+        Ok(Self {
+            values: out,
+            epsilon,
+        })
+    }
+
+    /// The possible positions, ascending.
+    pub fn values(&self) -> &[S] {
+        &self.values
+    }
+
+    /// The epsilon (value step) of the dimension.
+    pub fn epsilon(&self) -> S {
+        self.epsilon
+    }
+
+    /// The "possible rule position" for observation `o` (FRIRL's `check_possible_states`, spec
+    /// §4.14): the nearer grid neighbour (an exact tie goes to the upper one), or — when the
+    /// neighbours are more than two epsilons apart and `o` lies in the middle half between them —
+    /// their midpoint, which then joins the grid in order.
+    ///
+    /// # Errors
+    /// [`Error::CapacityExceeded`] when a subdivision would exceed the grid's capacity `P` (the
+    /// grid is left unchanged).
+    pub fn snap(&mut self, o: S, dim: u8) -> Result<S> {
+        let i = match self.values.iter().position(|&g| o < g) {
+            None => return self.values.last().copied().ok_or(Error::InvalidGrid { dim, index: 0 }),
+            Some(i) => i,
+        };
+        let (lo, hi) = match (i.checked_sub(1).and_then(|j| self.values.get(j)), self.values.get(i)) {
+            (Some(&lo), Some(&hi)) => (lo, hi),
+            (None, Some(&hi)) => return Ok(hi),
+            _ => return Err(Error::InvalidGrid { dim, index: i as u16 }),
+        };
+        let diff = (hi - lo).abs();
+        let two = S::from_f64(2.0);
+        let four = S::from_f64(4.0);
+        let three = S::from_f64(3.0);
+        let quarter = diff / four;
+        if self.epsilon <= diff / two && quarter + lo <= o && o <= quarter * three + lo {
+            let mid = lo + diff / two;
+            self.values
+                .insert(i, mid)
+                .map_err(|_| Error::CapacityExceeded { capacity: P as u32 })?;
+            return Ok(mid);
+        }
+        Ok(if (o - lo) < (hi - o) { lo } else { hi })
+    }
+}
+
+/// What a large ΔQ did.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Large {
+    /// A rule was appended at this index.
+    Inserted(usize),
+    /// A rule already sits at the snapped position (this one); the ordinary update followed.
+    Found(usize),
+    /// No rule exists at the snapped position but the rule base is at capacity: the ordinary
+    /// update followed, no rule was added. Learning goes on with updates only.
+    CapacityExceeded,
+}
+
+/// What the consequent update did.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum UpdateKind {
+    /// A rule was inserted; no consequent changed.
+    Inserted(usize),
+    /// Exact hit on this rule, which was updated.
+    Exact(usize),
+    /// Exact hit on the excluded newest rule: nothing changed.
+    SkippedNewest(usize),
+    /// Shepard-weighted update over rules `0..limit`; `updated` of them passed the threshold.
+    Weighted {
+        /// Rules at or past this index were excluded.
+        limit: usize,
+        /// How many rules were updated.
+        updated: usize,
+    },
+}
+
+/// The outcome of one learning step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Update<S> {
+    /// `Q(s, a)` before the update.
+    pub q_now: S,
+    /// `Q(s', a')`.
+    pub q_next: S,
+    /// `ΔQ = α (r + γ Q(s', a') − Q(s, a))`.
+    pub delta_q: S,
+    /// Set when ΔQ was outside the insertion band.
+    pub large: Option<Large>,
+    /// What happened to the consequents.
+    pub kind: UpdateKind,
+}
+
+/// The FRIQ learner: parameters, per-dimension possible rule positions, and the state FRIRL keeps
+/// across steps and episodes (whether the newest rule is excluded from updates).
+#[derive(Clone, Debug)]
+pub struct Learner<S, const D: usize, const P: usize> {
+    config: LearnerConfig<S>,
+    grids: [Grid<S, P>; D],
+    newest_excluded: bool,
+}
+
+impl<S: Scalar, const D: usize, const P: usize> Learner<S, D, P> {
+    /// A learner with its possible rule positions (states first, the action set last).
+    ///
+    /// # Errors
+    /// As [`LearnerConfig::validate`].
+    pub fn new(config: LearnerConfig<S>, grids: [Grid<S, P>; D]) -> Result<Self> {
+        config.validate()?;
+        Ok(Self {
+            config,
+            grids,
+            newest_excluded: false,
+        })
+    }
+
+    /// The parameters.
+    pub fn config(&self) -> &LearnerConfig<S> {
+        &self.config
+    }
+
+    /// The possible rule positions of every dimension (they grow when a grid subdivides).
+    pub fn grids(&self) -> &[Grid<S, P>; D] {
+        &self.grids
+    }
+
+    /// Whether the most recently inserted rule is currently excluded from updates.
+    pub fn newest_excluded(&self) -> bool {
+        self.newest_excluded
+    }
+
+    /// One learning step from `prev = (s, a)` with reward `reward` to `next = (s', a')`
+    /// (antecedent vectors, states then action value). `q_next` may pass `Q(s', a')` when the
+    /// caller already has it (the greedy choice computes it with the same bits).
+    ///
+    /// # Errors
+    /// Location errors of the antecedents, [`Error::EmptyRuleBase`], a non-finite reward
+    /// ([`Error::NotFinite`]), or [`Error::CapacityExceeded`] when a grid cannot subdivide.
+    pub fn update<const N: usize>(
+        &mut self,
+        space: &Space<S, D, P>,
+        rules: &mut RuleBase<S, D, N>,
+        prev: &[S],
+        reward: S,
+        next: &[S],
+        q_next: Option<S>,
+    ) -> Result<Update<S>> {
+        self.update_observed(space, rules, prev, reward, next, q_next, &mut |_| {})
+    }
+
+    /// [`Learner::update`], calling `on_weighted(r)` for every rule a weighted update changes.
+    ///
+    /// # Errors
+    /// As [`Learner::update`].
+    #[allow(clippy::too_many_arguments)]
+    pub fn update_observed<const N: usize>(
+        &mut self,
+        space: &Space<S, D, P>,
+        rules: &mut RuleBase<S, D, N>,
+        prev: &[S],
+        reward: S,
+        next: &[S],
+        q_next: Option<S>,
+        on_weighted: &mut impl FnMut(usize),
+    ) -> Result<Update<S>> {
+        if !reward.is_finite() {
+            return Err(Error::NotFinite {
+                dim: D as u8,
+                value: reward.to_f64(),
+            });
+        }
+        let q_p = match q_next {
+            Some(q) => q,
+            None => conclusion_located(space, rules, &space.locate(next)?)?.value,
+        };
+        let here = space.locate(prev)?;
+        let now = conclusion_located(space, rules, &here)?;
+        let cfg = self.config;
+        let dq = cfg.alpha * ((reward + cfg.gamma * q_p) - now.value);
+        let mut large = None;
+        if dq > cfg.insert_above || dq < cfg.insert_below {
+            let mut cand = [S::ZERO; D];
+            for (k, ((c, &o), grid)) in cand
+                .iter_mut()
+                .zip(prev.iter())
+                .zip(self.grids.iter_mut())
+                .enumerate()
+            {
+                *c = grid.snap(o, k as u8)?;
+            }
+            let at = space.locate(&cand)?;
+            let found = conclusion_located(space, rules, &at)?;
+            match found.hit {
+                None if rules.len() < cfg.capacity.min(N) => {
+                    let id = rules.push(
+                        space,
+                        Rule {
+                            antecedents: cand,
+                            q: found.value + dq,
+                            provenance: Provenance::Learned,
+                        },
+                    )?;
+                    self.newest_excluded = true;
+                    return Ok(Update {
+                        q_now: now.value,
+                        q_next: q_p,
+                        delta_q: dq,
+                        large: Some(Large::Inserted(id)),
+                        kind: UpdateKind::Inserted(id),
+                    });
+                }
+                None => large = Some(Large::CapacityExceeded),
+                Some(h) => large = Some(Large::Found(h)),
+            }
+            // The most recent large-ΔQ event appended nothing.
+            self.newest_excluded = false;
+        }
+        let kind = self.update_rules(rules, space, &here, now.value, dq, now.hit, on_weighted);
+        Ok(Update {
+            q_now: now.value,
+            q_next: q_p,
+            delta_q: dq,
+            large,
+            kind,
+        })
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn update_rules<const N: usize>(
+        &self,
+        rules: &mut RuleBase<S, D, N>,
+        space: &Space<S, D, P>,
+        here: &Located<S, D>,
+        q_now: S,
+        dq: S,
+        hit: Option<usize>,
+        on_weighted: &mut impl FnMut(usize),
+    ) -> UpdateKind {
+        let n = rules.len();
+        let limit = if self.config.exclude_newest && self.newest_excluded {
+            n.saturating_sub(1)
+        } else {
+            n
+        };
+        let mode = self.config.mode;
+        if let Some(h) = hit {
+            if h >= limit {
+                return UpdateKind::SkippedNewest(h);
+            }
+            if let Some(q) = rules.q_mut().get_mut(h) {
+                *q = match mode {
+                    UpdateMode::Reference => q_now + dq,
+                    UpdateMode::Paper => *q + dq,
+                };
+            }
+            return UpdateKind::Exact(h);
+        }
+        // Two passes instead of a weight buffer: the normaliser over all rules (the excluded one
+        // included), then each rule's weight again, bit-identical, to update in place.
+        let mut den = S::ZERO;
+        for ve in rules.ve() {
+            den = den + space.weight(distance(ve, &here.ve));
+        }
+        let threshold = self.config.weight_threshold;
+        let mut updated = 0;
+        for r in 0..limit {
+            let w = match rules.ve().get(r) {
+                Some(ve) => space.weight(distance(ve, &here.ve)) / den,
+                None => break,
+            };
+            if w > threshold {
+                if let Some(q) = rules.q_mut().get_mut(r) {
+                    *q = match mode {
+                        UpdateMode::Reference => q_now + dq * w,
+                        UpdateMode::Paper => *q + dq * w,
+                    };
+                }
+                updated += 1;
+                on_weighted(r);
+            }
+        }
+        UpdateKind::Weighted { limit, updated }
+    }
+}

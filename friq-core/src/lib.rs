@@ -1,0 +1,82 @@
+//! # friq-core
+//!
+//! FRIQ-learning — Q-learning whose Q-function is a sparse fuzzy rule base evaluated by Fuzzy
+//! Rule Interpolation in Vague Environment (FIVE) — for hosts and microcontrollers alike:
+//! `#![no_std]`, no `alloc`, no panics, capacities in the types.
+//!
+//! | module | holds | paper |
+//! |---|---|---|
+//! | [`scalar`] | the [`Scalar`] trait (f64, f32), the bit-exact reference power | – |
+//! | [`universe`] | universes, scaling functions, vague environments, index lookup | eq. (3) |
+//! | [`space`] | the antecedent space: universes, actions, Shepard weighting | eq. (2) |
+//! | [`rule`], [`rulebase`] | rules with provenance; the fixed-capacity rule base | eq. (1) |
+//! | [`five`] | conclusion, weights, exact hits, greedy action | eq. (2), (7) |
+//! | [`policy`] | greedy and ε-greedy with an injected RNG | eq. (7) |
+//! | [`learner`] | ΔQ, consequent updates, rule insertion, possible-rule grids | eq. (4)–(6) |
+//! | [`env`] | the plants and observation quantizers | §5 |
+//! | [`run`] | episodes and the construction loop | – |
+//!
+//! ## Example
+//!
+//! A one-state problem with two actions: build the space, seed the corner rules, and ask FIVE.
+//!
+//! ```
+//! use friq_core::prelude::*;
+//!
+//! # fn main() -> Result<(), friq_core::Error> {
+//! let flat = |x: f64| ScalingPoint { point: x, left: 1.0, right: 1.0 };
+//! let state = Universe::<f64, 64>::generate(41, 0.1, &[flat(0.0)], 0)?;
+//! let action = Universe::<f64, 64>::generate(41, 0.1, &[flat(0.0)], 1)?;
+//! let space = Space::new([state, action], &[-1.0, 1.0],
+//!                        Shepard { power: 2, mode: PowerMode::Multiplied })?;
+//!
+//! let mut rules: RuleBase<f64, 2, 16> = RuleBase::new();
+//! for (s, a, q) in [(-1.0, -1.0, 0.0), (-1.0, 1.0, 1.0), (1.0, -1.0, 2.0), (1.0, 1.0, 4.0)] {
+//!     rules.push(&space, Rule { antecedents: [s, a], q, provenance: Provenance::Corner })?;
+//! }
+//! // An exact hit returns the rule's consequent ...
+//! assert_eq!(five::conclusion(&space, &rules, &[1.0, 1.0])?.value, 4.0);
+//! // ... elsewhere Shepard interpolation lies between the consequents.
+//! let q = five::conclusion(&space, &rules, &[0.0, 1.0])?.value;
+//! assert!(q > 1.0 && q < 4.0);
+//! // The greedy action at s = 0.5 is +1 (index 1).
+//! assert_eq!(five::best_action(&space, &rules, &[0.5])?.action, 1);
+//! # Ok(())
+//! # }
+//! ```
+//!
+//! ## Features
+//! * `std` — implements `std::error::Error` for [`Error`].
+
+#![no_std]
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+
+pub mod env;
+pub mod error;
+pub mod five;
+pub mod learner;
+pub mod policy;
+pub mod rule;
+pub mod rulebase;
+pub mod run;
+pub mod scalar;
+pub mod space;
+pub mod universe;
+
+pub use error::{Error, Result};
+pub use scalar::{Scalar, ScalarKind};
+
+/// The types most programs need.
+pub mod prelude {
+    pub use crate::env::{Environment, GridQuantizer, ObservationGrid, Quantizer, Trig};
+    pub use crate::five;
+    pub use crate::learner::{Grid, Learner, LearnerConfig, UpdateMode};
+    pub use crate::policy::Policy;
+    pub use crate::rule::{Provenance, Rule};
+    pub use crate::rulebase::RuleBase;
+    pub use crate::run::{Agent, ConstructConfig, StopCriterion};
+    pub use crate::scalar::Scalar;
+    pub use crate::space::{PowerMode, Shepard, Space};
+    pub use crate::universe::{ScalingPoint, Universe};
+}

@@ -1,0 +1,295 @@
+//! Episodes and the construction loop (spec §4.12 and §4.16): the glue that drives a plant, the
+//! policy and the learner. It lives in the core so that every user — the CLI, the benches, a
+//! device — runs exactly the same loop.
+
+use crate::env::{Environment, Quantizer};
+use crate::error::{Error, Result};
+use crate::learner::{Learner, Update};
+use crate::policy::{choose, Policy};
+use crate::rulebase::RuleBase;
+use crate::scalar::Scalar;
+use crate::space::Space;
+use heapless::Vec;
+use rand_core::RngCore;
+
+/// Everything that learns: the space, the rule base, the learner and the policy.
+#[derive(Clone)]
+pub struct Agent<S, const D: usize, const N: usize, const P: usize> {
+    /// Antecedent universes, actions and Shepard weighting.
+    pub space: Space<S, D, P>,
+    /// The Q-function rule base.
+    pub rules: RuleBase<S, D, N>,
+    /// Update and insertion.
+    pub learner: Learner<S, D, P>,
+    /// Action selection.
+    pub policy: Policy,
+}
+
+/// One learning step, as seen by an [`Observer`].
+#[derive(Clone, Copy, Debug)]
+pub struct StepRecord<'a, S, const D: usize> {
+    /// 1-based episode number.
+    pub episode: u32,
+    /// 1-based step within the episode.
+    pub step: u32,
+    /// The previous antecedent vector `(s, a)`.
+    pub prev: &'a [S; D],
+    /// The next antecedent vector `(s', a')`.
+    pub next: &'a [S; D],
+    /// The reward of the transition.
+    pub reward: f64,
+    /// Rules before the update.
+    pub rules_before: usize,
+    /// What the update did.
+    pub update: &'a Update<S>,
+}
+
+/// Receives every step of a run (for traces and tests). `()` ignores everything.
+pub trait Observer<S, const D: usize> {
+    /// Called after each learning step.
+    fn step(&mut self, _record: &StepRecord<'_, S, D>) {}
+    /// Called for every rule changed by a weighted update, before [`Observer::step`].
+    fn weighted(&mut self, _rule: usize) {}
+}
+
+impl<S, const D: usize> Observer<S, D> for () {}
+
+/// Outcome of one episode.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EpisodeResult {
+    /// Environment transitions, the final one included.
+    pub steps: u32,
+    /// Sum of rewards, accumulated left to right from 0.
+    pub total_reward: f64,
+    /// The episode ended in success.
+    pub success: bool,
+    /// Large-ΔQ events that found the rule base full.
+    pub capacity_refusals: u32,
+}
+
+/// Runs one episode from the raw state `start` (not quantized, as in FRIRL), learning on every
+/// step.
+///
+/// # Errors
+/// Any error of the plant, the quantizer, the policy or the learner; the episode stops there.
+#[allow(clippy::too_many_arguments)]
+pub fn run_episode<S, E, Q, R, O, const D: usize, const N: usize, const P: usize>(
+    agent: &mut Agent<S, D, N, P>,
+    env: &mut E,
+    quantizer: &Q,
+    start: &[f64],
+    max_steps: u32,
+    episode: u32,
+    rng: &mut R,
+    observer: &mut O,
+) -> Result<EpisodeResult>
+where
+    S: Scalar,
+    E: Environment,
+    Q: Quantizer,
+    R: RngCore,
+    O: Observer<S, D>,
+{
+    let k = D - 1;
+    if start.len() != k || env.state_dims() != k {
+        return Err(Error::WrongDimensionCount {
+            expected: k as u8,
+            found: start.len().min(255) as u8,
+        });
+    }
+    env.reset(start)?;
+    let mut prev = [S::ZERO; D];
+    for (p, &s) in prev.iter_mut().zip(start) {
+        *p = S::from_f64(s);
+    }
+    let first = choose(&agent.policy, &agent.space, &agent.rules, &prev[..k], rng)?;
+    if let Some(a) = prev.last_mut() {
+        *a = agent.space.action(first.action)?;
+    }
+    let mut total = 0.0;
+    let mut steps = 0;
+    let mut success = false;
+    let mut refusals = 0;
+    let mut quantized: Vec<f64, 8> = Vec::new();
+    for _ in 0..k {
+        let _ = quantized.push(0.0);
+    }
+    while steps < max_steps {
+        let action = prev.last().copied().unwrap_or(S::ZERO).to_f64();
+        let t = env.step(action);
+        total += t.reward;
+        quantizer.quantize(env.state(), &mut quantized)?;
+        let mut next = [S::ZERO; D];
+        for (n, &q) in next.iter_mut().zip(quantized.iter()) {
+            *n = S::from_f64(q);
+        }
+        let choice = choose(&agent.policy, &agent.space, &agent.rules, &next[..k], rng)?;
+        if let Some(a) = next.last_mut() {
+            *a = agent.space.action(choice.action)?;
+        }
+        let rules_before = agent.rules.len();
+        let update = agent.learner.update_observed(
+            &agent.space,
+            &mut agent.rules,
+            &prev,
+            S::from_f64(t.reward),
+            &next,
+            Some(choice.value),
+            &mut |r| observer.weighted(r),
+        )?;
+        if update.large == Some(crate::learner::Large::CapacityExceeded) {
+            refusals += 1;
+        }
+        steps += 1;
+        observer.step(&StepRecord {
+            episode,
+            step: steps,
+            prev: &prev,
+            next: &next,
+            reward: t.reward,
+            rules_before,
+            update: &update,
+        });
+        prev = next;
+        if t.done {
+            success = t.success;
+            break;
+        }
+    }
+    Ok(EpisodeResult {
+        steps,
+        total_reward: total,
+        success,
+        capacity_refusals: refusals,
+    })
+}
+
+/// FRIRL's stop criterion (spec §4.16).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StopCriterion {
+    /// The episode's total reward must exceed this.
+    pub reward_above: f64,
+    /// Every rule's Q must have moved by less than this during the episode.
+    pub q_tolerance: f64,
+}
+
+/// Settings of a construction run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ConstructConfig {
+    /// Steps per episode.
+    pub max_steps: u32,
+    /// Episodes at most (FRIRL's `max_episodes = 1000` allows 999).
+    pub max_episodes: u32,
+    /// When to stop.
+    pub stop: StopCriterion,
+}
+
+/// One finished episode of a construction run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EpisodeReport {
+    /// 1-based episode number.
+    pub episode: u32,
+    /// The episode itself.
+    pub result: EpisodeResult,
+    /// Rules after the episode.
+    pub rules: usize,
+    /// The stop criterion fired after this episode.
+    pub converged: bool,
+}
+
+/// Outcome of a construction run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ConstructOutcome {
+    /// Episodes run.
+    pub episodes: u32,
+    /// Environment steps over all episodes.
+    pub steps: u64,
+    /// The stop criterion fired (otherwise the episode cap was reached).
+    pub converged: bool,
+    /// 1-based episode of the first success, if any.
+    pub first_success: Option<u32>,
+    /// The last episode.
+    pub last: Option<EpisodeResult>,
+}
+
+/// Runs episodes from `start` until FRIRL's stop criterion fires or `max_episodes` have run: the
+/// criterion holds after an episode with the same steps and total reward as the previous one, no
+/// new rule, total reward above the threshold, and every consequent moved by less than the
+/// tolerance during it.
+///
+/// # Errors
+/// As [`run_episode`].
+#[allow(clippy::too_many_arguments)]
+pub fn construct<S, E, Q, R, O, F, const D: usize, const N: usize, const P: usize>(
+    agent: &mut Agent<S, D, N, P>,
+    env: &mut E,
+    quantizer: &Q,
+    start: &[f64],
+    config: &ConstructConfig,
+    rng: &mut R,
+    observer: &mut O,
+    mut on_episode: F,
+) -> Result<ConstructOutcome>
+where
+    S: Scalar,
+    E: Environment,
+    Q: Quantizer,
+    R: RngCore,
+    O: Observer<S, D>,
+    F: FnMut(&EpisodeReport),
+{
+    let mut outcome = ConstructOutcome {
+        episodes: 0,
+        steps: 0,
+        converged: false,
+        first_success: None,
+        last: None,
+    };
+    let mut prev: Option<EpisodeResult> = None;
+    let mut before: Vec<S, N> = Vec::new();
+    let tolerance = S::from_f64(config.stop.q_tolerance);
+    for episode in 1..=config.max_episodes {
+        let n_before = agent.rules.len();
+        before.clear();
+        // `before` has the rule base's capacity, so this cannot fail.
+        let _ = before.extend_from_slice(agent.rules.q());
+        let result = run_episode(
+            agent,
+            env,
+            quantizer,
+            start,
+            config.max_steps,
+            episode,
+            rng,
+            observer,
+        )?;
+        outcome.episodes = episode;
+        outcome.steps += u64::from(result.steps);
+        outcome.last = Some(result);
+        if result.success && outcome.first_success.is_none() {
+            outcome.first_success = Some(episode);
+        }
+        let repeat = prev.is_some_and(|p| p.steps == result.steps && p.total_reward == result.total_reward);
+        let converged = agent.rules.len() == n_before
+            && repeat
+            && result.total_reward > config.stop.reward_above
+            && agent
+                .rules
+                .q()
+                .iter()
+                .zip(before.iter())
+                .all(|(&q, &b)| (q - b).abs() < tolerance);
+        on_episode(&EpisodeReport {
+            episode,
+            result,
+            rules: agent.rules.len(),
+            converged,
+        });
+        if converged {
+            outcome.converged = true;
+            break;
+        }
+        prev = Some(result);
+    }
+    Ok(outcome)
+}

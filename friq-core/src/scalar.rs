@@ -1,0 +1,283 @@
+//! The numeric type the FIVE computation runs in.
+//!
+//! Training always runs in `f64`; the deployed controller may run in `f32` or fixed point. Every
+//! formula in the crate is written once, against [`Scalar`], so the three agree by construction
+//! and differ only where their arithmetic does.
+
+use core::fmt::Debug;
+use core::ops::{Add, Div, Mul, Neg, Sub};
+
+/// Which concrete number type a [`Scalar`] is; recorded in model files.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum ScalarKind {
+    /// IEEE-754 binary64.
+    F64,
+    /// IEEE-754 binary32.
+    F32,
+}
+
+/// The small set of operations FIVE and the learner need.
+///
+/// Implementations must be deterministic: the same inputs give the same bits on every target, so
+/// that the host and a microcontroller make the same decisions. All transcendental functions go
+/// through `libm`, never through `std`.
+pub trait Scalar:
+    Copy
+    + Default
+    + PartialEq
+    + PartialOrd
+    + Debug
+    + Add<Output = Self>
+    + Sub<Output = Self>
+    + Mul<Output = Self>
+    + Div<Output = Self>
+    + Neg<Output = Self>
+{
+    /// Additive identity.
+    const ZERO: Self;
+    /// Multiplicative identity.
+    const ONE: Self;
+    /// The kind tag of this type.
+    const KIND: ScalarKind;
+
+    /// Converts from `f64` (rounding to nearest where the type is narrower).
+    fn from_f64(x: f64) -> Self;
+    /// Converts to `f64` (exact for `f32` and `f64`).
+    fn to_f64(self) -> f64;
+    /// Square root, correctly rounded where the type allows it.
+    fn sqrt(self) -> Self;
+    /// Absolute value.
+    fn abs(self) -> Self;
+    /// `false` for NaN and ±∞.
+    fn is_finite(self) -> bool;
+    /// Truncation toward zero to an integer, saturating at the `i64` range (C's `(int)x` for
+    /// in-range values).
+    fn trunc_to_i64(self) -> i64;
+    /// Rounds half away from zero, as C's `round()`.
+    fn round_half_away(self) -> Self;
+    /// Largest integer not greater than `self`.
+    fn floor(self) -> Self;
+
+    /// `self` raised to the integer power `n`, computed as the left-to-right product
+    /// `((self · self) · self) · …` (the "plain multiplied" power; `n = 0` gives one).
+    #[inline]
+    fn powi_chain(self, n: u32) -> Self {
+        if n == 0 {
+            return Self::ONE;
+        }
+        let mut acc = self;
+        let mut i = 1;
+        while i < n {
+            acc = acc * self;
+            i += 1;
+        }
+        acc
+    }
+
+    /// The Shepard power in its bit-exact form where the type has one (the x87 extended-precision
+    /// chain of the C reference for `f64`); otherwise [`Scalar::powi_chain`].
+    #[inline]
+    fn powi_exact(self, n: u32) -> Self {
+        self.powi_chain(n)
+    }
+}
+
+impl Scalar for f64 {
+    const ZERO: Self = 0.0;
+    const ONE: Self = 1.0;
+    const KIND: ScalarKind = ScalarKind::F64;
+
+    #[inline]
+    fn from_f64(x: f64) -> Self {
+        x
+    }
+    #[inline]
+    fn to_f64(self) -> f64 {
+        self
+    }
+    #[inline]
+    fn sqrt(self) -> Self {
+        libm::sqrt(self)
+    }
+    #[inline]
+    fn abs(self) -> Self {
+        libm::fabs(self)
+    }
+    #[inline]
+    fn is_finite(self) -> bool {
+        f64::is_finite(self)
+    }
+    #[inline]
+    fn trunc_to_i64(self) -> i64 {
+        // `as` truncates toward zero and saturates; NaN maps to 0 (callers reject NaN first).
+        self as i64
+    }
+    #[inline]
+    fn round_half_away(self) -> Self {
+        libm::round(self)
+    }
+    #[inline]
+    fn floor(self) -> Self {
+        libm::floor(self)
+    }
+    #[inline]
+    fn powi_exact(self, n: u32) -> Self {
+        pow_x87(self, n)
+    }
+}
+
+impl Scalar for f32 {
+    const ZERO: Self = 0.0;
+    const ONE: Self = 1.0;
+    const KIND: ScalarKind = ScalarKind::F32;
+
+    #[inline]
+    fn from_f64(x: f64) -> Self {
+        x as f32
+    }
+    #[inline]
+    fn to_f64(self) -> f64 {
+        f64::from(self)
+    }
+    #[inline]
+    fn sqrt(self) -> Self {
+        libm::sqrtf(self)
+    }
+    #[inline]
+    fn abs(self) -> Self {
+        libm::fabsf(self)
+    }
+    #[inline]
+    fn is_finite(self) -> bool {
+        f32::is_finite(self)
+    }
+    #[inline]
+    fn trunc_to_i64(self) -> i64 {
+        self as i64
+    }
+    #[inline]
+    fn round_half_away(self) -> Self {
+        libm::roundf(self)
+    }
+    #[inline]
+    fn floor(self) -> Self {
+        libm::floorf(self)
+    }
+}
+
+/// Rounds the integer `m` to `bits` significant bits, ties to even.
+///
+/// Returns the rounded significand and how many bits it was shifted right by.
+fn round_significand(m: u128, bits: u32) -> (u128, i32) {
+    let len = 128 - m.leading_zeros();
+    if len <= bits {
+        return (m, 0);
+    }
+    let shift = len - bits;
+    let mut q = m >> shift;
+    let rem = m & ((1u128 << shift) - 1);
+    let half = 1u128 << (shift - 1);
+    if rem > half || (rem == half && q & 1 == 1) {
+        q += 1;
+        if q >> bits != 0 {
+            // The carry made the significand one bit longer; renormalise (the dropped bit is 0).
+            return (q >> 1, shift as i32 + 1);
+        }
+    }
+    (q, shift as i32)
+}
+
+/// `d^n` exactly as the C reference computes it: an x87 80-bit `long double` accumulator (64-bit
+/// significand, every product rounded ties-to-even), stored to `f64` at the end.
+///
+/// This is the reference's `pw(d)` (spec §4.3.1 and §A.9): for `n = 3`,
+/// `round53(round64(round64(d·d)·d))`. It agrees with the plain product `d·d·d` to within an ulp or
+/// two and is only needed for bit-for-bit equality of Q values. Non-normal or non-positive inputs,
+/// and results outside the normal `f64` range, fall back to the plain product.
+pub fn pow_x87(d: f64, n: u32) -> f64 {
+    if n == 0 {
+        return 1.0;
+    }
+    if !(d.is_normal() && d > 0.0) {
+        return d.powi_chain(n);
+    }
+    let bits = d.to_bits();
+    let exponent = ((bits >> 52) & 0x7ff) as i32 - 1075;
+    let significand = u128::from((bits & ((1u64 << 52) - 1)) | (1u64 << 52));
+    let mut acc = significand;
+    let mut acc_exp = exponent;
+    for _ in 1..n {
+        let (rounded, shift) = round_significand(acc * significand, 64);
+        acc = rounded;
+        acc_exp += exponent + shift;
+    }
+    let (rounded, shift) = round_significand(acc, 53);
+    acc_exp += shift;
+    // `rounded` has at most 53 bits, so the conversion is exact; scalbn is exact in the normal range.
+    let result = libm::scalbn(rounded as f64, acc_exp);
+    if result.is_normal() {
+        result
+    } else {
+        d.powi_chain(n)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn hex(s: &str) -> f64 {
+        // Tiny hex-float parser for test vectors of the form [-]0x1.<hex>p<exp>.
+        let (neg, rest) = match s.strip_prefix('-') {
+            Some(r) => (true, r),
+            None => (false, s),
+        };
+        let rest = rest.strip_prefix("0x").unwrap();
+        let (mant, exp) = rest.split_once('p').unwrap();
+        let (int, frac) = mant.split_once('.').unwrap_or((mant, ""));
+        let mut m: u64 = u64::from_str_radix(int, 16).unwrap();
+        for c in frac.chars() {
+            m = m * 16 + c.to_digit(16).unwrap() as u64;
+        }
+        let e: i32 = exp.parse::<i32>().unwrap() - 4 * frac.len() as i32;
+        let v = (m as f64) * 2f64.powi(e);
+        if neg {
+            -v
+        } else {
+            v
+        }
+    }
+
+    #[test]
+    fn x87_cube_matches_worked_example() {
+        // Spec §4.15: distance 0.03 to rule 8, rounded x87 cube.
+        let d = hex("0x1.eb851eb851eb8p-6");
+        assert_eq!(pow_x87(d, 3), hex("0x1.c4fc1df3300ddp-16"));
+    }
+
+    #[test]
+    fn x87_fifth_power_matches_cartpole_vectors() {
+        // Spec §A.9 test vectors (d, x87 chain, plain product).
+        let vectors = [
+            ("0x1.eb851eb851eb8p-6", "0x1.a17887bc7c917p-26", "0x1.a17887bc7c918p-26"),
+            ("0x1.6a09e667f3bcdp-1", "0x1.6a09e667f3bcfp-3", "0x1.6a09e667f3bcep-3"),
+            ("0x1.7f85fe611386ep-5", "0x1.e2fdd7bf50028p-23", "0x1.e2fdd7bf50027p-23"),
+            ("0x1.e324623f3e9abp+1", "0x1.7f15a76da8002p+9", "0x1.7f15a76da8003p+9"),
+            ("0x1.180794a56c382p+2", "0x1.90ec0acde0585p+10", "0x1.90ec0acde0584p+10"),
+        ];
+        for (d, x87, plain) in vectors {
+            let d = hex(d);
+            assert_eq!(pow_x87(d, 5), hex(x87), "x87 chain of {d:e}");
+            assert_eq!(d.powi_chain(5), hex(plain), "plain product of {d:e}");
+        }
+    }
+
+    #[test]
+    fn power_edge_cases() {
+        assert_eq!(pow_x87(2.0, 0), 1.0);
+        assert_eq!(pow_x87(0.0, 3), 0.0);
+        assert_eq!(pow_x87(2.0, 3), 8.0);
+        assert_eq!(3.0f64.powi_chain(0), 1.0);
+        assert_eq!(3.0f32.powi_exact(2), 9.0);
+    }
+}

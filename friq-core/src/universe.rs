@@ -1,0 +1,412 @@
+//! Discrete universes, scaling functions and vague environments (FIVE, paper eq. (3)).
+//!
+//! A dimension's universe is a fixed-resolution list of points. A scaling function `v(x)` says how
+//! much a unit of distance is worth at `x`; its primitive integral over the universe is the *vague
+//! environment* `VE`, and the scaled distance of two values is `|VE(idx(p)) − VE(idx(q))|`. FIVE
+//! sees its inputs only through the universe indices of [`Universe::index`].
+
+use crate::error::{Error, Result};
+use crate::scalar::Scalar;
+use heapless::Vec;
+
+/// One point of a scaling function: its position and the slopes to its left and right.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ScalingPoint<S> {
+    /// Position on the universe.
+    pub point: S,
+    /// Scaling factor just left of the point.
+    pub left: S,
+    /// Scaling factor just right of the point.
+    pub right: S,
+}
+
+/// Generates `n` evenly spaced values centred on zero, exactly as FRIRL-C's `frirl_gen_fixres_arr`:
+/// the first half is `from + step·i` with `from = −(n−1)·step/2`, the second half the exact mirror
+/// of the first. Used for universes and for generated grids.
+///
+/// # Errors
+/// [`Error::InvalidUniverse`] if `n` exceeds `P` or `step` is not finite and positive.
+pub fn generate_points<S: Scalar, const P: usize>(
+    n: usize,
+    step: S,
+    dim: u8,
+) -> Result<Vec<S, P>> {
+    let invalid = Error::InvalidUniverse {
+        dim,
+        points: n as u32,
+        capacity: P as u32,
+    };
+    if n == 0 || n > P || !step.is_finite() || step <= S::ZERO {
+        return Err(invalid);
+    }
+    let mut out: Vec<S, P> = Vec::new();
+    let from = -(S::from_f64((n - 1) as f64) * step) / S::from_f64(2.0);
+    let half = n / 2;
+    for i in 0..n {
+        let value = if i <= half {
+            from + step * S::from_f64(i as f64)
+        } else {
+            // Exact mirror of an already generated point: `u[i] = −u[n−1−i]`.
+            match out.get(n - 1 - i) {
+                Some(&mirrored) => -mirrored,
+                None => return Err(invalid),
+            }
+        };
+        out.push(value).map_err(|_| invalid)?;
+    }
+    Ok(out)
+}
+
+/// Value of the (linear) scaling function at `x`, as FIVEGScFunc defines it for sorted points.
+///
+/// `last_element` tells whether `x` is the last universe point, which decides the slope used when
+/// `x` sits exactly on the last scaling point.
+fn scaling_at<S: Scalar>(points: &[ScalingPoint<S>], x: S, last_element: bool) -> S {
+    let (first, last) = match (points.first(), points.last()) {
+        (Some(f), Some(l)) => (f, l),
+        _ => return S::ONE,
+    };
+    if x < first.point {
+        return first.left;
+    }
+    for pair in points.windows(2) {
+        if let [p1, p2] = pair {
+            if p1.point <= x && x < p2.point {
+                let (s1, s2) = (p1.right, p2.left);
+                if s1 == s2 {
+                    return s1;
+                }
+                return (s2 - s1) / (p2.point - p1.point) * (x - p1.point) + s1;
+            }
+        }
+    }
+    if last_element && x == last.point {
+        last.left
+    } else {
+        last.right
+    }
+}
+
+/// A dimension's discrete universe with its vague environment.
+#[derive(Clone, Debug)]
+pub struct Universe<S, const P: usize> {
+    points: Vec<S, P>,
+    ve: Vec<S, P>,
+    resolution: S,
+}
+
+impl<S: Scalar, const P: usize> Universe<S, P> {
+    /// Builds the universe of `n` points with step `step` ([`generate_points`]), its scaling function
+    /// from `scaling` (sorted, strictly increasing points; positive finite slopes) and its vague
+    /// environment by the trapezoid recurrence `VE[j+1] = VE[j] + ((u[j+1] − u[j])·(v[j] + v[j+1]))·½`.
+    ///
+    /// An empty `scaling` means a constant scaling factor of one.
+    ///
+    /// # Errors
+    /// [`Error::InvalidUniverse`] for fewer than two or more than `P` points (or more than `u16`
+    /// can index), [`Error::UnsortedScalingPoints`] or [`Error::InvalidSlope`] for bad scaling points.
+    pub fn generate(n: usize, step: S, scaling: &[ScalingPoint<S>], dim: u8) -> Result<Self> {
+        if n < 2 || n > usize::from(u16::MAX) {
+            return Err(Error::InvalidUniverse {
+                dim,
+                points: n as u32,
+                capacity: P as u32,
+            });
+        }
+        let points: Vec<S, P> = generate_points(n, step, dim)?;
+        Self::from_points(points, scaling, dim)
+    }
+
+    fn from_points(points: Vec<S, P>, scaling: &[ScalingPoint<S>], dim: u8) -> Result<Self> {
+        for (i, sp) in scaling.iter().enumerate() {
+            for slope in [sp.left, sp.right] {
+                if !slope.is_finite() || slope <= S::ZERO {
+                    return Err(Error::InvalidSlope {
+                        dim,
+                        index: i as u16,
+                        value: slope.to_f64(),
+                    });
+                }
+            }
+            if !sp.point.is_finite() {
+                return Err(Error::NotFinite {
+                    dim,
+                    value: sp.point.to_f64(),
+                });
+            }
+        }
+        for (i, pair) in scaling.windows(2).enumerate() {
+            if let [a, b] = pair {
+                if !(a.point < b.point) {
+                    return Err(Error::UnsortedScalingPoints {
+                        dim,
+                        index: (i + 1) as u16,
+                    });
+                }
+            }
+        }
+        let n = points.len();
+        let (first, last) = match (points.first(), points.last()) {
+            (Some(&f), Some(&l)) => (f, l),
+            _ => {
+                return Err(Error::InvalidUniverse {
+                    dim,
+                    points: 0,
+                    capacity: P as u32,
+                })
+            }
+        };
+        let resolution = (last - first) / S::from_f64((n - 1) as f64);
+        let scale = |j: usize, x: S| {
+            if scaling.is_empty() {
+                S::ONE
+            } else {
+                scaling_at(scaling, x, j + 1 == n)
+            }
+        };
+        let mut ve: Vec<S, P> = Vec::new();
+        let mut acc = S::ZERO;
+        let half = S::from_f64(0.5);
+        let mut prev_x = first;
+        let mut prev_scale = scale(0, first);
+        let overflow = Error::InvalidUniverse {
+            dim,
+            points: n as u32,
+            capacity: P as u32,
+        };
+        ve.push(acc).map_err(|_| overflow)?;
+        for (j, &x) in points.iter().enumerate().skip(1) {
+            let s = scale(j, x);
+            acc = acc + ((x - prev_x) * (prev_scale + s)) * half;
+            ve.push(acc).map_err(|_| overflow)?;
+            prev_x = x;
+            prev_scale = s;
+        }
+        Ok(Self {
+            points,
+            ve,
+            resolution,
+        })
+    }
+
+    /// Number of points.
+    pub fn len(&self) -> usize {
+        self.points.len()
+    }
+
+    /// Always `false`: a universe has at least two points.
+    pub fn is_empty(&self) -> bool {
+        self.points.is_empty()
+    }
+
+    /// The universe points, ascending.
+    pub fn points(&self) -> &[S] {
+        &self.points
+    }
+
+    /// The vague environment: `VE[j]` is the scaled distance from the first point to point `j`.
+    pub fn ve(&self) -> &[S] {
+        &self.ve
+    }
+
+    /// The fixed resolution `(u[L−1] − u[0]) / (L−1)` used by the index lookup.
+    pub fn resolution(&self) -> S {
+        self.resolution
+    }
+
+    /// Smallest point.
+    pub fn min(&self) -> S {
+        self.points.first().copied().unwrap_or(S::ZERO)
+    }
+
+    /// Largest point.
+    pub fn max(&self) -> S {
+        self.points.last().copied().unwrap_or(S::ZERO)
+    }
+
+    /// VE value at universe index `i` (zero for an index past the end, which [`Universe::index`]
+    /// never returns).
+    #[inline]
+    pub fn ve_at(&self, i: u16) -> S {
+        self.ve.get(usize::from(i)).copied().unwrap_or(S::ZERO)
+    }
+
+    /// Index of the universe point nearest to `x`, by FRIRL's fixed-resolution lookup
+    /// (`get_vag_abs_min_i_fixres`, spec §4.4): `low = trunc((x − u[0]) / resolution)`, then the
+    /// nearer of `low` and `low+1`, ties to the lower index. At the upper edge (`low = L−1`) the
+    /// answer is `L−1`; the C program reads past its array there.
+    ///
+    /// # Errors
+    /// [`Error::NotFinite`] for NaN or ±∞ and [`Error::OutsideUniverse`] for values below the
+    /// first or above the last point. Subnormal values are ordinary values.
+    #[inline]
+    pub fn index(&self, x: S, dim: u8) -> Result<u16> {
+        if !x.is_finite() {
+            return Err(Error::NotFinite {
+                dim,
+                value: x.to_f64(),
+            });
+        }
+        let (min, max) = (self.min(), self.max());
+        if x < min || x > max {
+            return Err(Error::OutsideUniverse {
+                dim,
+                value: x.to_f64(),
+                min: min.to_f64(),
+                max: max.to_f64(),
+            });
+        }
+        let last = self.points.len().saturating_sub(1);
+        let low = ((x - min) / self.resolution).trunc_to_i64();
+        let low = if low < 0 { 0 } else { (low as usize).min(last) };
+        let chosen = match (self.points.get(low), self.points.get(low + 1)) {
+            (Some(&lo), Some(&hi)) => {
+                if (lo - x).abs() <= (hi - x).abs() {
+                    low
+                } else {
+                    low + 1
+                }
+            }
+            _ => low,
+        };
+        Ok(chosen as u16)
+    }
+
+    /// Scaled distance `|VE(idx(p)) − VE(idx(q))|` of two values of this dimension.
+    ///
+    /// # Errors
+    /// As [`Universe::index`].
+    pub fn scaled_distance(&self, p: S, q: S, dim: u8) -> Result<S> {
+        let (i, j) = (self.index(p, dim)?, self.index(q, dim)?);
+        let (lo, hi) = if i <= j { (i, j) } else { (j, i) };
+        Ok(self.ve_at(hi) - self.ve_at(lo))
+    }
+}
+
+/// FRIRL's action scaling points: `n` points `i·(2/(n−1)) − 1`, each with the slope `(n−1)/2` in
+/// *integer* division (the C program's choice; the MATLAB version divides in reals).
+///
+/// # Errors
+/// [`Error::InvalidActions`] if `n` is zero or above `P`.
+pub fn frirl_action_scaling<S: Scalar, const P: usize>(n: usize) -> Result<Vec<ScalingPoint<S>, P>> {
+    let mut out = Vec::new();
+    if n == 0 || n > P {
+        return Err(Error::InvalidActions { count: n as u32 });
+    }
+    if n == 1 {
+        let _ = out.push(ScalingPoint {
+            point: S::ZERO,
+            left: S::ONE,
+            right: S::ONE,
+        });
+        return Ok(out);
+    }
+    // For two actions this is 0, which `Universe::generate` rejects as a slope: FRIRL-C would
+    // silently make both actions indistinguishable.
+    let slope = S::from_f64(((n - 1) / 2) as f64);
+    let r = (S::ONE / S::from_f64((n - 1) as f64)) * S::from_f64(2.0);
+    for i in 0..n {
+        let point = S::from_f64(i as f64) * r - S::ONE;
+        out.push(ScalingPoint {
+            point,
+            left: slope,
+            right: slope,
+        })
+        .map_err(|_| Error::InvalidActions { count: n as u32 })?;
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn flat(points: &[f64], slope: f64) -> heapless::Vec<ScalingPoint<f64>, 64> {
+        points
+            .iter()
+            .map(|&p| ScalingPoint {
+                point: p,
+                left: slope,
+                right: slope,
+            })
+            .collect()
+    }
+
+    #[test]
+    fn generated_points_mirror_exactly() {
+        let u: Vec<f64, 64> = generate_points(41, 0.1, 0).unwrap();
+        assert_eq!(u[0], -2.0);
+        assert_eq!(u[1], -f64::from_bits(0x3ffe666666666666));
+        assert_eq!(u[23], 0.2999999999999998);
+        assert_eq!(u[23], -u[17]);
+        let a: Vec<f64, 4> = generate_points(3, 1.0, 0).unwrap();
+        assert_eq!(&a[..], &[-1.0, 0.0, 1.0]);
+    }
+
+    #[test]
+    fn general_scaling_function_integrates_piecewise_linearly() {
+        // Slope 1 at 0 rising linearly to 3 at 1: VE(1) = ∫0^1 (1 + 2x) dx = 2 (trapezoids are exact
+        // on a linear function).
+        let sp = [
+            ScalingPoint {
+                point: 0.0,
+                left: 1.0,
+                right: 1.0,
+            },
+            ScalingPoint {
+                point: 1.0,
+                left: 3.0,
+                right: 3.0,
+            },
+        ];
+        let u = Universe::<f64, 16>::generate(5, 0.5, &sp, 0).unwrap();
+        // points -1, -0.5, 0, 0.5, 1; slope 1 left of 0, then 1 + 2x.
+        let ve = u.ve();
+        assert_eq!(ve[2], 1.0);
+        assert!((ve[4] - 3.0).abs() < 1e-15);
+        assert!((ve[3] - (1.0 + 0.5 * (1.0 + 2.0) * 0.5)).abs() < 1e-15);
+    }
+
+    #[test]
+    fn index_ties_go_low_and_edges_are_safe() {
+        let u = Universe::<f64, 64>::generate(41, 0.1, &flat(&[0.0], 1.0), 0).unwrap();
+        assert_eq!(u.index(-0.5, 0).unwrap(), 15);
+        assert_eq!(u.index(2.0, 0).unwrap(), 40);
+        assert_eq!(u.index(-2.0, 0).unwrap(), 0);
+        assert!(matches!(u.index(2.5, 0), Err(Error::OutsideUniverse { .. })));
+        assert!(matches!(u.index(f64::NAN, 1), Err(Error::NotFinite { dim: 1, .. })));
+        assert_eq!(u.index(1e-310, 0).unwrap(), 20);
+    }
+
+    #[test]
+    fn bad_scaling_points_are_errors() {
+        let sp = flat(&[0.0, 0.0], 1.0);
+        assert!(matches!(
+            Universe::<f64, 64>::generate(41, 0.1, &sp, 2),
+            Err(Error::UnsortedScalingPoints { dim: 2, index: 1 })
+        ));
+        let sp = flat(&[0.0], 0.0);
+        assert!(matches!(
+            Universe::<f64, 64>::generate(41, 0.1, &sp, 0),
+            Err(Error::InvalidSlope { .. })
+        ));
+        assert!(matches!(
+            Universe::<f64, 8>::generate(41, 0.1, &[], 0),
+            Err(Error::InvalidUniverse { .. })
+        ));
+    }
+
+    #[test]
+    fn action_scaling_points_use_integer_slope() {
+        let sp: Vec<ScalingPoint<f64>, 32> = frirl_action_scaling(21).unwrap();
+        assert_eq!(sp[0].point, -1.0);
+        assert_eq!(sp[0].left, 10.0);
+        let sp3: Vec<ScalingPoint<f64>, 32> = frirl_action_scaling(3).unwrap();
+        assert_eq!(
+            sp3.iter().map(|p| p.point).collect::<heapless::Vec<f64, 3>>()[..],
+            [-1.0, 0.0, 1.0]
+        );
+        let sp4: Vec<ScalingPoint<f64>, 32> = frirl_action_scaling(4).unwrap();
+        assert_eq!(sp4[0].left, 1.0);
+    }
+}

@@ -1,0 +1,258 @@
+//! A construction run of a profile: build the agent, run episodes until the stop criterion, and
+//! hand back the episode log and the rule base.
+
+use crate::config::{EnvironmentKind, Profile, TrigSource};
+use crate::error::HostError;
+use crate::setup;
+use crate::{HostAgent, StdTrig};
+use friq_core::env::mountain_car::{MountainCar, MountainCarParams};
+use friq_core::env::{Environment, LibmTrig, Quantizer};
+use friq_core::learner::Update;
+use friq_core::rule::{Provenance, Rule};
+use friq_core::run::{construct, ConstructConfig, ConstructOutcome, EpisodeReport, Observer, StepRecord, StopCriterion};
+use rand_core::SeedableRng;
+use std::time::{Duration, Instant};
+
+/// Options of a run beyond the profile.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct TrainOptions {
+    /// Seed of the random number generator (ε-greedy); `None` takes the profile's.
+    pub seed: Option<u64>,
+    /// Start state of every episode; `None` takes the profile's.
+    pub start: Option<Vec<f64>>,
+    /// Initial rule base instead of the corner rules (expert merges); `None` for the corners.
+    pub initial: Option<Vec<RuleRow>>,
+}
+
+/// One line of the episode log.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EpisodeRow {
+    /// 1-based episode.
+    pub episode: u32,
+    /// Steps.
+    pub steps: u32,
+    /// Total reward.
+    pub total_reward: f64,
+    /// Rules after the episode.
+    pub rules: usize,
+    /// Reached the goal.
+    pub success: bool,
+    /// The stop criterion fired after it.
+    pub converged: bool,
+}
+
+/// A rule, independent of the antecedent count.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RuleRow {
+    /// States then action.
+    pub antecedents: Vec<f64>,
+    /// Consequent.
+    pub q: f64,
+    /// Origin.
+    pub provenance: Provenance,
+}
+
+/// One learning step, independent of the antecedent count (for traces and tests).
+#[derive(Clone, Debug)]
+pub struct StepInfo<'a> {
+    /// 1-based episode.
+    pub episode: u32,
+    /// 1-based step.
+    pub step: u32,
+    /// `(s, a)`.
+    pub prev: &'a [f64],
+    /// `(s', a')`.
+    pub next: &'a [f64],
+    /// Reward.
+    pub reward: f64,
+    /// Rules before the update.
+    pub rules_before: usize,
+    /// What the update did.
+    pub update: Update<f64>,
+    /// Rules changed by a weighted update, in order.
+    pub weighted: &'a [usize],
+}
+
+/// The result of a run.
+#[derive(Clone, Debug)]
+pub struct TrainOutcome {
+    /// Per-episode log.
+    pub episodes: Vec<EpisodeRow>,
+    /// Final rule base in rule order.
+    pub rules: Vec<RuleRow>,
+    /// Summary from the core.
+    pub outcome: ConstructOutcome,
+    /// Wall time of the construction (setup excluded).
+    pub wall: Duration,
+}
+
+struct DynObserver<'a, 'b> {
+    f: &'a mut dyn FnMut(&StepInfo<'_>),
+    weighted: Vec<usize>,
+    _b: std::marker::PhantomData<&'b ()>,
+}
+
+impl<const D: usize> Observer<f64, D> for DynObserver<'_, '_> {
+    fn weighted(&mut self, rule: usize) {
+        self.weighted.push(rule);
+    }
+    fn step(&mut self, r: &StepRecord<'_, f64, D>) {
+        (self.f)(&StepInfo {
+            episode: r.episode,
+            step: r.step,
+            prev: r.prev,
+            next: r.next,
+            reward: r.reward,
+            rules_before: r.rules_before,
+            update: *r.update,
+            weighted: &self.weighted,
+        });
+        self.weighted.clear();
+    }
+}
+
+/// Runs the construction of `profile`, calling `on_episode` after every episode and `observer`
+/// (if any) after every step.
+///
+/// # Errors
+/// [`HostError::Config`] for a profile the core refuses; [`HostError::Core`] if the run fails.
+pub fn train(
+    profile: &Profile,
+    options: &TrainOptions,
+    on_episode: &mut dyn FnMut(&EpisodeRow),
+    observer: Option<&mut dyn FnMut(&StepInfo<'_>)>,
+) -> Result<TrainOutcome, HostError> {
+    match profile.antecedents() {
+        3 => train_d::<3>(profile, options, on_episode, observer),
+        n => Err(profile.invalid(
+            "state",
+            format!("{} state dimensions are not supported by this build (supported: 2)", n - 1),
+        )),
+    }
+}
+
+/// The agent a profile starts from, with the options' initial rules or the corner rules.
+///
+/// # Errors
+/// As [`setup::agent`].
+pub fn initial_agent<const D: usize>(profile: &Profile, options: &TrainOptions) -> Result<Box<HostAgent<D>>, HostError> {
+    let initial: Vec<Rule<f64, D>> = match &options.initial {
+        Some(rows) => rows
+            .iter()
+            .map(|r| {
+                let antecedents: [f64; D] = r
+                    .antecedents
+                    .as_slice()
+                    .try_into()
+                    .map_err(|_| profile.invalid("state", format!("an initial rule has {} antecedents, not {D}", r.antecedents.len())))?;
+                Ok(Rule {
+                    antecedents,
+                    q: r.q,
+                    provenance: r.provenance,
+                })
+            })
+            .collect::<Result<_, HostError>>()?,
+        None => setup::corner_rules::<D>(profile),
+    };
+    setup::agent::<D>(profile, &initial)
+}
+
+fn train_d<const D: usize>(
+    profile: &Profile,
+    options: &TrainOptions,
+    on_episode: &mut dyn FnMut(&EpisodeRow),
+    observer: Option<&mut dyn FnMut(&StepInfo<'_>)>,
+) -> Result<TrainOutcome, HostError> {
+    let mut agent = initial_agent::<D>(profile, options)?;
+    let quantizer = setup::quantizer(profile)?;
+    match (profile.environment, profile.trig) {
+        (EnvironmentKind::MountainCar, trig) => {
+            let mc = profile
+                .mountain_car
+                .as_ref()
+                .ok_or_else(|| profile.invalid("environment", "missing [mountain_car]"))?;
+            let params = MountainCarParams {
+                force: mc.force,
+                gravity: mc.gravity,
+                hill_frequency: mc.hill_frequency,
+                friction: mc.friction,
+                max_speed: mc.max_speed,
+                min_position: mc.min_position,
+                goal_position: mc.goal_position,
+                goal_reward: mc.goal_reward,
+                step_reward: mc.step_reward,
+            };
+            match trig {
+                TrigSource::Std => drive(profile, options, &mut agent, &mut MountainCar::<StdTrig>::new(params), &quantizer, on_episode, observer),
+                TrigSource::Libm => drive(profile, options, &mut agent, &mut MountainCar::<LibmTrig>::new(params), &quantizer, on_episode, observer),
+            }
+        }
+    }
+}
+
+/// Runs the construction loop of `profile` on an already built agent and plant.
+///
+/// # Errors
+/// [`HostError::Core`] if the core fails.
+pub fn drive<E: Environment, Q: Quantizer, const D: usize>(
+    profile: &Profile,
+    options: &TrainOptions,
+    agent: &mut HostAgent<D>,
+    env: &mut E,
+    quantizer: &Q,
+    on_episode: &mut dyn FnMut(&EpisodeRow),
+    observer: Option<&mut dyn FnMut(&StepInfo<'_>)>,
+) -> Result<TrainOutcome, HostError> {
+    let config = ConstructConfig {
+        max_steps: profile.run.max_steps,
+        max_episodes: profile.run.max_episodes,
+        stop: StopCriterion {
+            reward_above: profile.run.stop_reward_above,
+            q_tolerance: profile.run.stop_q_tolerance,
+        },
+    };
+    let start = options.start.clone().unwrap_or_else(|| profile.run.start.clone());
+    let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(options.seed.unwrap_or(profile.run.seed));
+    let mut episodes = Vec::new();
+    let mut record = |r: &EpisodeReport| {
+        let row = EpisodeRow {
+            episode: r.episode,
+            steps: r.result.steps,
+            total_reward: r.result.total_reward,
+            rules: r.rules,
+            success: r.result.success,
+            converged: r.converged,
+        };
+        on_episode(&row);
+        episodes.push(row);
+    };
+    let began = Instant::now();
+    let outcome = match observer {
+        Some(f) => {
+            let mut obs = DynObserver {
+                f,
+                weighted: Vec::new(),
+                _b: std::marker::PhantomData,
+            };
+            construct(agent, env, quantizer, &start, &config, &mut rng, &mut obs, &mut record)
+        }
+        None => construct(agent, env, quantizer, &start, &config, &mut rng, &mut (), &mut record),
+    }
+    .map_err(|e| HostError::core(format!("training profile `{}`", profile.name), e))?;
+    let wall = began.elapsed();
+    let rules = agent
+        .rules
+        .iter()
+        .map(|r| RuleRow {
+            antecedents: r.antecedents.to_vec(),
+            q: r.q,
+            provenance: r.provenance,
+        })
+        .collect();
+    Ok(TrainOutcome {
+        episodes,
+        rules,
+        outcome,
+        wall,
+    })
+}
