@@ -1,0 +1,17 @@
+#!/usr/bin/env bash
+# Installs what the project's builds and tests need beyond a Rust toolchain: the Cortex-M4F target
+# and QEMU for the firmware test. Idempotent: does nothing when everything is present.
+set -euo pipefail
+
+if ! rustup target list --installed 2>/dev/null | grep -qx thumbv7em-none-eabihf; then
+    echo "ci/setup.sh: adding rust target thumbv7em-none-eabihf" >&2
+    rustup target add thumbv7em-none-eabihf
+fi
+
+if ! command -v qemu-system-arm >/dev/null 2>&1; then
+    echo "ci/setup.sh: installing qemu-system-arm" >&2
+    SUDO=""
+    if [ "$(id -u)" != 0 ]; then SUDO="sudo"; fi
+    $SUDO apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq qemu-system-arm >/dev/null
+fi

@@ -1,0 +1,74 @@
+//! `friq train`: construct a rule base and report it.
+
+use super::{write_file, ProfileArgs};
+use clap::Args;
+use friq_host::error::HostError;
+use friq_host::train::{train, EpisodeRow, TrainOptions};
+use friq_host::tsv;
+use std::io::Write;
+use std::path::PathBuf;
+
+/// Arguments of `friq train`.
+#[derive(Args, Debug, Default)]
+pub struct TrainArgs {
+    #[command(flatten)]
+    pub profile: ProfileArgs,
+    /// Seed of the random number generator (only ε-greedy draws from it).
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Write the per-episode log (TSV: episode, steps, total_reward, rules).
+    #[arg(long, value_name = "FILE")]
+    episodes_out: Option<PathBuf>,
+    /// Write the final rule base (TSV: antecedents, q, origin; shortest round-trip floats).
+    #[arg(long, value_name = "FILE")]
+    rules_out: Option<PathBuf>,
+    /// Print only the summary line.
+    #[arg(long, short)]
+    quiet: bool,
+}
+
+/// `friq train`.
+pub fn run(args: &TrainArgs) -> Result<(), HostError> {
+    let profile = args.profile.load()?;
+    let options = TrainOptions {
+        seed: args.seed,
+        ..TrainOptions::default()
+    };
+    let stdout = std::io::stdout();
+    let quiet = args.quiet;
+    let mut progress = |row: &EpisodeRow| {
+        if !quiet {
+            let mut out = stdout.lock();
+            let _ = writeln!(
+                out,
+                "episode {:>4}  steps {:>5}  reward {:>12.3}  rules {:>6}{}{}",
+                row.episode,
+                row.steps,
+                row.total_reward,
+                row.rules,
+                if row.success { "  goal" } else { "" },
+                if row.converged { "  converged" } else { "" },
+            );
+        }
+    };
+    let run = train(&profile, &options, &mut progress, None)?;
+    if let Some(path) = &args.episodes_out {
+        write_file(path, &tsv::episodes(&run.episodes))?;
+    }
+    if let Some(path) = &args.rules_out {
+        let mut names: Vec<String> = profile.state.iter().map(|s| s.name.clone()).collect();
+        names.push("action".into());
+        write_file(path, &tsv::rules(&names, &run.rules))?;
+    }
+    let last_steps = run.outcome.last.map_or(0, |l| l.steps);
+    println!(
+        "summary: episodes={} steps={} rules={} last_steps={} wall_ms={:.3}",
+        run.outcome.episodes,
+        run.outcome.steps,
+        run.rules.len(),
+        last_steps,
+        run.wall.as_secs_f64() * 1e3
+    );
+    Ok(())
+}
+
