@@ -47,10 +47,7 @@ impl HostError {
 
     /// Converts a TOML error, with its position in `text`.
     pub fn from_toml(file: &str, text: &str, e: &toml::de::Error) -> Self {
-        let (line, col) = e
-            .span()
-            .map(|s| line_col(text, s.start))
-            .unwrap_or((1, 1));
+        let (line, col) = e.span().map(|s| line_col(text, s.start)).unwrap_or((1, 1));
         HostError::Config {
             file: file.to_string(),
             line,
@@ -116,11 +113,8 @@ pub fn locate_key(text: &str, path: &str) -> Option<(usize, usize)> {
         },
         _ => return None,
     };
-    let (key_name, key_index) = match key.split_once('[') {
-        Some((k, _)) => (k, true),
-        None => (key, false),
-    };
-    let _ = key_index;
+    // `grid[3]` locates the `grid` key.
+    let key_name = key.split_once('[').map_or(key, |(k, _)| k);
     let mut current: Option<(String, usize)> = None;
     let mut counts: std::collections::HashMap<String, usize> = std::collections::HashMap::new();
     let mut header_line = None;
@@ -155,7 +149,10 @@ pub fn locate_key(text: &str, path: &str) -> Option<(usize, usize)> {
                 header_line = Some((n + 1, indent + 1));
             }
         }
-        if table.is_none() && key_name == current.as_ref().map(|c| c.0.as_str()).unwrap_or("") && header_line.is_none() {
+        if table.is_none()
+            && key_name == current.as_ref().map(|c| c.0.as_str()).unwrap_or("")
+            && header_line.is_none()
+        {
             header_line = Some((n + 1, indent + 1));
         }
     }
@@ -166,7 +163,8 @@ pub fn locate_key(text: &str, path: &str) -> Option<(usize, usize)> {
 mod tests {
     use super::*;
 
-    const TEXT: &str = "name = \"x\"\n[learning]\nalpha = 0.5\n[[state]]\ngrid = [1]\n[[state]]\n  grid = [2]\n";
+    const TEXT: &str =
+        "name = \"x\"\n[learning]\nalpha = 0.5\n[[state]]\ngrid = [1]\n[[state]]\n  grid = [2]\n";
 
     #[test]
     fn keys_are_located() {
