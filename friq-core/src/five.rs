@@ -1,11 +1,19 @@
 //! Fuzzy Rule Interpolation in Vague Environment: scaled distances, Shepard conclusion, weights,
 //! exact hits and the greedy action (paper eq. (2), (3), (7); spec §4.6–4.9).
+//!
+//! Every sum runs in the reference's order (dimensions in order from zero; rules in rule order),
+//! so the `f64` results are bit-identical to FRIRL-C's. The loops are split in two phases per
+//! block of rules: the weights (squares, square roots, powers and divisions, independent per
+//! rule, so the compiler vectorizes them), then the sequential sums.
 
 use crate::error::{Error, Result};
-use crate::rulebase::RuleBase;
+use crate::rulebase::{cell_key, RuleBase};
 use crate::scalar::Scalar;
-use crate::space::{Located, Space};
+use crate::space::{Located, PowerMode, Space};
 use heapless::Vec;
+
+/// Rules per block of the two-phase loops.
+const BLOCK: usize = 64;
 
 /// The result of a FIVE conclusion.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -25,47 +33,119 @@ pub enum Weighting {
     Spread,
 }
 
-/// Euclidean distance in VE units between a located query and a rule's cached VE values, summed
-/// in dimension order from zero (the reference's order; the result's bits depend on it).
+/// Euclidean distance in VE units between two located points, summed in dimension order from
+/// zero (the reference's order; the result's bits depend on it).
 #[inline(always)]
-pub(crate) fn distance<S: Scalar, const D: usize>(rule_ve: &[S; D], query_ve: &[S; D]) -> S {
+pub(crate) fn distance<S: Scalar, const D: usize>(a: &[S; D], b: &[S; D]) -> S {
     let mut s = S::ZERO;
-    for (&r, &q) in rule_ve.iter().zip(query_ve.iter()) {
-        let d = r - q;
+    for (&x, &y) in a.iter().zip(b.iter()) {
+        let d = x - y;
         s = s + d * d;
     }
     s.sqrt()
 }
 
+/// Calls `$body` with `$w` bound to a weight function `d ↦ 1/d^λ` specialised for the common
+/// powers, so the inner loops see a constant power (no loop, no branch per rule).
+macro_rules! with_weight {
+    ($shepard:expr, |$w:ident| $body:expr) => {{
+        let shepard = $shepard;
+        match (shepard.mode, shepard.power) {
+            (PowerMode::Multiplied, 3) => {
+                let $w = |d: S| S::ONE / (d * d * d);
+                $body
+            }
+            (PowerMode::Multiplied, 5) => {
+                let $w = |d: S| S::ONE / ((((d * d) * d) * d) * d);
+                $body
+            }
+            (PowerMode::Multiplied, 2) => {
+                let $w = |d: S| S::ONE / (d * d);
+                $body
+            }
+            (PowerMode::Multiplied, p) => {
+                let $w = move |d: S| S::ONE / d.powi_chain(p);
+                $body
+            }
+            (PowerMode::Exact, p) => {
+                let $w = move |d: S| S::ONE / d.powi_exact(p);
+                $body
+            }
+        }
+    }};
+}
+
+/// Phase one for rules `start .. start + out.len()`: the squared state-and-action distance of
+/// every rule of the block to `query` over the first `dims` antecedents, summed in dimension
+/// order.
+#[inline(always)]
+fn block_sum_of_squares<S: Scalar, const D: usize>(
+    columns: &[&[S]; D],
+    query: &[S; D],
+    dims: usize,
+    start: usize,
+    out: &mut [S],
+) {
+    for s in out.iter_mut() {
+        *s = S::ZERO;
+    }
+    let len = out.len();
+    for (column, &q) in columns.iter().zip(query.iter()).take(dims) {
+        let column = column.get(start..start + len).unwrap_or(&[]);
+        for (s, &v) in out.iter_mut().zip(column) {
+            let d = v - q;
+            *s = *s + d * d;
+        }
+    }
+}
+
 /// Shepard interpolation over all rules: `Σ w_r q_r / Σ w_r` with `w_r = 1 / d_r^λ`.
 ///
-/// Callers have already ruled out an exact hit via the cell index; a zero distance can still
-/// arise if two universe points share a VE value in a low-precision type, and is then treated as
-/// a hit on the first such rule, as the reference's scan would.
+/// Callers have ruled out an exact hit via the cell index; a zero distance can still arise if two
+/// universe points share a VE value in a low-precision type, and is then treated as a hit on the
+/// first such rule, as the reference's scan would.
 fn shepard<S: Scalar, const D: usize, const N: usize, const P: usize>(
     space: &Space<S, D, P>,
     rules: &RuleBase<S, D, N>,
     query_ve: &[S; D],
 ) -> Conclusion<S> {
+    let columns = rules.ve_columns();
+    let q = rules.q();
+    let n = rules.len();
     let mut num = S::ZERO;
     let mut den = S::ZERO;
-    let mut zero_at = None;
-    for (r, (ve, &q)) in rules.ve().iter().zip(rules.q()).enumerate() {
-        let d = distance(ve, query_ve);
-        if d == S::ZERO {
-            zero_at = Some(r);
-            break;
-        }
-        let w = space.weight(d);
-        num = num + w * q;
-        den = den + w;
-    }
-    if let Some(r) = zero_at {
-        let value = rules.q().get(r).copied().unwrap_or(S::ZERO);
-        return Conclusion {
-            value,
-            hit: Some(r),
+    let mut block = [S::ZERO; BLOCK];
+    let mut start = 0;
+    while start < n {
+        let len = (n - start).min(BLOCK);
+        let (w, qs) = match (block.get_mut(..len), q.get(start..start + len)) {
+            (Some(w), Some(qs)) => (w, qs),
+            _ => break,
         };
+        block_sum_of_squares(&columns, query_ve, D, start, w);
+        let mut zero = false;
+        with_weight!(space.shepard(), |weight| {
+            for x in w.iter_mut() {
+                let d = x.sqrt();
+                zero |= d == S::ZERO;
+                *x = weight(d);
+            }
+        });
+        if zero {
+            let r = w
+                .iter()
+                .position(|x| !x.is_finite())
+                .map_or(start, |i| start + i);
+            return Conclusion {
+                value: q.get(r).copied().unwrap_or(S::ZERO),
+                hit: Some(r),
+            };
+        }
+        for (&wi, &qi) in w.iter().zip(qs) {
+            num = num + wi * qi;
+            den = den + wi;
+        }
+        start += len;
     }
     Conclusion {
         value: num / den,
@@ -75,6 +155,10 @@ fn shepard<S: Scalar, const D: usize, const N: usize, const P: usize>(
 
 /// FIVE conclusion `Q(x)` at a full antecedent vector `x` (states then action value): the first
 /// exactly hit rule's consequent, otherwise Shepard interpolation over every rule (eq. (2)).
+///
+/// Edge cases: an exact hit (every antecedent on the same universe point as a rule) returns that
+/// rule's `q` exactly, the first such rule in rule order; a Shepard power of 0 gives the mean of
+/// all consequents; values on a universe's border are ordinary values.
 ///
 /// # Errors
 /// [`Error::EmptyRuleBase`]; otherwise as [`Space::locate`] (NaN/∞ → `NotFinite`, outside a
@@ -135,32 +219,139 @@ pub fn weights<S: Scalar, const D: usize, const N: usize, const P: usize>(
     if let Some(h) = rules.exact(&located.index) {
         return Ok(Weighting::Hit(h));
     }
+    let n = rules.len();
+    let out = out.get_mut(..n).unwrap_or(&mut []);
+    let columns = rules.ve_columns();
     let mut den = S::ZERO;
-    for (ve, slot) in rules.ve().iter().zip(out.iter_mut()) {
-        let d = distance(ve, &located.ve);
-        if d == S::ZERO {
+    let mut start = 0;
+    for w in out.chunks_mut(BLOCK) {
+        block_sum_of_squares(&columns, &located.ve, D, start, w);
+        let mut zero = false;
+        with_weight!(space.shepard(), |weight| {
+            for x in w.iter_mut() {
+                let d = x.sqrt();
+                zero |= d == S::ZERO;
+                *x = weight(d);
+            }
+        });
+        if zero {
             // See `shepard`: only reachable in low-precision types.
-            return Ok(Weighting::Hit(rule_at_zero(rules, &located.ve)));
+            let r = w
+                .iter()
+                .position(|x| !x.is_finite())
+                .map_or(start, |i| start + i);
+            return Ok(Weighting::Hit(r));
         }
-        let w = space.weight(d);
-        *slot = w;
-        den = den + w;
+        for &wi in w.iter() {
+            den = den + wi;
+        }
+        start += w.len();
     }
-    for slot in out.iter_mut().take(rules.len()) {
+    for slot in out.iter_mut() {
         *slot = *slot / den;
     }
     Ok(Weighting::Spread)
 }
 
-fn rule_at_zero<S: Scalar, const D: usize, const N: usize>(
-    rules: &RuleBase<S, D, N>,
-    query_ve: &[S; D],
-) -> usize {
-    rules
-        .ve()
-        .iter()
-        .position(|ve| distance(ve, query_ve) == S::ZERO)
-        .unwrap_or(0)
+/// Memoised Shepard weights per state cell, for hosts that evaluate the same states again and
+/// again (the greedy action of a training run). Weights depend only on the rules' and the query's
+/// universe points, and rules are only ever appended (their antecedents never change) until the
+/// rule base's [`RuleBase::epoch`] changes, so a cache extends each entry as rules are added and
+/// never recomputes one. The results are bit-identical to the uncached computation.
+pub trait WeightCache<S> {
+    /// Makes the entry of state cell `key` cover rules `0..n` for all `actions`, computing the
+    /// missing rules with `fill(r, out)` (rule `r`'s weight for every action into `out`, of length
+    /// `actions`). Returns a handle for [`WeightCache::column`], or `None` when nothing is cached
+    /// (the caller then computes directly).
+    fn prepare(
+        &mut self,
+        key: u128,
+        epoch: u64,
+        n: usize,
+        actions: usize,
+        fill: &mut dyn FnMut(usize, &mut [S]),
+    ) -> Option<usize>;
+
+    /// The weights of action `action` for rules `0..n` in rule order, and their sequential sum
+    /// (from zero, in rule order), of a prepared entry.
+    fn column(&self, handle: usize, action: usize) -> Option<(&[S], S)>;
+}
+
+/// A [`WeightCache`] that keeps nothing (the default; what a device uses).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct NoCache;
+
+impl<S> WeightCache<S> for NoCache {
+    #[inline(always)]
+    fn prepare(
+        &mut self,
+        _key: u128,
+        _epoch: u64,
+        _n: usize,
+        _actions: usize,
+        _fill: &mut dyn FnMut(usize, &mut [S]),
+    ) -> Option<usize> {
+        None
+    }
+
+    #[inline(always)]
+    fn column(&self, _handle: usize, _action: usize) -> Option<(&[S], S)> {
+        None
+    }
+}
+
+/// `Σ_r w_j[r]·q[r]` for up to four weight columns at once, each sum sequential in rule order;
+/// the four independent chains keep the adder busy.
+#[inline(always)]
+fn weighted_sums<S: Scalar>(columns: &[&[S]], q: &[S], out: &mut [S]) {
+    let n = q.len();
+    match columns {
+        [a] => {
+            let (a, mut s0) = (a.get(..n).unwrap_or(&[]), S::ZERO);
+            for (&w, &q) in a.iter().zip(q) {
+                s0 = s0 + w * q;
+            }
+            if let [o0, ..] = out {
+                *o0 = s0;
+            }
+        }
+        [a, b] => {
+            let (a, b) = (a.get(..n).unwrap_or(&[]), b.get(..n).unwrap_or(&[]));
+            let (mut s0, mut s1) = (S::ZERO, S::ZERO);
+            for ((&wa, &wb), &q) in a.iter().zip(b).zip(q) {
+                s0 = s0 + wa * q;
+                s1 = s1 + wb * q;
+            }
+            if let [o0, o1, ..] = out {
+                (*o0, *o1) = (s0, s1);
+            }
+        }
+        [a, b, c] => {
+            let (a, b, c) = (
+                a.get(..n).unwrap_or(&[]),
+                b.get(..n).unwrap_or(&[]),
+                c.get(..n).unwrap_or(&[]),
+            );
+            let (mut s0, mut s1, mut s2) = (S::ZERO, S::ZERO, S::ZERO);
+            for (((&wa, &wb), &wc), &q) in a.iter().zip(b).zip(c).zip(q) {
+                s0 = s0 + wa * q;
+                s1 = s1 + wb * q;
+                s2 = s2 + wc * q;
+            }
+            if let [o0, o1, o2, ..] = out {
+                (*o0, *o1, *o2) = (s0, s1, s2);
+            }
+        }
+        _ => {
+            for (column, o) in columns.iter().zip(out.iter_mut()) {
+                let mut acc = S::ZERO;
+                for (&w, &q) in column.iter().zip(q) {
+                    acc = acc + w * q;
+                }
+                *o = acc;
+            }
+        }
+    }
 }
 
 /// The greedy choice at a state.
@@ -185,6 +376,26 @@ pub fn action_values<S: Scalar, const D: usize, const N: usize, const P: usize>(
     rules: &RuleBase<S, D, N>,
     state: &[S],
     out: &mut [S],
+) -> Result<()> {
+    action_values_cached(space, rules, state, out, &mut NoCache)
+}
+
+/// [`action_values`] with memoised weights (see [`WeightCache`]); same results, bit for bit.
+///
+/// # Errors
+/// As [`action_values`].
+pub fn action_values_cached<
+    S: Scalar,
+    C: WeightCache<S>,
+    const D: usize,
+    const N: usize,
+    const P: usize,
+>(
+    space: &Space<S, D, P>,
+    rules: &RuleBase<S, D, N>,
+    state: &[S],
+    out: &mut [S],
+    cache: &mut C,
 ) -> Result<()> {
     let n_actions = space.actions().len();
     if out.len() < n_actions {
@@ -218,6 +429,83 @@ pub fn action_values<S: Scalar, const D: usize, const N: usize, const P: usize>(
     if pending.is_empty() {
         return Ok(());
     }
+    if let Some(i) = located.index.get_mut(action_slot) {
+        *i = 0;
+    }
+    let columns = rules.ve_columns();
+    let action_column = columns.get(action_slot).copied().unwrap_or(&[]);
+    let action_ve = space.action_ves();
+    let n = rules.len();
+    let key = cell_key(&located.index);
+    let shepard_cfg = space.shepard();
+    let mut fill = |r: usize, w: &mut [S]| {
+        let mut ss = S::ZERO;
+        for (column, &qv) in columns.iter().zip(located.ve.iter()).take(action_slot) {
+            let d = column.get(r).copied().unwrap_or(S::ZERO) - qv;
+            ss = ss + d * d;
+        }
+        let rule_action = action_column.get(r).copied().unwrap_or(S::ZERO);
+        with_weight!(shepard_cfg, |weight| {
+            for (x, &va) in w.iter_mut().zip(action_ve.iter()) {
+                let da = va - rule_action;
+                *x = weight((ss + da * da).sqrt());
+            }
+        });
+    };
+    if let Some(handle) = cache.prepare(key, rules.epoch(), n, n_actions, &mut fill) {
+        if cached_pending(cache, handle, rules.q(), &pending, out) {
+            return Ok(());
+        }
+    }
+    uncached_pending(space, rules, &located, &pending, out);
+    Ok(())
+}
+
+/// The pending actions' values from memoised weights, in groups of up to three. `false` if an
+/// entry is missing or unusable (a zero distance gave an infinite weight), so the caller computes
+/// directly.
+fn cached_pending<S: Scalar, C: WeightCache<S>>(
+    cache: &C,
+    handle: usize,
+    q: &[S],
+    pending: &[u16],
+    out: &mut [S],
+) -> bool {
+    for group in pending.chunks(3) {
+        let mut columns: [&[S]; 3] = [&[]; 3];
+        let mut dens = [S::ZERO; 3];
+        for ((c, d), &a) in columns.iter_mut().zip(dens.iter_mut()).zip(group) {
+            match cache.column(handle, usize::from(a)) {
+                Some((w, den)) if w.len() >= q.len() && den.is_finite() => (*c, *d) = (w, den),
+                _ => return false,
+            }
+        }
+        let mut sums = [S::ZERO; 3];
+        weighted_sums(columns.get(..group.len()).unwrap_or(&[]), q, &mut sums);
+        for ((&a, &num), &den) in group.iter().zip(sums.iter()).zip(dens.iter()) {
+            if let Some(o) = out.get_mut(usize::from(a)) {
+                *o = num / den;
+            }
+        }
+    }
+    true
+}
+
+/// The direct one-pass computation of the pending actions' values.
+#[inline(never)]
+fn uncached_pending<S: Scalar, const D: usize, const N: usize, const P: usize>(
+    space: &Space<S, D, P>,
+    rules: &RuleBase<S, D, N>,
+    located: &Located<S, D>,
+    pending: &[u16],
+    out: &mut [S],
+) {
+    let action_slot = D - 1;
+    let columns = rules.ve_columns();
+    let action_column = columns.get(action_slot).copied().unwrap_or(&[]);
+    let action_ve = space.action_ves();
+    let q = rules.q();
+    let n = rules.len();
     // heapless vectors sized to the pending actions: no zeroing of the whole capacity.
     let mut num: Vec<S, P> = Vec::new();
     let mut den: Vec<S, P> = Vec::new();
@@ -225,60 +513,61 @@ pub fn action_values<S: Scalar, const D: usize, const N: usize, const P: usize>(
         let _ = num.push(S::ZERO);
         let _ = den.push(S::ZERO);
     }
-    let action_ve = space.action_ves();
-    let mut zero_hit: Option<(usize, usize)> = None;
-    'rules: for (r, (ve, &q)) in rules.ve().iter().zip(rules.q()).enumerate() {
-        let mut ss = S::ZERO;
-        for (&rv, &qv) in ve.iter().zip(located.ve.iter()).take(action_slot) {
-            let d = rv - qv;
-            ss = ss + d * d;
-        }
-        let rule_action_ve = ve.get(action_slot).copied().unwrap_or(S::ZERO);
-        for (slot, &a) in pending.iter().enumerate() {
+    let mut ss = [S::ZERO; BLOCK];
+    let mut w = [S::ZERO; BLOCK];
+    let mut zero = false;
+    let mut start = 0;
+    'blocks: while start < n {
+        let len = (n - start).min(BLOCK);
+        let (ss, w, qs, ra) = match (
+            ss.get_mut(..len),
+            w.get_mut(..len),
+            q.get(start..start + len),
+            action_column.get(start..start + len),
+        ) {
+            (Some(ss), Some(w), Some(qs), Some(ra)) => (ss, w, qs, ra),
+            _ => break,
+        };
+        block_sum_of_squares(&columns, &located.ve, action_slot, start, ss);
+        for ((acc_n, acc_d), &a) in num.iter_mut().zip(den.iter_mut()).zip(pending.iter()) {
             let va = action_ve.get(usize::from(a)).copied().unwrap_or(S::ZERO);
-            let da = va - rule_action_ve;
-            let d = (ss + da * da).sqrt();
-            if d == S::ZERO {
-                zero_hit = Some((slot, r));
-                break 'rules;
+            with_weight!(space.shepard(), |weight| {
+                for ((x, &s), &r) in w.iter_mut().zip(ss.iter()).zip(ra.iter()) {
+                    let da = va - r;
+                    let d = (s + da * da).sqrt();
+                    zero |= d == S::ZERO;
+                    *x = weight(d);
+                }
+            });
+            if zero {
+                break 'blocks;
             }
-            let w = space.weight(d);
-            if let (Some(n), Some(m)) = (num.get_mut(slot), den.get_mut(slot)) {
-                *n = *n + w * q;
-                *m = *m + w;
+            for (&wi, &qi) in w.iter().zip(qs.iter()) {
+                *acc_n = *acc_n + wi * qi;
+                *acc_d = *acc_d + wi;
             }
         }
+        start += len;
     }
-    if zero_hit.is_some() {
-        // Only reachable when two universe points share a VE value (low-precision types): fall
-        // back to one conclusion per pending action, which handles it.
-        for &a in pending.iter() {
-            let mut full = located;
-            if let Some(i) = full.index.get_mut(action_slot) {
-                *i = space
-                    .action_indices()
-                    .get(usize::from(a))
-                    .copied()
-                    .unwrap_or(0);
-            }
+    if zero {
+        // Only reachable when two universe points share a VE value (low-precision types): one
+        // conclusion per pending action handles it.
+        for &a in pending {
+            let mut full = *located;
             if let Some(v) = full.ve.get_mut(action_slot) {
                 *v = action_ve.get(usize::from(a)).copied().unwrap_or(S::ZERO);
             }
-            let c = shepard(space, rules, &full.ve);
             if let Some(slot) = out.get_mut(usize::from(a)) {
-                *slot = c.value;
+                *slot = shepard(space, rules, &full.ve).value;
             }
         }
-        return Ok(());
+        return;
     }
-    for (slot, &a) in pending.iter().enumerate() {
-        if let (Some(o), Some(&n), Some(&m)) =
-            (out.get_mut(usize::from(a)), num.get(slot), den.get(slot))
-        {
-            *o = n / m;
+    for ((&acc_n, &acc_d), &a) in num.iter().zip(den.iter()).zip(pending.iter()) {
+        if let Some(o) = out.get_mut(usize::from(a)) {
+            *o = acc_n / acc_d;
         }
     }
-    Ok(())
 }
 
 /// The greedy action at state `s` (paper eq. (7)): argmax over the action set of `Q(s, a)`, ties
@@ -291,11 +580,30 @@ pub fn best_action<S: Scalar, const D: usize, const N: usize, const P: usize>(
     rules: &RuleBase<S, D, N>,
     state: &[S],
 ) -> Result<Greedy<S>> {
+    best_action_cached(space, rules, state, &mut NoCache)
+}
+
+/// [`best_action`] with memoised weights (see [`WeightCache`]).
+///
+/// # Errors
+/// As [`action_values`].
+pub fn best_action_cached<
+    S: Scalar,
+    C: WeightCache<S>,
+    const D: usize,
+    const N: usize,
+    const P: usize,
+>(
+    space: &Space<S, D, P>,
+    rules: &RuleBase<S, D, N>,
+    state: &[S],
+    cache: &mut C,
+) -> Result<Greedy<S>> {
     let mut values: Vec<S, P> = Vec::new();
     for _ in 0..space.actions().len() {
         let _ = values.push(S::ZERO);
     }
-    action_values(space, rules, state, &mut values)?;
+    action_values_cached(space, rules, state, &mut values, cache)?;
     Ok(argmax(&values))
 }
 

@@ -400,14 +400,16 @@ impl<S: Scalar, const D: usize, const P: usize> Learner<S, D, P> {
         // Two passes instead of a weight buffer: the normaliser over all rules (the excluded one
         // included), then each rule's weight again, bit-identical, to update in place.
         let mut den = S::ZERO;
-        for ve in rules.ve() {
-            den = den + space.weight(distance(ve, &here.ve));
+        for r in 0..n {
+            if let Some(ve) = rules.ve_of(r) {
+                den = den + space.weight(distance(&ve, &here.ve));
+            }
         }
         let threshold = self.config.weight_threshold;
         let mut updated = 0;
         for r in 0..limit {
-            let w = match rules.ve().get(r) {
-                Some(ve) => space.weight(distance(ve, &here.ve)) / den,
+            let w = match rules.ve_of(r) {
+                Some(ve) => space.weight(distance(&ve, &here.ve)) / den,
                 None => break,
             };
             if w > threshold {

@@ -1,7 +1,7 @@
 //! Action selection: greedy (eq. (7)) and ε-greedy with an injected random number generator.
 
 use crate::error::{Error, Result};
-use crate::five::{best_action, conclusion};
+use crate::five::{best_action_cached, conclusion, NoCache, WeightCache};
 use crate::rulebase::RuleBase;
 use crate::scalar::Scalar;
 use crate::space::Space;
@@ -57,13 +57,35 @@ fn unit_interval<R: RngCore>(rng: &mut R) -> f64 {
 /// Chooses an action at `state` (the `D − 1` state antecedents).
 ///
 /// # Errors
-/// As [`best_action`] and [`conclusion`].
+/// As [`crate::five::best_action`] and [`conclusion`].
 pub fn choose<S: Scalar, R: RngCore, const D: usize, const N: usize, const P: usize>(
     policy: &Policy,
     space: &Space<S, D, P>,
     rules: &RuleBase<S, D, N>,
     state: &[S],
     rng: &mut R,
+) -> Result<Choice<S>> {
+    choose_cached(policy, space, rules, state, rng, &mut NoCache)
+}
+
+/// [`choose`] with memoised Shepard weights (see [`WeightCache`]); the same choices, bit for bit.
+///
+/// # Errors
+/// As [`choose`].
+pub fn choose_cached<
+    S: Scalar,
+    R: RngCore,
+    C: WeightCache<S>,
+    const D: usize,
+    const N: usize,
+    const P: usize,
+>(
+    policy: &Policy,
+    space: &Space<S, D, P>,
+    rules: &RuleBase<S, D, N>,
+    state: &[S],
+    rng: &mut R,
+    cache: &mut C,
 ) -> Result<Choice<S>> {
     if let Policy::EpsilonGreedy { epsilon } = *policy {
         if epsilon > 0.0 && unit_interval(rng) < epsilon {
@@ -86,7 +108,7 @@ pub fn choose<S: Scalar, R: RngCore, const D: usize, const N: usize, const P: us
             });
         }
     }
-    let g = best_action(space, rules, state)?;
+    let g = best_action_cached(space, rules, state, cache)?;
     Ok(Choice {
         action: g.action,
         value: g.value,

@@ -64,8 +64,11 @@ pub struct RuleBase<S, const D: usize, const N: usize> {
     q: Vec<S, N>,
     provenance: Vec<Provenance, N>,
     index: Vec<[u16; D], N>,
-    ve: Vec<[S; D], N>,
+    // Structure of arrays: one column of cached VE values per antecedent, so the interpolation
+    // loops read contiguous memory and vectorize.
+    ve: [Vec<S, N>; D],
     cells: CellIndex<N>,
+    epoch: u64,
 }
 
 impl<S: Scalar, const D: usize, const N: usize> Default for RuleBase<S, D, N> {
@@ -85,8 +88,9 @@ impl<S: Scalar, const D: usize, const N: usize> RuleBase<S, D, N> {
             q: Vec::new(),
             provenance: Vec::new(),
             index: Vec::new(),
-            ve: Vec::new(),
+            ve: [const { Vec::new() }; D],
             cells: IndexMap::new(),
+            epoch: 0,
         }
     }
 
@@ -113,8 +117,18 @@ impl<S: Scalar, const D: usize, const N: usize> RuleBase<S, D, N> {
         self.q.clear();
         self.provenance.clear();
         self.index.clear();
-        self.ve.clear();
+        for column in &mut self.ve {
+            column.clear();
+        }
         self.cells.clear();
+        self.epoch += 1;
+    }
+
+    /// Changes whenever rules are removed (rules are otherwise only appended and their
+    /// antecedents never change), so that memoised per-rule weights know when to start over.
+    #[inline]
+    pub fn epoch(&self) -> u64 {
+        self.epoch
     }
 
     /// Appends a rule at the end of the rule order, caching its universe indices and VE values.
@@ -153,7 +167,9 @@ impl<S: Scalar, const D: usize, const N: usize> RuleBase<S, D, N> {
         self.q.push(rule.q).map_err(|_| full)?;
         self.provenance.push(rule.provenance).map_err(|_| full)?;
         self.index.push(located.index).map_err(|_| full)?;
-        self.ve.push(located.ve).map_err(|_| full)?;
+        for (column, &v) in self.ve.iter_mut().zip(located.ve.iter()) {
+            column.push(v).map_err(|_| full)?;
+        }
         Ok(id)
     }
 
@@ -197,10 +213,25 @@ impl<S: Scalar, const D: usize, const N: usize> RuleBase<S, D, N> {
         &mut self.q
     }
 
-    /// Cached VE values of every rule's antecedents.
+    /// Cached VE values of antecedent `k` of every rule, in rule order (empty for `k ≥ D`).
     #[inline]
-    pub fn ve(&self) -> &[[S; D]] {
-        &self.ve
+    pub fn ve_column(&self, k: usize) -> &[S] {
+        self.ve.get(k).map_or(&[], |c| c.as_slice())
+    }
+
+    /// The cached VE columns, one per antecedent.
+    #[inline]
+    pub fn ve_columns(&self) -> [&[S]; D] {
+        core::array::from_fn(|k| self.ve_column(k))
+    }
+
+    /// Cached VE values of rule `i`'s antecedents.
+    pub fn ve_of(&self, i: usize) -> Option<[S; D]> {
+        let mut out = [S::ZERO; D];
+        for (o, column) in out.iter_mut().zip(self.ve.iter()) {
+            *o = *column.get(i)?;
+        }
+        Some(out)
     }
 
     /// Cached universe indices of every rule's antecedents.

@@ -4,17 +4,19 @@
 
 use crate::env::{Environment, Quantizer};
 use crate::error::{Error, Result};
+use crate::five::{NoCache, WeightCache};
 use crate::learner::{Learner, Update};
-use crate::policy::{choose, Policy};
+use crate::policy::{choose_cached, Policy};
 use crate::rulebase::RuleBase;
 use crate::scalar::Scalar;
 use crate::space::Space;
 use heapless::Vec;
 use rand_core::RngCore;
 
-/// Everything that learns: the space, the rule base, the learner and the policy.
+/// Everything that learns: the space, the rule base, the learner, the policy, and (on hosts) a
+/// cache of Shepard weights for the greedy action.
 #[derive(Clone)]
-pub struct Agent<S, const D: usize, const N: usize, const P: usize> {
+pub struct Agent<S, const D: usize, const N: usize, const P: usize, C = NoCache> {
     /// Antecedent universes, actions and Shepard weighting.
     pub space: Space<S, D, P>,
     /// The Q-function rule base.
@@ -23,6 +25,8 @@ pub struct Agent<S, const D: usize, const N: usize, const P: usize> {
     pub learner: Learner<S, D, P>,
     /// Action selection.
     pub policy: Policy,
+    /// Memoised weights of the greedy action ([`NoCache`] keeps none).
+    pub cache: C,
 }
 
 /// One learning step, as seen by an [`Observer`].
@@ -73,8 +77,8 @@ pub struct EpisodeResult {
 /// # Errors
 /// Any error of the plant, the quantizer, the policy or the learner; the episode stops there.
 #[allow(clippy::too_many_arguments)]
-pub fn run_episode<S, E, Q, R, O, const D: usize, const N: usize, const P: usize>(
-    agent: &mut Agent<S, D, N, P>,
+pub fn run_episode<S, E, Q, R, O, C, const D: usize, const N: usize, const P: usize>(
+    agent: &mut Agent<S, D, N, P, C>,
     env: &mut E,
     quantizer: &Q,
     start: &[f64],
@@ -89,6 +93,7 @@ where
     Q: Quantizer,
     R: RngCore,
     O: Observer<S, D>,
+    C: WeightCache<S>,
 {
     let k = D - 1;
     if start.len() != k || env.state_dims() != k {
@@ -102,7 +107,14 @@ where
     for (p, &s) in prev.iter_mut().zip(start) {
         *p = S::from_f64(s);
     }
-    let first = choose(&agent.policy, &agent.space, &agent.rules, &prev[..k], rng)?;
+    let first = choose_cached(
+        &agent.policy,
+        &agent.space,
+        &agent.rules,
+        &prev[..k],
+        rng,
+        &mut agent.cache,
+    )?;
     if let Some(a) = prev.last_mut() {
         *a = agent.space.action(first.action)?;
     }
@@ -123,7 +135,14 @@ where
         for (n, &q) in next.iter_mut().zip(quantized.iter()) {
             *n = S::from_f64(q);
         }
-        let choice = choose(&agent.policy, &agent.space, &agent.rules, &next[..k], rng)?;
+        let choice = choose_cached(
+            &agent.policy,
+            &agent.space,
+            &agent.rules,
+            &next[..k],
+            rng,
+            &mut agent.cache,
+        )?;
         if let Some(a) = next.last_mut() {
             *a = agent.space.action(choice.action)?;
         }
@@ -220,8 +239,8 @@ pub struct ConstructOutcome {
 /// # Errors
 /// As [`run_episode`].
 #[allow(clippy::too_many_arguments)]
-pub fn construct<S, E, Q, R, O, F, const D: usize, const N: usize, const P: usize>(
-    agent: &mut Agent<S, D, N, P>,
+pub fn construct<S, E, Q, R, O, F, C, const D: usize, const N: usize, const P: usize>(
+    agent: &mut Agent<S, D, N, P, C>,
     env: &mut E,
     quantizer: &Q,
     start: &[f64],
@@ -237,6 +256,7 @@ where
     R: RngCore,
     O: Observer<S, D>,
     F: FnMut(&EpisodeReport),
+    C: WeightCache<S>,
 {
     let mut outcome = ConstructOutcome {
         episodes: 0,

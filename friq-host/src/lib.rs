@@ -10,6 +10,7 @@
 //! # Ok::<(), friq_host::error::HostError>(())
 //! ```
 
+pub mod cache;
 pub mod config;
 pub mod error;
 pub mod setup;
@@ -21,9 +22,9 @@ pub const RULE_CAPACITY: usize = 16384;
 /// Universe capacity compiled into the host (cart-pole needs 1001 points).
 pub const UNIVERSE_CAPACITY: usize = 1024;
 
-/// The host's agent type for `D` antecedents.
+/// The host's agent type for `D` antecedents (with memoised greedy-action weights).
 pub type HostAgent<const D: usize> =
-    friq_core::run::Agent<f64, D, RULE_CAPACITY, UNIVERSE_CAPACITY>;
+    friq_core::run::Agent<f64, D, RULE_CAPACITY, UNIVERSE_CAPACITY, cache::StateWeightCache<f64>>;
 
 /// `sin`/`cos` of the platform C library through `std` (glibc on linux-gnu, as the C reference).
 #[derive(Clone, Copy, Debug, Default)]

@@ -176,6 +176,7 @@ pub fn agent<const D: usize>(
         rules: RuleBase::new(),
         learner,
         policy: policy(p),
+        cache: Default::default(),
     });
     for r in initial {
         agent

@@ -90,7 +90,7 @@ pub struct TrainOutcome {
 }
 
 struct DynObserver<'a, 'b> {
-    f: &'a mut dyn FnMut(&StepInfo<'_>),
+    f: &'a mut (dyn FnMut(&StepInfo<'_>) + Send),
     weighted: Vec<usize>,
     _b: std::marker::PhantomData<&'b ()>,
 }
@@ -119,11 +119,39 @@ impl<const D: usize> Observer<f64, D> for DynObserver<'_, '_> {
 ///
 /// # Errors
 /// [`HostError::Config`] for a profile the core refuses; [`HostError::Core`] if the run fails.
+///
+/// The run happens on a thread of its own with a [`RUN_STACK`] stack: the core's fixed-capacity
+/// types are large (the 16384-rule base is about 2 MiB), and the caller's thread — a test
+/// harness's or a thread pool's — may have a small stack.
 pub fn train(
     profile: &Profile,
     options: &TrainOptions,
-    on_episode: &mut dyn FnMut(&EpisodeRow),
-    observer: Option<&mut dyn FnMut(&StepInfo<'_>)>,
+    on_episode: &mut (dyn FnMut(&EpisodeRow) + Send),
+    observer: Option<&mut (dyn FnMut(&StepInfo<'_>) + Send)>,
+) -> Result<TrainOutcome, HostError> {
+    std::thread::scope(|scope| {
+        std::thread::Builder::new()
+            .name("friq-train".into())
+            .stack_size(RUN_STACK)
+            .spawn_scoped(scope, || train_here(profile, options, on_episode, observer))
+            .map_err(|e| HostError::Usage(format!("cannot start the training thread: {e}")))?
+            .join()
+            .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
+    })
+}
+
+/// Stack of the thread a run executes on.
+pub const RUN_STACK: usize = 64 << 20;
+
+/// [`train`] on the calling thread, which needs a stack of several MiB.
+///
+/// # Errors
+/// As [`train`].
+pub fn train_here(
+    profile: &Profile,
+    options: &TrainOptions,
+    on_episode: &mut (dyn FnMut(&EpisodeRow) + Send),
+    observer: Option<&mut (dyn FnMut(&StepInfo<'_>) + Send)>,
 ) -> Result<TrainOutcome, HostError> {
     match profile.antecedents() {
         3 => train_d::<3>(profile, options, on_episode, observer),
@@ -173,8 +201,8 @@ pub fn initial_agent<const D: usize>(
 fn train_d<const D: usize>(
     profile: &Profile,
     options: &TrainOptions,
-    on_episode: &mut dyn FnMut(&EpisodeRow),
-    observer: Option<&mut dyn FnMut(&StepInfo<'_>)>,
+    on_episode: &mut (dyn FnMut(&EpisodeRow) + Send),
+    observer: Option<&mut (dyn FnMut(&StepInfo<'_>) + Send)>,
 ) -> Result<TrainOutcome, HostError> {
     let mut agent = initial_agent::<D>(profile, options)?;
     let quantizer = setup::quantizer(profile)?;
@@ -229,8 +257,8 @@ pub fn drive<E: Environment, Q: Quantizer, const D: usize>(
     agent: &mut HostAgent<D>,
     env: &mut E,
     quantizer: &Q,
-    on_episode: &mut dyn FnMut(&EpisodeRow),
-    observer: Option<&mut dyn FnMut(&StepInfo<'_>)>,
+    on_episode: &mut (dyn FnMut(&EpisodeRow) + Send),
+    observer: Option<&mut (dyn FnMut(&StepInfo<'_>) + Send)>,
 ) -> Result<TrainOutcome, HostError> {
     let config = ConstructConfig {
         max_steps: profile.run.max_steps,
