@@ -397,6 +397,22 @@ pub fn action_values_cached<
     out: &mut [S],
     cache: &mut C,
 ) -> Result<()> {
+    let located = space.locate_state(state)?;
+    action_values_located(space, rules, &located, out, cache)
+}
+
+/// [`action_values_cached`] at a state already located by [`Space::locate_state`] (its action
+/// slot is ignored).
+///
+/// # Errors
+/// [`Error::CapacityExceeded`] if `out` is shorter than the action set, [`Error::EmptyRuleBase`].
+pub fn action_values_located<S: Scalar, C: WeightCache<S>, const D: usize, const N: usize, const P: usize>(
+    space: &Space<S, D, P>,
+    rules: &RuleBase<S, D, N>,
+    state: &Located<S, D>,
+    out: &mut [S],
+    cache: &mut C,
+) -> Result<()> {
     let n_actions = space.actions().len();
     if out.len() < n_actions {
         return Err(Error::CapacityExceeded {
@@ -406,7 +422,7 @@ pub fn action_values_cached<
     if rules.is_empty() {
         return Err(Error::EmptyRuleBase);
     }
-    let mut located = space.locate_state(state)?;
+    let mut located = *state;
     let mut pending: Vec<u16, P> = Vec::new();
     let action_slot = D - 1;
     for (a, (&ai, slot)) in space
@@ -599,11 +615,25 @@ pub fn best_action_cached<
     state: &[S],
     cache: &mut C,
 ) -> Result<Greedy<S>> {
+    let located = space.locate_state(state)?;
+    best_action_located(space, rules, &located, cache)
+}
+
+/// [`best_action_cached`] at a state already located by [`Space::locate_state`].
+///
+/// # Errors
+/// As [`action_values_located`].
+pub fn best_action_located<S: Scalar, C: WeightCache<S>, const D: usize, const N: usize, const P: usize>(
+    space: &Space<S, D, P>,
+    rules: &RuleBase<S, D, N>,
+    state: &Located<S, D>,
+    cache: &mut C,
+) -> Result<Greedy<S>> {
     let mut values: Vec<S, P> = Vec::new();
     for _ in 0..space.actions().len() {
         let _ = values.push(S::ZERO);
     }
-    action_values_cached(space, rules, state, &mut values, cache)?;
+    action_values_located(space, rules, state, &mut values, cache)?;
     Ok(argmax(&values))
 }
 

@@ -305,6 +305,26 @@ impl<S: Scalar, const D: usize, const P: usize> Learner<S, D, P> {
         q_next: Option<S>,
         on_weighted: &mut impl FnMut(usize),
     ) -> Result<Update<S>> {
+        self.update_located(space, rules, prev, None, reward, next, q_next, on_weighted)
+    }
+
+    /// [`Learner::update_observed`] with `prev` already located (as the greedy choice that
+    /// picked its action located it); `None` locates it here.
+    ///
+    /// # Errors
+    /// As [`Learner::update`].
+    #[allow(clippy::too_many_arguments)]
+    pub fn update_located<const N: usize>(
+        &mut self,
+        space: &Space<S, D, P>,
+        rules: &mut RuleBase<S, D, N>,
+        prev: &[S],
+        prev_located: Option<&Located<S, D>>,
+        reward: S,
+        next: &[S],
+        q_next: Option<S>,
+        on_weighted: &mut impl FnMut(usize),
+    ) -> Result<Update<S>> {
         if !reward.is_finite() {
             return Err(Error::NotFinite {
                 dim: D as u8,
@@ -315,7 +335,10 @@ impl<S: Scalar, const D: usize, const P: usize> Learner<S, D, P> {
             Some(q) => q,
             None => conclusion_located(space, rules, &space.locate(next)?)?.value,
         };
-        let here = space.locate(prev)?;
+        let here = match prev_located {
+            Some(l) => *l,
+            None => space.locate(prev)?,
+        };
         let now = conclusion_located(space, rules, &here)?;
         let cfg = self.config;
         let dq = cfg.alpha * ((reward + cfg.gamma * q_p) - now.value);
@@ -330,8 +353,13 @@ impl<S: Scalar, const D: usize, const P: usize> Learner<S, D, P> {
             {
                 *c = grid.snap(o, k as u8)?;
             }
-            let at = space.locate(&cand)?;
-            let found = conclusion_located(space, rules, &at)?;
+            // Observations on the grid snap to themselves: then the candidate is `prev`, already
+            // located and concluded.
+            let found = if cand.as_slice() == prev {
+                now
+            } else {
+                conclusion_located(space, rules, &space.locate(&cand)?)?
+            };
             match found.hit {
                 None if rules.len() < cfg.capacity.min(N) => {
                     let id = rules.push(

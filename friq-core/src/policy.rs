@@ -1,7 +1,8 @@
 //! Action selection: greedy (eq. (7)) and ε-greedy with an injected random number generator.
 
 use crate::error::{Error, Result};
-use crate::five::{best_action_cached, conclusion, NoCache, WeightCache};
+use crate::five::{best_action_located, conclusion_located, NoCache, WeightCache};
+use crate::space::Located;
 use crate::rulebase::RuleBase;
 use crate::scalar::Scalar;
 use crate::space::Space;
@@ -87,20 +88,30 @@ pub fn choose_cached<
     rng: &mut R,
     cache: &mut C,
 ) -> Result<Choice<S>> {
+    let located = space.locate_state(state)?;
+    choose_located(policy, space, rules, &located, rng, cache)
+}
+
+/// [`choose_cached`] at a state already located by [`Space::locate_state`]; the chosen action's
+/// universe point can then be filled into the same [`Located`] for the learner.
+///
+/// # Errors
+/// As [`choose`].
+pub fn choose_located<S: Scalar, R: RngCore, C: WeightCache<S>, const D: usize, const N: usize, const P: usize>(
+    policy: &Policy,
+    space: &Space<S, D, P>,
+    rules: &RuleBase<S, D, N>,
+    state: &Located<S, D>,
+    rng: &mut R,
+    cache: &mut C,
+) -> Result<Choice<S>> {
     if let Policy::EpsilonGreedy { epsilon } = *policy {
         if epsilon > 0.0 && unit_interval(rng) < epsilon {
             let n = space.actions().len() as u64;
-            // Lemire's multiply-shift: unbiased enough for any action count below 2^32 (the bias
-            // is below n / 2^32).
+            // Lemire's multiply-shift: the bias is below n / 2^32.
             let action = ((u64::from(rng.next_u32()) * n) >> 32) as usize;
-            let mut x = [S::ZERO; D];
-            for (slot, &s) in x.iter_mut().zip(state.iter()) {
-                *slot = s;
-            }
-            if let Some(slot) = x.last_mut() {
-                *slot = space.action(action)?;
-            }
-            let c = conclusion(space, rules, &x)?;
+            let full = with_action(space, state, action)?;
+            let c = conclusion_located(space, rules, &full)?;
             return Ok(Choice {
                 action,
                 value: c.value,
@@ -108,10 +119,31 @@ pub fn choose_cached<
             });
         }
     }
-    let g = best_action_cached(space, rules, state, cache)?;
+    let g = best_action_located(space, rules, state, cache)?;
     Ok(Choice {
         action: g.action,
         value: g.value,
         explored: false,
     })
+}
+
+/// `state` with its action slot set to action `action`'s universe point.
+///
+/// # Errors
+/// [`crate::Error::NoSuchAction`].
+pub fn with_action<S: Scalar, const D: usize, const P: usize>(
+    space: &Space<S, D, P>,
+    state: &Located<S, D>,
+    action: usize,
+) -> Result<Located<S, D>> {
+    let missing = crate::Error::NoSuchAction {
+        index: action as u32,
+        count: space.actions().len() as u32,
+    };
+    let mut full = *state;
+    if let (Some(i), Some(v)) = (full.index.last_mut(), full.ve.last_mut()) {
+        *i = *space.action_indices().get(action).ok_or(missing)?;
+        *v = *space.action_ves().get(action).ok_or(missing)?;
+    }
+    Ok(full)
 }

@@ -6,7 +6,7 @@ use crate::env::{Environment, Quantizer};
 use crate::error::{Error, Result};
 use crate::five::{NoCache, WeightCache};
 use crate::learner::{Learner, Update};
-use crate::policy::{choose_cached, Policy};
+use crate::policy::{choose_located, with_action, Policy};
 use crate::rulebase::RuleBase;
 use crate::scalar::Scalar;
 use crate::space::Space;
@@ -107,17 +107,12 @@ where
     for (p, &s) in prev.iter_mut().zip(start) {
         *p = S::from_f64(s);
     }
-    let first = choose_cached(
-        &agent.policy,
-        &agent.space,
-        &agent.rules,
-        &prev[..k],
-        rng,
-        &mut agent.cache,
-    )?;
+    let here = agent.space.locate_state(&prev[..k])?;
+    let first = choose_located(&agent.policy, &agent.space, &agent.rules, &here, rng, &mut agent.cache)?;
     if let Some(a) = prev.last_mut() {
         *a = agent.space.action(first.action)?;
     }
+    let mut prev_located = with_action(&agent.space, &here, first.action)?;
     let mut total = 0.0;
     let mut steps = 0;
     let mut success = false;
@@ -135,22 +130,18 @@ where
         for (n, &q) in next.iter_mut().zip(quantized.iter()) {
             *n = S::from_f64(q);
         }
-        let choice = choose_cached(
-            &agent.policy,
-            &agent.space,
-            &agent.rules,
-            &next[..k],
-            rng,
-            &mut agent.cache,
-        )?;
+        let there = agent.space.locate_state(&next[..k])?;
+        let choice = choose_located(&agent.policy, &agent.space, &agent.rules, &there, rng, &mut agent.cache)?;
         if let Some(a) = next.last_mut() {
             *a = agent.space.action(choice.action)?;
         }
+        let next_located = with_action(&agent.space, &there, choice.action)?;
         let rules_before = agent.rules.len();
-        let update = agent.learner.update_observed(
+        let update = agent.learner.update_located(
             &agent.space,
             &mut agent.rules,
             &prev,
+            Some(&prev_located),
             S::from_f64(t.reward),
             &next,
             Some(choice.value),
@@ -170,6 +161,7 @@ where
             update: &update,
         });
         prev = next;
+        prev_located = next_located;
         if t.done {
             success = t.success;
             break;
