@@ -406,7 +406,13 @@ pub fn action_values_cached<
 ///
 /// # Errors
 /// [`Error::CapacityExceeded`] if `out` is shorter than the action set, [`Error::EmptyRuleBase`].
-pub fn action_values_located<S: Scalar, C: WeightCache<S>, const D: usize, const N: usize, const P: usize>(
+pub fn action_values_located<
+    S: Scalar,
+    C: WeightCache<S>,
+    const D: usize,
+    const N: usize,
+    const P: usize,
+>(
     space: &Space<S, D, P>,
     rules: &RuleBase<S, D, N>,
     state: &Located<S, D>,
@@ -623,7 +629,13 @@ pub fn best_action_cached<
 ///
 /// # Errors
 /// As [`action_values_located`].
-pub fn best_action_located<S: Scalar, C: WeightCache<S>, const D: usize, const N: usize, const P: usize>(
+pub fn best_action_located<
+    S: Scalar,
+    C: WeightCache<S>,
+    const D: usize,
+    const N: usize,
+    const P: usize,
+>(
     space: &Space<S, D, P>,
     rules: &RuleBase<S, D, N>,
     state: &Located<S, D>,

@@ -2,9 +2,9 @@
 
 use crate::error::{Error, Result};
 use crate::five::{best_action_located, conclusion_located, NoCache, WeightCache};
-use crate::space::Located;
 use crate::rulebase::RuleBase;
 use crate::scalar::Scalar;
+use crate::space::Located;
 use crate::space::Space;
 use rand_core::RngCore;
 
@@ -97,7 +97,14 @@ pub fn choose_cached<
 ///
 /// # Errors
 /// As [`choose`].
-pub fn choose_located<S: Scalar, R: RngCore, C: WeightCache<S>, const D: usize, const N: usize, const P: usize>(
+pub fn choose_located<
+    S: Scalar,
+    R: RngCore,
+    C: WeightCache<S>,
+    const D: usize,
+    const N: usize,
+    const P: usize,
+>(
     policy: &Policy,
     space: &Space<S, D, P>,
     rules: &RuleBase<S, D, N>,

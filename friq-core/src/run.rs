@@ -108,7 +108,14 @@ where
         *p = S::from_f64(s);
     }
     let here = agent.space.locate_state(&prev[..k])?;
-    let first = choose_located(&agent.policy, &agent.space, &agent.rules, &here, rng, &mut agent.cache)?;
+    let first = choose_located(
+        &agent.policy,
+        &agent.space,
+        &agent.rules,
+        &here,
+        rng,
+        &mut agent.cache,
+    )?;
     if let Some(a) = prev.last_mut() {
         *a = agent.space.action(first.action)?;
     }
@@ -131,7 +138,14 @@ where
             *n = S::from_f64(q);
         }
         let there = agent.space.locate_state(&next[..k])?;
-        let choice = choose_located(&agent.policy, &agent.space, &agent.rules, &there, rng, &mut agent.cache)?;
+        let choice = choose_located(
+            &agent.policy,
+            &agent.space,
+            &agent.rules,
+            &there,
+            rng,
+            &mut agent.cache,
+        )?;
         if let Some(a) = next.last_mut() {
             *a = agent.space.action(choice.action)?;
         }

@@ -22,6 +22,8 @@ enum Command {
     Train(commands::train::TrainArgs),
     /// List the profiles compiled into the binary.
     Profiles,
+    /// Time the construction against a simple scan-everything baseline.
+    Bench(commands::bench::BenchArgs),
 }
 
 fn main() -> ExitCode {
@@ -29,6 +31,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         None => commands::train::run(&commands::train::TrainArgs::default()),
         Some(Command::Train(args)) => commands::train::run(&args),
+        Some(Command::Bench(args)) => commands::bench::run(&args),
         Some(Command::Profiles) => {
             for (name, _) in friq_host::config::BUILTIN_PROFILES {
                 println!("{name}");

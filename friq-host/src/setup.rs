@@ -171,13 +171,18 @@ pub fn agent<const D: usize>(
     }
     let space = space::<D>(p)?;
     let learner = learner::<D>(p)?;
-    let mut agent = Box::new(HostAgent::<D> {
-        space,
-        rules: RuleBase::new(),
-        learner,
-        policy: policy(p),
-        cache: Default::default(),
-    });
+    // Written straight into the heap allocation: the rule base's unused capacity (about 2 MiB)
+    // is then never copied, zeroed or even touched, so it costs no page faults.
+    let mut agent = Box::write(
+        Box::new_uninit(),
+        HostAgent::<D> {
+            space,
+            rules: RuleBase::new(),
+            learner,
+            policy: policy(p),
+            cache: Default::default(),
+        },
+    );
     for r in initial {
         agent
             .rules

@@ -312,3 +312,17 @@ fn every_update_event_matches_the_reference_trace() {
     }
     assert_eq!(ours.len(), expected.len(), "number of updates");
 }
+
+#[test]
+fn the_scan_everything_baseline_reproduces_the_reference_too() {
+    let expected = parse_episodes(&read_fixture(
+        "reference/mountaincar-reference-episodes.tsv",
+    ));
+    let (log, work) = friq_host::bench::baseline(&reference()).unwrap();
+    let expected: Vec<(u32, f64, usize)> = expected
+        .iter()
+        .map(|e| (e.steps, e.total_reward, e.rules))
+        .collect();
+    assert_eq!(log, expected);
+    assert_eq!(work.steps, 15_548);
+}

@@ -5,6 +5,7 @@ use friq_host::config::Profile;
 use friq_host::error::HostError;
 use std::path::{Path, PathBuf};
 
+pub mod bench;
 pub mod train;
 
 /// `--profile NAME | --config FILE`.

@@ -1,0 +1,57 @@
+//! `friq bench`: times the reference construction against the simple baseline, side by side.
+
+use super::ProfileArgs;
+use clap::Args;
+use friq_host::bench::bench;
+use friq_host::error::HostError;
+use friq_host::train::RUN_STACK;
+
+/// Arguments of `friq bench`.
+#[derive(Args, Debug)]
+pub struct BenchArgs {
+    #[command(flatten)]
+    pub profile: ProfileArgs,
+    /// Runs of each implementation (interleaved); the median is reported.
+    #[arg(long, default_value_t = 21)]
+    pub runs: usize,
+}
+
+/// `friq bench`.
+pub fn run(args: &BenchArgs) -> Result<(), HostError> {
+    let profile = args.profile.load()?;
+    let runs = args.runs.max(1);
+    let report = std::thread::scope(|s| {
+        std::thread::Builder::new()
+            .stack_size(RUN_STACK)
+            .spawn_scoped(s, || bench(&profile, runs))
+            .map_err(|e| HostError::Usage(format!("cannot start the bench thread: {e}")))?
+            .join()
+            .unwrap_or_else(|p| std::panic::resume_unwind(p))
+    })?;
+    let ours = report.friq_median().as_secs_f64();
+    let base = report.baseline_median().as_secs_f64();
+    let w = report.work;
+    println!(
+        "profile `{}`: {} runs of each, interleaved; thread CPU time of the construction",
+        profile.name, runs
+    );
+    println!("friq      median {:>9.3} ms", ours * 1e3);
+    println!(
+        "baseline  median {:>9.3} ms   (scan every rule, recompute every distance)",
+        base * 1e3
+    );
+    println!("ratio baseline/friq: {:.1}", base / ours);
+    println!("steps: {}   steps/s: {:.0}", w.steps, w.steps as f64 / ours);
+    println!(
+        "FIVE evaluations: {} conclusions + {} weightings   FIVE evaluations/s: {:.0}",
+        w.conclusions,
+        w.weightings,
+        (w.conclusions + w.weightings) as f64 / ours
+    );
+    println!(
+        "rule distances: {}   rule distances/s (same work): {:.3e}",
+        w.distances,
+        w.distances as f64 / ours
+    );
+    Ok(())
+}
