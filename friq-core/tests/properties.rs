@@ -111,9 +111,9 @@ impl WeightCache<f64> for VecCache {
         let mut row = vec![0.0; actions];
         for r in e.1[0].len()..n {
             fill(r, &mut row);
-            for a in 0..actions {
-                e.1[a].push(row[a]);
-                e.2[a] += row[a];
+            for ((column, sum), &w) in e.1.iter_mut().zip(e.2.iter_mut()).zip(&row) {
+                column.push(w);
+                *sum += w;
             }
         }
         Some(h)
