@@ -51,6 +51,22 @@
 #![no_std]
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
+// No panics in the core, checked by the compiler (unit tests may unwrap). Not enforced:
+// `clippy::arithmetic_side_effects`, which flags every operation on the generic `Scalar` (whose
+// float implementations cannot panic); integer arithmetic in the core is on indices bounded by
+// the capacities.
+#![cfg_attr(
+    not(test),
+    deny(
+        clippy::unwrap_used,
+        clippy::expect_used,
+        clippy::panic,
+        clippy::indexing_slicing,
+        clippy::unreachable,
+        clippy::todo,
+        clippy::unimplemented
+    )
+)]
 
 pub mod env;
 pub mod error;

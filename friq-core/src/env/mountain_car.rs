@@ -75,7 +75,9 @@ impl<T: Trig> Environment for MountainCar<T> {
 
     fn reset(&mut self, start: &[f64]) -> Result<()> {
         check_state(start, 2)?;
-        self.state = [start[0], start[1]];
+        if let [x, v] = *start {
+            self.state = [x, v];
+        }
         Ok(())
     }
 
