@@ -5,21 +5,70 @@
 //! line and column, and the key.
 
 use crate::error::{locate_key, HostError};
+use friq_core::env::acrobot::AcrobotParams;
+use friq_core::env::cartpole::{CartPoleParams, CartPoleQuantizer};
 use serde::Deserialize;
 use std::path::Path;
 
 /// The profiles compiled into the binary: name and TOML text.
-pub const BUILTIN_PROFILES: &[(&str, &str)] = &[(
-    "reference",
-    include_str!("../../fixtures/profiles/reference.toml"),
-)];
+pub const BUILTIN_PROFILES: &[(&str, &str)] = &[
+    (
+        "reference",
+        include_str!("../../fixtures/profiles/reference.toml"),
+    ),
+    (
+        "cartpole",
+        include_str!("../../fixtures/profiles/cartpole.toml"),
+    ),
+    (
+        "acrobot",
+        include_str!("../../fixtures/profiles/acrobot.toml"),
+    ),
+];
 
 /// Which plant a profile drives.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum EnvironmentKind {
-    /// FRIRL's mountain car.
+    /// FRIRL's mountain car (`[mountain_car]`, 2 state dimensions).
     MountainCar,
+    /// FRIRL's cart-pole (`[cartpole]`, 4 state dimensions).
+    #[serde(rename = "cartpole")]
+    CartPole,
+    /// FRIRL's acrobot (`[acrobot]`, 4 state dimensions).
+    Acrobot,
+}
+
+impl EnvironmentKind {
+    /// The name used in profiles.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::MountainCar => "mountain_car",
+            Self::CartPole => "cartpole",
+            Self::Acrobot => "acrobot",
+        }
+    }
+
+    /// Number of state dimensions of the plant.
+    pub fn state_dims(self) -> usize {
+        match self {
+            Self::MountainCar => 2,
+            Self::CartPole | Self::Acrobot => 4,
+        }
+    }
+}
+
+/// How raw plant states are quantized before FIVE sees them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum QuantizerKind {
+    /// FRIRL's generic `quantize_observations`: round to the nearest grid point of each state
+    /// dimension (`grid` and `step`), clamped at the grid ends.
+    #[default]
+    Grid,
+    /// FRIRL's cart-pole quantizer (sign / round / floor·π/60 / sign), `[cartpole_quantizer]`.
+    #[serde(rename = "cartpole")]
+    CartPole,
 }
 
 /// Where the plant's trigonometric functions come from.
@@ -192,6 +241,153 @@ pub struct MountainCarSettings {
     pub step_reward: f64,
 }
 
+/// `[cartpole]`: the plant's constants (spec §B.6–B.7).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CartPoleSettings {
+    /// Gravity.
+    pub gravity: f64,
+    /// Mass of the cart.
+    pub cart_mass: f64,
+    /// Mass of the pole.
+    pub pole_mass: f64,
+    /// Half the pole's length.
+    pub half_length: f64,
+    /// Force per unit action.
+    pub force_mag: f64,
+    /// Euler time step.
+    pub tau: f64,
+    /// Failure beyond ±x_limit.
+    pub x_limit: f64,
+    /// Failure beyond ±theta_limit.
+    pub theta_limit: f64,
+    /// Base reward of a failure.
+    pub failure_reward: f64,
+    /// Weight of |x| in the failure reward.
+    pub failure_x_weight: f64,
+    /// Weight of |θ| in the failure reward.
+    pub failure_theta_weight: f64,
+    /// Base reward of a surviving step.
+    pub base_reward: f64,
+    /// Weight of θ² in the reward.
+    pub theta_weight: f64,
+    /// Weight of |x| in the reward.
+    pub x_weight: f64,
+    /// Weight of the (signed) θ̇ in the reward.
+    pub theta_dot_weight: f64,
+}
+
+impl CartPoleSettings {
+    /// The core's parameter struct.
+    pub fn params(&self) -> CartPoleParams {
+        CartPoleParams {
+            gravity: self.gravity,
+            cart_mass: self.cart_mass,
+            pole_mass: self.pole_mass,
+            half_length: self.half_length,
+            force_mag: self.force_mag,
+            tau: self.tau,
+            x_limit: self.x_limit,
+            theta_limit: self.theta_limit,
+            failure_reward: self.failure_reward,
+            failure_x_weight: self.failure_x_weight,
+            failure_theta_weight: self.failure_theta_weight,
+            base_reward: self.base_reward,
+            theta_weight: self.theta_weight,
+            x_weight: self.x_weight,
+            theta_dot_weight: self.theta_dot_weight,
+        }
+    }
+}
+
+/// `[cartpole_quantizer]`: constants of the cart-pole quantizer (spec §B.8).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CartPoleQuantizerSettings {
+    /// Clamp of the rounded cart velocity.
+    pub velocity_limit: f64,
+    /// Angle step (floor to multiples of it).
+    pub angle_step: f64,
+    /// Angle clamp.
+    pub angle_limit: f64,
+}
+
+impl CartPoleQuantizerSettings {
+    /// The core's quantizer.
+    pub fn quantizer(&self) -> CartPoleQuantizer {
+        CartPoleQuantizer {
+            velocity_limit: self.velocity_limit,
+            angle_step: self.angle_step,
+            angle_limit: self.angle_limit,
+        }
+    }
+}
+
+/// `[acrobot]`: the plant's constants (spec §C.3–C.4).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AcrobotSettings {
+    /// Mass of link 1.
+    pub mass1: f64,
+    /// Mass of link 2.
+    pub mass2: f64,
+    /// Length of link 1.
+    pub length1: f64,
+    /// Length of link 2.
+    pub length2: f64,
+    /// Centre of mass of link 1.
+    pub com1: f64,
+    /// Centre of mass of link 2.
+    pub com2: f64,
+    /// Moment of inertia of link 1.
+    pub inertia1: f64,
+    /// Moment of inertia of link 2.
+    pub inertia2: f64,
+    /// Gravity.
+    pub gravity: f64,
+    /// Sub-step length.
+    pub dt: f64,
+    /// Sub-steps per step.
+    pub substeps: u32,
+    /// Clamp of θ̇1.
+    pub max_speed1: f64,
+    /// Clamp of θ̇2.
+    pub max_speed2: f64,
+    /// Clamp of both angles.
+    pub angle_limit: f64,
+    /// Success height of the tip.
+    pub goal_height: f64,
+    /// Reward of the successful step.
+    pub goal_reward: f64,
+    /// Reward of every other step.
+    pub step_reward: f64,
+}
+
+impl AcrobotSettings {
+    /// The core's parameter struct.
+    pub fn params(&self) -> AcrobotParams {
+        AcrobotParams {
+            mass1: self.mass1,
+            mass2: self.mass2,
+            length1: self.length1,
+            length2: self.length2,
+            com1: self.com1,
+            com2: self.com2,
+            inertia1: self.inertia1,
+            inertia2: self.inertia2,
+            gravity: self.gravity,
+            dt: self.dt,
+            substeps: self.substeps,
+            max_speed1: self.max_speed1,
+            max_speed2: self.max_speed2,
+            angle_limit: self.angle_limit,
+            goal_height: self.goal_height,
+            goal_reward: self.goal_reward,
+            step_reward: self.step_reward,
+        }
+    }
+}
+
 /// A whole profile.
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -203,6 +399,9 @@ pub struct Profile {
     /// Trigonometric functions of the plant.
     #[serde(default)]
     pub trig: TrigSource,
+    /// The observation quantizer.
+    #[serde(default)]
+    pub quantizer: QuantizerKind,
     /// Learning parameters.
     pub learning: Learning,
     /// Run settings.
@@ -213,6 +412,12 @@ pub struct Profile {
     pub action: ActionDim,
     /// Mountain-car constants (required for `environment = "mountain_car"`).
     pub mountain_car: Option<MountainCarSettings>,
+    /// Cart-pole constants (required for `environment = "cartpole"`).
+    pub cartpole: Option<CartPoleSettings>,
+    /// Acrobot constants (required for `environment = "acrobot"`).
+    pub acrobot: Option<AcrobotSettings>,
+    /// Cart-pole quantizer constants (required for `quantizer = "cartpole"`).
+    pub cartpole_quantizer: Option<CartPoleQuantizerSettings>,
     /// Where the profile came from (file name or `builtin:NAME`), for error messages.
     #[serde(skip)]
     pub origin: String,
@@ -228,7 +433,8 @@ impl Profile {
     /// [`HostError::Config`] with line and column for syntax errors, unknown keys, wrong types
     /// and invalid values.
     pub fn parse(text: &str, origin: &str) -> Result<Self, HostError> {
-        let mut profile: Profile = toml::from_str(text).map_err(|e| HostError::from_toml(origin, text, &e))?;
+        let mut profile: Profile =
+            toml::from_str(text).map_err(|e| HostError::from_toml(origin, text, &e))?;
         profile.origin = origin.to_string();
         profile.source = text.to_string();
         profile.validate()?;
@@ -319,7 +525,10 @@ impl Profile {
         if l.insert_below > l.insert_above {
             return Err(self.invalid(
                 "learning.insert_below",
-                format!("{} is above insert_above = {}", l.insert_below, l.insert_above),
+                format!(
+                    "{} is above insert_above = {}",
+                    l.insert_below, l.insert_above
+                ),
             ));
         }
         finite("learning.weight_threshold", l.weight_threshold)?;
@@ -331,7 +540,10 @@ impl Profile {
         }
         finite("learning.epsilon", l.epsilon)?;
         if !(0.0..=1.0).contains(&l.epsilon) {
-            return Err(self.invalid("learning.epsilon", format!("{} is outside [0, 1]", l.epsilon)));
+            return Err(self.invalid(
+                "learning.epsilon",
+                format!("{} is outside [0, 1]", l.epsilon),
+            ));
         }
         let r = &self.run;
         if r.max_steps == 0 {
@@ -372,14 +584,22 @@ impl Profile {
             let key = |f: &str| format!("state[{k}].{f}");
             if let Some(n) = dim.grid_points {
                 if !(1..=crate::UNIVERSE_CAPACITY).contains(&n) {
-                    return Err(self.invalid(&key("grid_points"), format!("{n} is outside 1..={}", crate::UNIVERSE_CAPACITY)));
+                    return Err(self.invalid(
+                        &key("grid_points"),
+                        format!("{n} is outside 1..={}", crate::UNIVERSE_CAPACITY),
+                    ));
                 }
             }
             match (&dim.grid, dim.grid_points) {
                 (Some(_), Some(_)) => {
-                    return Err(self.invalid(&key("grid_points"), "give either `grid` or `grid_points`, not both"))
+                    return Err(self.invalid(
+                        &key("grid_points"),
+                        "give either `grid` or `grid_points`, not both",
+                    ))
                 }
-                (None, None) => return Err(self.invalid(&key("grid"), "missing (or give `grid_points`)")),
+                (None, None) => {
+                    return Err(self.invalid(&key("grid"), "missing (or give `grid_points`)"))
+                }
                 _ => {}
             }
             finite(&key("step"), dim.step)?;
@@ -390,12 +610,21 @@ impl Profile {
             check_sorted(self, &key("grid"), &grid)?;
             finite(&key("steepness"), dim.steepness)?;
             if dim.steepness <= 0.0 {
-                return Err(self.invalid(&key("steepness"), format!("{} is not positive", dim.steepness)));
+                return Err(self.invalid(
+                    &key("steepness"),
+                    format!("{} is not positive", dim.steepness),
+                ));
             }
             if let Some(sp) = &dim.scaling {
                 check_scaling(self, &key("scaling"), sp)?;
             }
-            check_universe(self, &key("universe_points"), &key("universe_step"), dim.universe_points, dim.universe_step)?;
+            check_universe(
+                self,
+                &key("universe_points"),
+                &key("universe_step"),
+                dim.universe_points,
+                dim.universe_step,
+            )?;
             let (lo, hi) = universe_range(dim.universe_points, dim.universe_step);
             for (i, &g) in grid.iter().enumerate() {
                 if g < lo || g > hi {
@@ -415,11 +644,18 @@ impl Profile {
         let a = &self.action;
         if let Some(n) = a.count {
             if !(1..=crate::UNIVERSE_CAPACITY).contains(&n) {
-                return Err(self.invalid("action.count", format!("{n} is outside 1..={}", crate::UNIVERSE_CAPACITY)));
+                return Err(self.invalid(
+                    "action.count",
+                    format!("{n} is outside 1..={}", crate::UNIVERSE_CAPACITY),
+                ));
             }
         }
         match (&a.values, a.count) {
-            (Some(_), Some(_)) => return Err(self.invalid("action.count", "give either `values` or `count`, not both")),
+            (Some(_), Some(_)) => {
+                return Err(
+                    self.invalid("action.count", "give either `values` or `count`, not both")
+                )
+            }
             (None, None) => return Err(self.invalid("action.values", "missing (or give `count`)")),
             _ => {}
         }
@@ -437,7 +673,13 @@ impl Profile {
                 "FRIRL's action scaling has slope (2-1)/2 = 0 for two actions; give `action.scaling`",
             ));
         }
-        check_universe(self, "action.universe_points", "action.universe_step", a.universe_points, a.universe_step)?;
+        check_universe(
+            self,
+            "action.universe_points",
+            "action.universe_step",
+            a.universe_points,
+            a.universe_step,
+        )?;
         let (lo, hi) = universe_range(a.universe_points, a.universe_step);
         for (i, &v) in actions.iter().enumerate() {
             if v < lo || v > hi {
@@ -453,30 +695,117 @@ impl Profile {
                 format!("{} terms for {} actions", a.terms.len(), actions.len()),
             ));
         }
-        match self.environment {
-            EnvironmentKind::MountainCar => {
-                let Some(mc) = &self.mountain_car else {
-                    return Err(self.invalid("environment", "`mountain_car` needs a [mountain_car] table"));
-                };
-                if self.state.len() != 2 {
-                    return Err(self.invalid("state", "mountain car has exactly 2 state dimensions (position, velocity)"));
-                }
-                for (k, v) in [
-                    ("force", mc.force),
-                    ("gravity", mc.gravity),
-                    ("hill_frequency", mc.hill_frequency),
-                    ("friction", mc.friction),
-                    ("max_speed", mc.max_speed),
-                    ("min_position", mc.min_position),
-                    ("goal_position", mc.goal_position),
-                    ("goal_reward", mc.goal_reward),
-                    ("step_reward", mc.step_reward),
-                ] {
-                    finite(&format!("mountain_car.{k}"), v)?;
+        self.validate_environment()?;
+        self.validate_quantizer()?;
+        Ok(())
+    }
+}
+
+impl Profile {
+    fn validate_environment(&self) -> Result<(), HostError> {
+        let env = self.environment;
+        if self.state.len() != env.state_dims() {
+            return Err(self.invalid(
+                "state",
+                format!(
+                    "{} has exactly {} state dimensions, the profile gives {}",
+                    env.name(),
+                    env.state_dims(),
+                    self.state.len()
+                ),
+            ));
+        }
+        // Exactly the plant's own table: a table of another plant is a mistake, not a no-op.
+        for (table, given, wanted) in [
+            (
+                "mountain_car",
+                self.mountain_car.is_some(),
+                EnvironmentKind::MountainCar,
+            ),
+            (
+                "cartpole",
+                self.cartpole.is_some(),
+                EnvironmentKind::CartPole,
+            ),
+            ("acrobot", self.acrobot.is_some(), EnvironmentKind::Acrobot),
+        ] {
+            if given && env != wanted {
+                return Err(self.invalid(
+                    table,
+                    format!("[{table}] is given but `environment = \"{}\"`", env.name()),
+                ));
+            }
+            if !given && env == wanted {
+                return Err(
+                    self.invalid("environment", format!("`{table}` needs a [{table}] table"))
+                );
+            }
+        }
+        let core = |table: &str, e: friq_core::Error| match e {
+            friq_core::Error::InvalidParameter { name, value } => self.invalid(
+                &format!("{table}.{name}"),
+                format!("{value} is out of range"),
+            ),
+            other => self.invalid(table, other.to_string()),
+        };
+        if let Some(mc) = &self.mountain_car {
+            for (k, v) in [
+                ("force", mc.force),
+                ("gravity", mc.gravity),
+                ("hill_frequency", mc.hill_frequency),
+                ("friction", mc.friction),
+                ("max_speed", mc.max_speed),
+                ("min_position", mc.min_position),
+                ("goal_position", mc.goal_position),
+                ("goal_reward", mc.goal_reward),
+                ("step_reward", mc.step_reward),
+            ] {
+                if !v.is_finite() {
+                    return Err(self.invalid(
+                        &format!("mountain_car.{k}"),
+                        format!("{v} is not a finite number"),
+                    ));
                 }
             }
         }
+        if let Some(cp) = &self.cartpole {
+            cp.params().validate().map_err(|e| core("cartpole", e))?;
+        }
+        if let Some(ab) = &self.acrobot {
+            ab.params().validate().map_err(|e| core("acrobot", e))?;
+        }
         Ok(())
+    }
+
+    fn validate_quantizer(&self) -> Result<(), HostError> {
+        match (self.quantizer, &self.cartpole_quantizer) {
+            (QuantizerKind::Grid, None) => Ok(()),
+            (QuantizerKind::Grid, Some(_)) => Err(self.invalid(
+                "cartpole_quantizer",
+                "[cartpole_quantizer] is given but `quantizer = \"grid\"`",
+            )),
+            (QuantizerKind::CartPole, None) => {
+                Err(self.invalid("quantizer", "`cartpole` needs a [cartpole_quantizer] table"))
+            }
+            (QuantizerKind::CartPole, Some(q)) => {
+                if self.state.len() != 4 {
+                    return Err(self.invalid(
+                        "quantizer",
+                        format!(
+                            "the cartpole quantizer needs 4 state dimensions, the profile gives {}",
+                            self.state.len()
+                        ),
+                    ));
+                }
+                q.quantizer().validate().map_err(|e| match e {
+                    friq_core::Error::InvalidParameter { name, value } => self.invalid(
+                        &format!("cartpole_quantizer.{name}"),
+                        format!("{value} is not a positive finite number"),
+                    ),
+                    other => self.invalid("cartpole_quantizer", other.to_string()),
+                })
+            }
+        }
     }
 }
 
@@ -491,7 +820,10 @@ pub fn generate(n: usize, step: f64) -> Vec<f64> {
 /// The smallest and largest points of a generated universe.
 pub fn universe_range(points: usize, step: f64) -> (f64, f64) {
     let u = generate(points, step);
-    (u.first().copied().unwrap_or(0.0), u.last().copied().unwrap_or(0.0))
+    (
+        u.first().copied().unwrap_or(0.0),
+        u.last().copied().unwrap_or(0.0),
+    )
 }
 
 fn check_sorted(p: &Profile, key: &str, values: &[f64]) -> Result<(), HostError> {
@@ -505,7 +837,11 @@ fn check_sorted(p: &Profile, key: &str, values: &[f64]) -> Result<(), HostError>
         if i > 0 && values[i - 1] >= *v {
             return Err(p.invalid(
                 key,
-                format!("value {i} ({v}) is not greater than value {} ({})", i - 1, values[i - 1]),
+                format!(
+                    "value {i} ({v}) is not greater than value {} ({})",
+                    i - 1,
+                    values[i - 1]
+                ),
             ));
         }
     }
@@ -524,13 +860,22 @@ fn check_scaling(p: &Profile, key: &str, points: &[[f64; 3]]) -> Result<(), Host
             return Err(p.invalid(key, format!("point {i} has a slope that is not positive")));
         }
         if i > 0 && points[i - 1][0] >= *x {
-            return Err(p.invalid(key, format!("point {i} ({x}) is not greater than the one before")));
+            return Err(p.invalid(
+                key,
+                format!("point {i} ({x}) is not greater than the one before"),
+            ));
         }
     }
     Ok(())
 }
 
-fn check_universe(p: &Profile, points_key: &str, step_key: &str, points: usize, step: f64) -> Result<(), HostError> {
+fn check_universe(
+    p: &Profile,
+    points_key: &str,
+    step_key: &str,
+    points: usize,
+    step: f64,
+) -> Result<(), HostError> {
     if !(2..=crate::UNIVERSE_CAPACITY).contains(&points) {
         return Err(p.invalid(
             points_key,

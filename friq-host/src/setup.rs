@@ -1,10 +1,17 @@
 //! Turns a [`Profile`] into the core's types: universes, space, learner, corner rules, plant and
 //! quantizer.
 
-use crate::config::{PolicyKind, PowerKind, Profile, UpdateRule};
+use crate::config::{
+    EnvironmentKind, PolicyKind, PowerKind, Profile, QuantizerKind, TrigSource, UpdateRule,
+};
 use crate::error::HostError;
-use crate::{HostAgent, UNIVERSE_CAPACITY};
-use friq_core::env::{GridQuantizer, ObservationGrid};
+use crate::{HostAgent, StdTrig, UNIVERSE_CAPACITY};
+use friq_core::env::acrobot::Acrobot;
+use friq_core::env::cartpole::{CartPole, CartPoleQuantizer};
+use friq_core::env::mountain_car::{MountainCar, MountainCarParams};
+use friq_core::env::{
+    Environment, GridQuantizer, LibmTrig, ObservationGrid, Quantizer, Transition,
+};
 use friq_core::learner::{Grid, Learner, LearnerConfig, UpdateMode};
 use friq_core::policy::Policy;
 use friq_core::rule::{Provenance, Rule};
@@ -14,7 +21,10 @@ use friq_core::universe::{frirl_action_scaling, ScalingPoint, Universe};
 
 type U = Universe<f64, UNIVERSE_CAPACITY>;
 
-fn scaling_points(explicit: &Option<Vec<[f64; 3]>>, defaults: impl Fn() -> Vec<ScalingPoint<f64>>) -> Vec<ScalingPoint<f64>> {
+fn scaling_points(
+    explicit: &Option<Vec<[f64; 3]>>,
+    defaults: impl Fn() -> Vec<ScalingPoint<f64>>,
+) -> Vec<ScalingPoint<f64>> {
     match explicit {
         Some(list) => list
             .iter()
@@ -52,8 +62,13 @@ pub fn space<const D: usize>(p: &Profile) -> Result<Space<f64, D, UNIVERSE_CAPAC
             .map_err(|e| p.invalid("action.values", e.to_string()))?
             .to_vec(),
     };
-    let au = U::generate(p.action.universe_points, p.action.universe_step, &sp, (D - 1) as u8)
-        .map_err(|e| p.invalid("action.universe_points", e.to_string()))?;
+    let au = U::generate(
+        p.action.universe_points,
+        p.action.universe_step,
+        &sp,
+        (D - 1) as u8,
+    )
+    .map_err(|e| p.invalid("action.universe_points", e.to_string()))?;
     universes.push(au);
     let universes: [U; D] = universes
         .try_into()
@@ -72,7 +87,9 @@ pub fn space<const D: usize>(p: &Profile) -> Result<Space<f64, D, UNIVERSE_CAPAC
 ///
 /// # Errors
 /// [`HostError::Config`] naming the key whose value the core refused.
-pub fn learner<const D: usize>(p: &Profile) -> Result<Learner<f64, D, UNIVERSE_CAPACITY>, HostError> {
+pub fn learner<const D: usize>(
+    p: &Profile,
+) -> Result<Learner<f64, D, UNIVERSE_CAPACITY>, HostError> {
     let mut grids = Vec::with_capacity(D);
     for (k, dim) in p.state.iter().enumerate() {
         grids.push(
@@ -145,11 +162,18 @@ pub fn corner_rules<const D: usize>(p: &Profile) -> Vec<Rule<f64, D>> {
 ///
 /// # Errors
 /// [`HostError::Config`] for a profile the core refuses or a capacity above the compiled one.
-pub fn agent<const D: usize>(p: &Profile, initial: &[Rule<f64, D>]) -> Result<Box<HostAgent<D>>, HostError> {
+pub fn agent<const D: usize>(
+    p: &Profile,
+    initial: &[Rule<f64, D>],
+) -> Result<Box<HostAgent<D>>, HostError> {
     if p.run.capacity > crate::RULE_CAPACITY {
         return Err(p.invalid(
             "run.capacity",
-            format!("{} exceeds the compiled capacity of {}", p.run.capacity, crate::RULE_CAPACITY),
+            format!(
+                "{} exceeds the compiled capacity of {}",
+                p.run.capacity,
+                crate::RULE_CAPACITY
+            ),
         ));
     }
     let space = space::<D>(p)?;
@@ -169,11 +193,11 @@ pub fn agent<const D: usize>(p: &Profile, initial: &[Rule<f64, D>]) -> Result<Bo
     Ok(agent)
 }
 
-/// The generic round-to-grid quantizer of a profile.
+/// The round-to-grid quantizer of a profile's state grids.
 ///
 /// # Errors
 /// [`HostError::Config`] for a grid the core refuses.
-pub fn quantizer(p: &Profile) -> Result<GridQuantizer<UNIVERSE_CAPACITY>, HostError> {
+pub fn grid_quantizer(p: &Profile) -> Result<GridQuantizer<UNIVERSE_CAPACITY>, HostError> {
     let mut grids = Vec::new();
     for (k, dim) in p.state.iter().enumerate() {
         grids.push(
@@ -182,4 +206,146 @@ pub fn quantizer(p: &Profile) -> Result<GridQuantizer<UNIVERSE_CAPACITY>, HostEr
         );
     }
     GridQuantizer::new(&grids).map_err(|e| p.invalid("state", e.to_string()))
+}
+
+/// The quantizer a profile selects (`quantizer = "grid" | "cartpole"`).
+#[derive(Clone, Debug)]
+pub enum HostQuantizer {
+    /// FRIRL's generic round-to-grid quantizer (boxed: its grids have the universe capacity).
+    Grid(Box<GridQuantizer<UNIVERSE_CAPACITY>>),
+    /// FRIRL's cart-pole quantizer.
+    CartPole(CartPoleQuantizer),
+}
+
+impl Quantizer for HostQuantizer {
+    #[inline]
+    fn quantize(&self, state: &[f64], out: &mut [f64]) -> friq_core::Result<()> {
+        match self {
+            Self::Grid(q) => q.quantize(state, out),
+            Self::CartPole(q) => q.quantize(state, out),
+        }
+    }
+}
+
+/// The quantizer of a profile.
+///
+/// # Errors
+/// [`HostError::Config`] for a grid or constant the core refuses.
+pub fn quantizer(p: &Profile) -> Result<HostQuantizer, HostError> {
+    match (p.quantizer, &p.cartpole_quantizer) {
+        (QuantizerKind::Grid, _) => Ok(HostQuantizer::Grid(Box::new(grid_quantizer(p)?))),
+        (QuantizerKind::CartPole, Some(q)) => {
+            let q = q.quantizer();
+            q.validate()
+                .map_err(|e| p.invalid("cartpole_quantizer", e.to_string()))?;
+            Ok(HostQuantizer::CartPole(q))
+        }
+        (QuantizerKind::CartPole, None) => {
+            Err(p.invalid("quantizer", "`cartpole` needs a [cartpole_quantizer] table"))
+        }
+    }
+}
+
+/// The plant a profile selects, with its trigonometric functions.
+#[derive(Clone, Debug)]
+pub enum Plant {
+    /// Mountain car, platform `cos`.
+    MountainCarStd(MountainCar<StdTrig>),
+    /// Mountain car, `libm` `cos`.
+    MountainCarLibm(MountainCar<LibmTrig>),
+    /// Cart-pole, platform `sin`/`cos`.
+    CartPoleStd(CartPole<StdTrig>),
+    /// Cart-pole, `libm` `sin`/`cos`.
+    CartPoleLibm(CartPole<LibmTrig>),
+    /// Acrobot, platform `sin`/`cos`.
+    AcrobotStd(Acrobot<StdTrig>),
+    /// Acrobot, `libm` `sin`/`cos`.
+    AcrobotLibm(Acrobot<LibmTrig>),
+}
+
+macro_rules! each_plant {
+    ($self:expr, $p:ident => $e:expr) => {
+        match $self {
+            Plant::MountainCarStd($p) => $e,
+            Plant::MountainCarLibm($p) => $e,
+            Plant::CartPoleStd($p) => $e,
+            Plant::CartPoleLibm($p) => $e,
+            Plant::AcrobotStd($p) => $e,
+            Plant::AcrobotLibm($p) => $e,
+        }
+    };
+}
+
+impl Environment for Plant {
+    fn state_dims(&self) -> usize {
+        each_plant!(self, p => p.state_dims())
+    }
+    fn reset(&mut self, start: &[f64]) -> friq_core::Result<()> {
+        each_plant!(self, p => p.reset(start))
+    }
+    fn state(&self) -> &[f64] {
+        each_plant!(self, p => p.state())
+    }
+    #[inline]
+    fn step(&mut self, action: f64) -> Transition {
+        each_plant!(self, p => p.step(action))
+    }
+}
+
+/// The plant of a profile (`environment` with its table, `trig`).
+///
+/// # Errors
+/// [`HostError::Config`] for a missing table or a constant the core refuses.
+pub fn plant(p: &Profile) -> Result<Plant, HostError> {
+    let missing = |t: &str| p.invalid("environment", format!("missing [{t}]"));
+    let refused = |t: &str, e: friq_core::Error| p.invalid(t, e.to_string());
+    let std = p.trig == TrigSource::Std;
+    Ok(match p.environment {
+        EnvironmentKind::MountainCar => {
+            let mc = p
+                .mountain_car
+                .as_ref()
+                .ok_or_else(|| missing("mountain_car"))?;
+            let params = MountainCarParams {
+                force: mc.force,
+                gravity: mc.gravity,
+                hill_frequency: mc.hill_frequency,
+                friction: mc.friction,
+                max_speed: mc.max_speed,
+                min_position: mc.min_position,
+                goal_position: mc.goal_position,
+                goal_reward: mc.goal_reward,
+                step_reward: mc.step_reward,
+            };
+            if std {
+                Plant::MountainCarStd(MountainCar::new(params))
+            } else {
+                Plant::MountainCarLibm(MountainCar::new(params))
+            }
+        }
+        EnvironmentKind::CartPole => {
+            let params = p
+                .cartpole
+                .as_ref()
+                .ok_or_else(|| missing("cartpole"))?
+                .params();
+            if std {
+                Plant::CartPoleStd(CartPole::new(params).map_err(|e| refused("cartpole", e))?)
+            } else {
+                Plant::CartPoleLibm(CartPole::new(params).map_err(|e| refused("cartpole", e))?)
+            }
+        }
+        EnvironmentKind::Acrobot => {
+            let params = p
+                .acrobot
+                .as_ref()
+                .ok_or_else(|| missing("acrobot"))?
+                .params();
+            if std {
+                Plant::AcrobotStd(Acrobot::new(params).map_err(|e| refused("acrobot", e))?)
+            } else {
+                Plant::AcrobotLibm(Acrobot::new(params).map_err(|e| refused("acrobot", e))?)
+            }
+        }
+    })
 }

@@ -1,15 +1,17 @@
 //! A construction run of a profile: build the agent, run episodes until the stop criterion, and
 //! hand back the episode log and the rule base.
 
-use crate::config::{EnvironmentKind, Profile, TrigSource};
+use crate::config::Profile;
 use crate::error::HostError;
 use crate::setup;
-use crate::{HostAgent, StdTrig};
-use friq_core::env::mountain_car::{MountainCar, MountainCarParams};
-use friq_core::env::{Environment, LibmTrig, Quantizer};
+use crate::HostAgent;
+use friq_core::env::{Environment, Quantizer};
 use friq_core::learner::Update;
 use friq_core::rule::{Provenance, Rule};
-use friq_core::run::{construct, ConstructConfig, ConstructOutcome, EpisodeReport, Observer, StepRecord, StopCriterion};
+use friq_core::run::{
+    construct, ConstructConfig, ConstructOutcome, EpisodeReport, Observer, StepRecord,
+    StopCriterion,
+};
 use rand_core::SeedableRng;
 use std::time::{Duration, Instant};
 
@@ -124,9 +126,13 @@ pub fn train(
 ) -> Result<TrainOutcome, HostError> {
     match profile.antecedents() {
         3 => train_d::<3>(profile, options, on_episode, observer),
+        5 => train_d::<5>(profile, options, on_episode, observer),
         n => Err(profile.invalid(
             "state",
-            format!("{} state dimensions are not supported by this build (supported: 2)", n - 1),
+            format!(
+                "{} state dimensions are not supported by this build (supported: 2, 4)",
+                n - 1
+            ),
         )),
     }
 }
@@ -135,16 +141,23 @@ pub fn train(
 ///
 /// # Errors
 /// As [`setup::agent`].
-pub fn initial_agent<const D: usize>(profile: &Profile, options: &TrainOptions) -> Result<Box<HostAgent<D>>, HostError> {
+pub fn initial_agent<const D: usize>(
+    profile: &Profile,
+    options: &TrainOptions,
+) -> Result<Box<HostAgent<D>>, HostError> {
     let initial: Vec<Rule<f64, D>> = match &options.initial {
         Some(rows) => rows
             .iter()
             .map(|r| {
-                let antecedents: [f64; D] = r
-                    .antecedents
-                    .as_slice()
-                    .try_into()
-                    .map_err(|_| profile.invalid("state", format!("an initial rule has {} antecedents, not {D}", r.antecedents.len())))?;
+                let antecedents: [f64; D] = r.antecedents.as_slice().try_into().map_err(|_| {
+                    profile.invalid(
+                        "state",
+                        format!(
+                            "an initial rule has {} antecedents, not {D}",
+                            r.antecedents.len()
+                        ),
+                    )
+                })?;
                 Ok(Rule {
                     antecedents,
                     q: r.q,
@@ -165,29 +178,10 @@ fn train_d<const D: usize>(
 ) -> Result<TrainOutcome, HostError> {
     let mut agent = initial_agent::<D>(profile, options)?;
     let quantizer = setup::quantizer(profile)?;
-    match (profile.environment, profile.trig) {
-        (EnvironmentKind::MountainCar, trig) => {
-            let mc = profile
-                .mountain_car
-                .as_ref()
-                .ok_or_else(|| profile.invalid("environment", "missing [mountain_car]"))?;
-            let params = MountainCarParams {
-                force: mc.force,
-                gravity: mc.gravity,
-                hill_frequency: mc.hill_frequency,
-                friction: mc.friction,
-                max_speed: mc.max_speed,
-                min_position: mc.min_position,
-                goal_position: mc.goal_position,
-                goal_reward: mc.goal_reward,
-                step_reward: mc.step_reward,
-            };
-            match trig {
-                TrigSource::Std => drive(profile, options, &mut agent, &mut MountainCar::<StdTrig>::new(params), &quantizer, on_episode, observer),
-                TrigSource::Libm => drive(profile, options, &mut agent, &mut MountainCar::<LibmTrig>::new(params), &quantizer, on_episode, observer),
-            }
-        }
-    }
+    let mut plant = setup::plant(profile)?;
+    drive(
+        profile, options, &mut agent, &mut plant, &quantizer, on_episode, observer,
+    )
 }
 
 /// Runs the construction loop of `profile` on an already built agent and plant.
@@ -211,7 +205,10 @@ pub fn drive<E: Environment, Q: Quantizer, const D: usize>(
             q_tolerance: profile.run.stop_q_tolerance,
         },
     };
-    let start = options.start.clone().unwrap_or_else(|| profile.run.start.clone());
+    let start = options
+        .start
+        .clone()
+        .unwrap_or_else(|| profile.run.start.clone());
     let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(options.seed.unwrap_or(profile.run.seed));
     let mut episodes = Vec::new();
     let mut record = |r: &EpisodeReport| {
@@ -234,9 +231,27 @@ pub fn drive<E: Environment, Q: Quantizer, const D: usize>(
                 weighted: Vec::new(),
                 _b: std::marker::PhantomData,
             };
-            construct(agent, env, quantizer, &start, &config, &mut rng, &mut obs, &mut record)
+            construct(
+                agent,
+                env,
+                quantizer,
+                &start,
+                &config,
+                &mut rng,
+                &mut obs,
+                &mut record,
+            )
         }
-        None => construct(agent, env, quantizer, &start, &config, &mut rng, &mut (), &mut record),
+        None => construct(
+            agent,
+            env,
+            quantizer,
+            &start,
+            &config,
+            &mut rng,
+            &mut (),
+            &mut record,
+        ),
     }
     .map_err(|e| HostError::core(format!("training profile `{}`", profile.name), e))?;
     let wall = began.elapsed();

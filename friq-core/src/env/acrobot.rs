@@ -1,0 +1,293 @@
+//! The acrobot of FRIRL-C's `examples/acrobot` (spec §C.3–C.4): a two-link pendulum actuated at
+//! the elbow. One 0.2-s step computes the accelerations once and integrates them over four 0.05-s
+//! sub-steps with velocity clamps; the angles are then clamped (not wrapped) to ±π. The episode
+//! succeeds when the tip rises above `goal_height`.
+//!
+//! Every expression keeps the C program's operation order. The plant is chaotic: an ulp of
+//! `sin`/`cos` grows to a different quantized state within a few hundred steps (spec §F).
+
+use super::{check_state, Environment, Transition, Trig};
+use crate::error::{Error, Result};
+use core::f64::consts::PI;
+use core::marker::PhantomData;
+
+/// Constants of the plant and its reward.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AcrobotParams {
+    /// Mass of link 1 (1).
+    pub mass1: f64,
+    /// Mass of link 2 (1).
+    pub mass2: f64,
+    /// Length of link 1 (1).
+    pub length1: f64,
+    /// Length of link 2 (1); it does not enter the dynamics, only the geometry of the reward.
+    pub length2: f64,
+    /// Position of link 1's centre of mass (0.5).
+    pub com1: f64,
+    /// Position of link 2's centre of mass (0.5).
+    pub com2: f64,
+    /// Moment of inertia of link 1 (1).
+    pub inertia1: f64,
+    /// Moment of inertia of link 2 (1).
+    pub inertia2: f64,
+    /// Gravity (9.8).
+    pub gravity: f64,
+    /// Sub-step (0.05 s).
+    pub dt: f64,
+    /// Sub-steps per step, with the accelerations frozen (4).
+    pub substeps: u32,
+    /// Clamp of θ̇1 (4π).
+    pub max_speed1: f64,
+    /// Clamp of θ̇2 (9π).
+    pub max_speed2: f64,
+    /// Clamp of both angles after the sub-steps (π).
+    pub angle_limit: f64,
+    /// Success when `(0 − cos θ1) − cos θ2 ≥ goal_height` (1).
+    pub goal_height: f64,
+    /// Reward of the successful step (1000).
+    pub goal_reward: f64,
+    /// Reward of every other step (−10).
+    pub step_reward: f64,
+}
+
+impl Default for AcrobotParams {
+    /// The constants of FRIRL-C's acrobot example.
+    fn default() -> Self {
+        Self {
+            mass1: 1.0,
+            mass2: 1.0,
+            length1: 1.0,
+            length2: 1.0,
+            com1: 0.5,
+            com2: 0.5,
+            inertia1: 1.0,
+            inertia2: 1.0,
+            gravity: 9.8,
+            dt: 0.05,
+            substeps: 4,
+            max_speed1: 4.0 * PI,
+            max_speed2: 9.0 * PI,
+            angle_limit: PI,
+            goal_height: 1.0,
+            goal_reward: 1000.0,
+            step_reward: -10.0,
+        }
+    }
+}
+
+impl AcrobotParams {
+    /// Checks that every constant is finite, the physical ones and the limits positive, and
+    /// that there is at least one sub-step.
+    ///
+    /// # Errors
+    /// [`Error::InvalidParameter`] naming the first bad constant.
+    pub fn validate(&self) -> Result<()> {
+        for (name, value) in [
+            ("mass1", self.mass1),
+            ("mass2", self.mass2),
+            ("length1", self.length1),
+            ("length2", self.length2),
+            ("com1", self.com1),
+            ("com2", self.com2),
+            ("inertia1", self.inertia1),
+            ("inertia2", self.inertia2),
+            ("dt", self.dt),
+            ("max_speed1", self.max_speed1),
+            ("max_speed2", self.max_speed2),
+            ("angle_limit", self.angle_limit),
+        ] {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(Error::InvalidParameter { name, value });
+            }
+        }
+        for (name, value) in [
+            ("gravity", self.gravity),
+            ("goal_height", self.goal_height),
+            ("goal_reward", self.goal_reward),
+            ("step_reward", self.step_reward),
+        ] {
+            if !value.is_finite() {
+                return Err(Error::InvalidParameter { name, value });
+            }
+        }
+        if self.substeps == 0 {
+            return Err(Error::InvalidParameter {
+                name: "substeps",
+                value: 0.0,
+            });
+        }
+        Ok(())
+    }
+}
+
+/// The acrobot plant, generic over the `sin`/`cos` it uses. State `(θ1, θ2, θ̇1, θ̇2)`.
+#[derive(Clone, Debug)]
+pub struct Acrobot<T> {
+    params: AcrobotParams,
+    state: [f64; 4],
+    trig: PhantomData<T>,
+}
+
+fn clamp(v: f64, limit: f64) -> f64 {
+    if v < -limit {
+        -limit
+    } else if v > limit {
+        limit
+    } else {
+        v
+    }
+}
+
+impl<T: Trig> Acrobot<T> {
+    /// A plant hanging at rest, `(0, 0, 0, 0)`.
+    ///
+    /// # Errors
+    /// As [`AcrobotParams::validate`].
+    pub fn new(params: AcrobotParams) -> Result<Self> {
+        params.validate()?;
+        Ok(Self {
+            params,
+            state: [0.0; 4],
+            trig: PhantomData,
+        })
+    }
+
+    /// The plant's constants.
+    pub fn params(&self) -> &AcrobotParams {
+        &self.params
+    }
+}
+
+impl<T: Trig> Environment for Acrobot<T> {
+    fn state_dims(&self) -> usize {
+        4
+    }
+
+    fn reset(&mut self, start: &[f64]) -> Result<()> {
+        check_state(start, 4)?;
+        let mut s = [0.0; 4];
+        s.copy_from_slice(start);
+        self.state = s;
+        Ok(())
+    }
+
+    fn state(&self) -> &[f64] {
+        &self.state
+    }
+
+    /// One step with torque `action` (spec §C.3). The C program's expressions, left to right:
+    ///
+    /// ```text
+    /// d1   = m1·lc1·lc1 + m2·(l1·l1 + lc2·lc2 + 2·l1·lc2·cos θ2) + I1 + I2
+    /// d2   = m2·(lc2·lc2 + l1·lc2·cos θ2) + I2
+    /// phi2 = m2·lc2·g·cos(θ1 + θ2 − π/2)
+    /// phi1 = −m2·l1·lc2·θ̇2·sin θ2·(θ̇2 − 2·θ̇1) + (m1·lc1 + m2·l1)·g·cos(θ1 − π/2) + phi2
+    /// acc2 = (a + d2/d1·phi1 − m2·l1·lc2·θ̇1·θ̇1·sin θ2 − phi2) / (m2·lc2·lc2 + I2 − d2·d2/d1)
+    /// acc1 = −(d2·acc2 + phi1) / d1
+    /// ```
+    #[inline]
+    fn step(&mut self, action: f64) -> Transition {
+        let p = &self.params;
+        let [mut t1, mut t2, mut w1, mut w2] = self.state;
+        let (m1, m2, l1, lc1, lc2, g) = (p.mass1, p.mass2, p.length1, p.com1, p.com2, p.gravity);
+        let c2 = T::cos(t2);
+        let s2 = T::sin(t2);
+        let d1 = ((m1 * lc1 * lc1 + m2 * ((l1 * l1 + lc2 * lc2) + 2.0 * l1 * lc2 * c2))
+            + p.inertia1)
+            + p.inertia2;
+        let d2 = m2 * (lc2 * lc2 + l1 * lc2 * c2) + p.inertia2;
+        let half_pi = PI / 2.0;
+        let phi2 = m2 * lc2 * g * T::cos((t1 + t2) - half_pi);
+        let phi1 = (-m2 * l1 * lc2 * w2 * s2 * (w2 - 2.0 * w1)
+            + (m1 * lc1 + m2 * l1) * g * T::cos(t1 - half_pi))
+            + phi2;
+        let acc2 = (((action + d2 / d1 * phi1) - m2 * l1 * lc2 * w1 * w1 * s2) - phi2)
+            / ((m2 * lc2 * lc2 + p.inertia2) - d2 * d2 / d1);
+        let acc1 = -(d2 * acc2 + phi1) / d1;
+        for _ in 0..p.substeps {
+            w1 = clamp(w1 + acc1 * p.dt, p.max_speed1);
+            t1 += w1 * p.dt;
+            w2 = clamp(w2 + acc2 * p.dt, p.max_speed2);
+            t2 += w2 * p.dt;
+        }
+        t1 = clamp(t1, p.angle_limit);
+        t2 = clamp(t2, p.angle_limit);
+        self.state = [t1, t2, w1, w2];
+        let height = (0.0 - T::cos(t1)) - T::cos(t2);
+        if height >= p.goal_height {
+            Transition {
+                reward: p.goal_reward,
+                done: true,
+                success: true,
+            }
+        } else {
+            Transition {
+                reward: p.step_reward,
+                done: false,
+                success: false,
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::env::{GridQuantizer, ObservationGrid, Quantizer};
+
+    type Plant = Acrobot<crate::env::LibmTrig>;
+
+    // The C source's truncated literals, deliberately not the f64 nearest to π/4 and π/2.
+    #[allow(clippy::approx_constant)]
+    fn quantizer() -> GridQuantizer<8> {
+        let e = 0.785398163397448;
+        let angles = [-1.570796326794897, -e, 0.0, e, 1.570796326794897];
+        let speeds = [-e, -e + e, e];
+        let a = ObservationGrid::new(&angles, e, 0).unwrap();
+        let v = ObservationGrid::new(&speeds, e, 2).unwrap();
+        GridQuantizer::new(&[a.clone(), a, v.clone(), v]).unwrap()
+    }
+
+    #[test]
+    fn worked_example_step_one() {
+        // Spec §C.7, step 1 from rest with torque −1.
+        let mut plant = Plant::new(AcrobotParams::default()).unwrap();
+        plant.reset(&[0.0; 4]).unwrap();
+        let t = plant.step(-1.0);
+        assert_eq!(
+            plant.state(),
+            &[
+                0.017073170731707308,
+                -0.04390243902439024,
+                0.13658536585365846,
+                -0.35121951219512193
+            ]
+        );
+        assert_eq!(t.reward, -10.0);
+        assert!(!t.done);
+        let mut out = [9.0; 4];
+        quantizer().quantize(plant.state(), &mut out).unwrap();
+        assert_eq!(out, [0.0; 4]);
+    }
+
+    #[test]
+    fn clamps_and_goal() {
+        let mut plant = Plant::new(AcrobotParams::default()).unwrap();
+        // A huge torque keeps θ̇2 accelerating, so it ends on its clamp.
+        plant.reset(&[0.0, 3.1, 0.0, 100.0]).unwrap();
+        plant.step(1000.0);
+        let s = plant.state();
+        assert_eq!(s[1], PI, "the angle is clamped, not wrapped");
+        assert_eq!(s[3], 9.0 * PI, "the velocity is clamped in the sub-steps");
+        // Both links up: height 2 ≥ 1.
+        plant.reset(&[PI, PI, 0.0, 0.0]).unwrap();
+        let t = plant.step(0.0);
+        assert!(t.done && t.success);
+        assert_eq!(t.reward, 1000.0);
+        let bad = AcrobotParams {
+            substeps: 0,
+            ..AcrobotParams::default()
+        };
+        assert!(Plant::new(bad).is_err());
+    }
+}
