@@ -165,28 +165,6 @@ impl Scalar for f32 {
     }
 }
 
-/// Rounds the integer `m` to `bits` significant bits, ties to even.
-///
-/// Returns the rounded significand and how many bits it was shifted right by.
-fn round_significand(m: u128, bits: u32) -> (u128, i32) {
-    let len = 128 - m.leading_zeros();
-    if len <= bits {
-        return (m, 0);
-    }
-    let shift = len - bits;
-    let mut q = m >> shift;
-    let rem = m & ((1u128 << shift) - 1);
-    let half = 1u128 << (shift - 1);
-    if rem > half || (rem == half && q & 1 == 1) {
-        q += 1;
-        if q >> bits != 0 {
-            // The carry made the significand one bit longer; renormalise (the dropped bit is 0).
-            return (q >> 1, shift as i32 + 1);
-        }
-    }
-    (q, shift as i32)
-}
-
 /// `d^n` exactly as the C reference computes it: an x87 80-bit `long double` accumulator (64-bit
 /// significand, every product rounded ties-to-even), stored to `f64` at the end.
 ///
@@ -194,6 +172,11 @@ fn round_significand(m: u128, bits: u32) -> (u128, i32) {
 /// `round53(round64(round64(d·d)·d))`. It agrees with the plain product `d·d·d` to within an ulp or
 /// two and is only needed for bit-for-bit equality of Q values. Non-normal or non-positive inputs,
 /// and results outside the normal `f64` range, fall back to the plain product.
+///
+/// Integer emulation: with `d = M·2^E` (`M` of 53 bits) the accumulator is a 64-bit significand
+/// with bit 63 set; each step is one 64×53-bit widening multiply (116 or 117 bits) rounded back
+/// to 64 bits, and the final rounding to 53 bits assembles the `f64` directly.
+#[inline]
 pub fn pow_x87(d: f64, n: u32) -> f64 {
     if n == 0 {
         return 1.0;
@@ -203,23 +186,46 @@ pub fn pow_x87(d: f64, n: u32) -> f64 {
     }
     let bits = d.to_bits();
     let exponent = ((bits >> 52) & 0x7ff) as i32 - 1075;
-    let significand = u128::from((bits & ((1u64 << 52) - 1)) | (1u64 << 52));
-    let mut acc = significand;
-    let mut acc_exp = exponent;
+    let significand = (bits & ((1u64 << 52) - 1)) | (1u64 << 52);
+    // acc · 2^acc_exp is the running power; acc always has bit 63 set.
+    let mut acc = significand << 11;
+    let mut acc_exp = exponent - 11;
     for _ in 1..n {
-        let (rounded, shift) = round_significand(acc * significand, 64);
-        acc = rounded;
-        acc_exp += exponent + shift;
+        let product = u128::from(acc) * u128::from(significand);
+        let (hi, lo) = ((product >> 64) as u64, product as u64);
+        // 2^63·2^52 ≤ product < 2^64·2^53: 116 or 117 bits, so 52 or 53 bits go.
+        let shift = 52 + (hi >> 52) as u32;
+        let mut q = (hi << (64 - shift)) | (lo >> shift);
+        let rem = lo & ((1u64 << shift) - 1);
+        let half = 1u64 << (shift - 1);
+        acc_exp += exponent + shift as i32;
+        if rem > half || (rem == half && q & 1 == 1) {
+            q = q.wrapping_add(1);
+            if q == 0 {
+                // Carried out of 64 bits: the significand is 2^64 = 2^63·2.
+                q = 1 << 63;
+                acc_exp += 1;
+            }
+        }
+        acc = q;
     }
-    let (rounded, shift) = round_significand(acc, 53);
-    acc_exp += shift;
-    // `rounded` has at most 53 bits, so the conversion is exact; scalbn is exact in the normal range.
-    let result = libm::scalbn(rounded as f64, acc_exp);
-    if result.is_normal() {
-        result
-    } else {
-        d.powi_chain(n)
+    // Round the 64-bit significand to 53 bits, ties to even.
+    let mut m = acc >> 11;
+    let rem = acc & 0x7ff;
+    if rem > 0x400 || (rem == 0x400 && m & 1 == 1) {
+        m += 1;
     }
+    let mut e = acc_exp + 11;
+    if m == 1 << 53 {
+        m >>= 1;
+        e += 1;
+    }
+    // The value is m·2^e with 2^52 ≤ m < 2^53, i.e. (m/2^52)·2^(e+52).
+    let biased = e + 52 + 1023;
+    if biased <= 0 || biased >= 0x7ff {
+        return d.powi_chain(n);
+    }
+    f64::from_bits(((biased as u64) << 52) | (m & ((1u64 << 52) - 1)))
 }
 
 #[cfg(test)]
@@ -245,6 +251,76 @@ mod tests {
             -v
         } else {
             v
+        }
+    }
+
+    /// The first, straightforward emulation (u128 significands and exponents, `scalbn`), kept as
+    /// the oracle of the fast one.
+    fn round_significand(m: u128, bits: u32) -> (u128, i32) {
+        let len = 128 - m.leading_zeros();
+        if len <= bits {
+            return (m, 0);
+        }
+        let shift = len - bits;
+        let mut q = m >> shift;
+        let rem = m & ((1u128 << shift) - 1);
+        let half = 1u128 << (shift - 1);
+        if rem > half || (rem == half && q & 1 == 1) {
+            q += 1;
+            if q >> bits != 0 {
+                return (q >> 1, shift as i32 + 1);
+            }
+        }
+        (q, shift as i32)
+    }
+
+    fn pow_x87_oracle(d: f64, n: u32) -> f64 {
+        if n == 0 {
+            return 1.0;
+        }
+        if !(d.is_normal() && d > 0.0) {
+            return d.powi_chain(n);
+        }
+        let bits = d.to_bits();
+        let exponent = ((bits >> 52) & 0x7ff) as i32 - 1075;
+        let significand = u128::from((bits & ((1u64 << 52) - 1)) | (1u64 << 52));
+        let mut acc = significand;
+        let mut acc_exp = exponent;
+        for _ in 1..n {
+            let (rounded, shift) = round_significand(acc * significand, 64);
+            acc = rounded;
+            acc_exp += exponent + shift;
+        }
+        let (rounded, shift) = round_significand(acc, 53);
+        acc_exp += shift;
+        let result = libm::scalbn(rounded as f64, acc_exp);
+        if result.is_normal() {
+            result
+        } else {
+            d.powi_chain(n)
+        }
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn fast_x87_power_equals_the_oracle(d in 1e-3f64..1e3, n in 0u32..9) {
+            proptest::prop_assert_eq!(pow_x87(d, n).to_bits(), pow_x87_oracle(d, n).to_bits());
+        }
+
+        #[test]
+        fn fast_x87_power_equals_the_oracle_at_range_edges(bits in 0u64..0x7ff0_0000_0000_0000, n in 0u32..9) {
+            let d = f64::from_bits(bits);
+            proptest::prop_assert_eq!(pow_x87(d, n).to_bits(), pow_x87_oracle(d, n).to_bits());
+        }
+    }
+
+    #[test]
+    fn fast_x87_power_rounding_carries() {
+        // Significands of all ones make every product round up with a carry.
+        for d in [f64::from_bits(0x3fff_ffff_ffff_ffff), f64::from_bits(0x3ff0_0000_0000_0001), 1.0, 2.0, 0.5] {
+            for n in 0..12 {
+                assert_eq!(pow_x87(d, n).to_bits(), pow_x87_oracle(d, n).to_bits(), "{d:e}^{n}");
+            }
         }
     }
 
