@@ -13,7 +13,7 @@
 //! | [`five`] | conclusion, weights, exact hits, greedy action | eq. (2), (7) |
 //! | [`policy`] | greedy and ε-greedy with an injected RNG | eq. (7) |
 //! | [`learner`] | ΔQ, consequent updates, rule insertion, possible-rule grids | eq. (4)–(6) |
-//! | [`env`] | the plants and observation quantizers | §5 |
+//! | [`env`](mod@env) | the plants and observation quantizers | §5 |
 //! | [`run`] | episodes and the construction loop | – |
 //!
 //! ## Example

@@ -1,6 +1,8 @@
 //! The cart-pole and acrobot profiles: every built-in profile loads, and bad environment or
 //! quantizer settings are errors naming the file, the line and the key.
 
+#![allow(clippy::approx_constant)] // the C source's truncated π/4 and π/2 literals, on purpose
+
 use friq_host::config::{EnvironmentKind, Profile, QuantizerKind, BUILTIN_PROFILES};
 use friq_host::error::HostError;
 
@@ -37,7 +39,7 @@ fn builtin_benchmark_profiles_load() {
     assert_eq!(cp.actions().len(), 21);
     assert_eq!(cp.grid(0), [-1.0, 1.0]);
     assert_eq!(cp.grid(1), [-1.0, 0.0, 1.0]);
-    assert_eq!(cp.state[2].steepness, 21.485917317405871);
+    assert_eq!(cp.state[2].steepness, 21.48591731740587);
     let ab = Profile::builtin("acrobot").unwrap();
     assert_eq!(ab.environment, EnvironmentKind::Acrobot);
     assert_eq!(ab.quantizer, QuantizerKind::Grid);

@@ -2,6 +2,9 @@
 //! process (spec §B.4 and §C.2). FIVE sees its inputs only through these indices, and several of
 //! them sit on exact or near ties, so each one is checked.
 
+#![allow(clippy::approx_constant)] // the C source's truncated π/4 and π/2 literals, on purpose
+#![allow(clippy::excessive_precision)] // values copied digit for digit from the spec (17 digits)
+
 use friq_host::config::Profile;
 use friq_host::setup;
 use friq_tests::hexf;

@@ -2,6 +2,8 @@
 //! frirl-cartpole-acrobot-spec.md, §B.9–B.10 and §C.6–C.7): every episode's steps and rules, the
 //! total reward to 1e-6, the stop after the same episode, and the worked examples' exact values.
 
+#![allow(clippy::approx_constant)] // the C source's truncated π/4 and π/2 literals, on purpose
+
 use friq_core::learner::{Large, UpdateKind};
 use friq_host::config::Profile;
 use friq_host::train::{train, StepInfo, TrainOptions, TrainOutcome};
@@ -228,4 +230,15 @@ fn the_binary_reproduces_the_cartpole_log() {
 #[test]
 fn the_binary_reproduces_the_acrobot_log() {
     binary_reproduces("acrobot");
+}
+
+#[test]
+fn acrobot_with_libm_trig_keeps_the_reference_log() {
+    // Spec §F: the pure-Rust libm (a musl port) rounds some sin/cos differently from glibc; the
+    // chaotic plant then takes other quantized states for a stretch of episode 29, which changes
+    // Q values in the third decimal but no episode's steps, total or rules.
+    let mut profile = Profile::builtin("acrobot").unwrap();
+    profile.trig = friq_host::config::TrigSource::Libm;
+    let outcome = train(&profile, &TrainOptions::default(), &mut |_| {}, None).unwrap();
+    assert_matches_reference(&outcome, "acrobot-reference-episodes.tsv");
 }
