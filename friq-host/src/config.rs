@@ -741,12 +741,14 @@ impl Profile {
                 );
             }
         }
-        let core = |table: &str, e: friq_core::Error| match e {
+        let core = |table: &str, e: friq_core::Error| {
+            match e {
             friq_core::Error::InvalidParameter { name, value } => self.invalid(
                 &format!("{table}.{name}"),
-                format!("{value} is out of range"),
+                format!("{value} is out of range (masses, lengths, time steps, sub-steps and limits must be positive; every constant finite)"),
             ),
             other => self.invalid(table, other.to_string()),
+        }
         };
         if let Some(mc) = &self.mountain_car {
             for (k, v) in [
