@@ -95,3 +95,37 @@ pub fn hexf(s: &str) -> f64 {
         v
     }
 }
+
+/// The repository's `fixtures/` directory.
+pub fn fixtures() -> PathBuf {
+    workspace().join("fixtures")
+}
+
+/// One line of a reference episode log (`episode steps total_reward rules`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct RefEpisode {
+    /// 1-based episode.
+    pub episode: u32,
+    /// Steps.
+    pub steps: u32,
+    /// Total reward as printed (six decimals).
+    pub total: f64,
+    /// Rules after the episode.
+    pub rules: usize,
+}
+
+/// Reads `fixtures/reference/<name>`, a per-episode log with a header line.
+///
+/// # Panics
+/// If the file is missing or malformed (tests only).
+pub fn reference_episodes(name: &str) -> Vec<RefEpisode> {
+    parse_episodes(&read_fixture(&format!("reference/{name}")))
+        .into_iter()
+        .map(|e| RefEpisode {
+            episode: e.episode,
+            steps: e.steps,
+            total: e.total_reward,
+            rules: e.rules,
+        })
+        .collect()
+}

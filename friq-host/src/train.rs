@@ -1,12 +1,11 @@
 //! A construction run of a profile: build the agent, run episodes until the stop criterion, and
 //! hand back the episode log and the rule base.
 
-use crate::config::{EnvironmentKind, Profile, TrigSource};
+use crate::config::Profile;
 use crate::error::HostError;
 use crate::setup;
-use crate::{HostAgent, StdTrig};
-use friq_core::env::mountain_car::{MountainCar, MountainCarParams};
-use friq_core::env::{Environment, LibmTrig, Quantizer};
+use crate::HostAgent;
+use friq_core::env::{Environment, Quantizer};
 use friq_core::learner::Update;
 use friq_core::rule::{Provenance, Rule};
 use friq_core::run::{
@@ -155,10 +154,11 @@ pub fn train_here(
 ) -> Result<TrainOutcome, HostError> {
     match profile.antecedents() {
         3 => train_d::<3>(profile, options, on_episode, observer),
+        5 => train_d::<5>(profile, options, on_episode, observer),
         n => Err(profile.invalid(
             "state",
             format!(
-                "{} state dimensions are not supported by this build (supported: 2)",
+                "{} state dimensions are not supported by this build (supported: 2, 4)",
                 n - 1
             ),
         )),
@@ -206,45 +206,10 @@ fn train_d<const D: usize>(
 ) -> Result<TrainOutcome, HostError> {
     let mut agent = initial_agent::<D>(profile, options)?;
     let quantizer = setup::quantizer(profile)?;
-    match (profile.environment, profile.trig) {
-        (EnvironmentKind::MountainCar, trig) => {
-            let mc = profile
-                .mountain_car
-                .as_ref()
-                .ok_or_else(|| profile.invalid("environment", "missing [mountain_car]"))?;
-            let params = MountainCarParams {
-                force: mc.force,
-                gravity: mc.gravity,
-                hill_frequency: mc.hill_frequency,
-                friction: mc.friction,
-                max_speed: mc.max_speed,
-                min_position: mc.min_position,
-                goal_position: mc.goal_position,
-                goal_reward: mc.goal_reward,
-                step_reward: mc.step_reward,
-            };
-            match trig {
-                TrigSource::Std => drive(
-                    profile,
-                    options,
-                    &mut agent,
-                    &mut MountainCar::<StdTrig>::new(params),
-                    &quantizer,
-                    on_episode,
-                    observer,
-                ),
-                TrigSource::Libm => drive(
-                    profile,
-                    options,
-                    &mut agent,
-                    &mut MountainCar::<LibmTrig>::new(params),
-                    &quantizer,
-                    on_episode,
-                    observer,
-                ),
-            }
-        }
-    }
+    let mut plant = setup::plant(profile)?;
+    drive(
+        profile, options, &mut agent, &mut plant, &quantizer, on_episode, observer,
+    )
 }
 
 /// Runs the construction loop of `profile` on an already built agent and plant.

@@ -3,6 +3,8 @@
 //!
 //! Plants always compute in `f64`; the controller's scalar type is independent of them.
 
+pub mod acrobot;
+pub mod cartpole;
 pub mod mountain_car;
 
 use crate::error::{Error, Result};
