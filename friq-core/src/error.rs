@@ -94,6 +94,88 @@ pub enum Error {
     /// The rule base is empty where at least one rule is needed (FIVE cannot interpolate from
     /// nothing).
     EmptyRuleBase,
+    /// An expert production rule (paper eq. (8)) cannot be merged or followed.
+    InvalidExpertRule {
+        /// 0-based index of the rule in the expert's list.
+        rule: u16,
+        /// What is wrong with it.
+        problem: ExpertProblem,
+    },
+}
+
+/// What is wrong with an expert rule ([`Error::InvalidExpertRule`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum ExpertProblem {
+    /// The rule's action is not one of the action set's values.
+    NotAnAction {
+        /// The rule's action value.
+        value: f64,
+    },
+    /// The rule gives no `q_init` and `Q_init = η·g_max/(1−γ)` (eq. (12)) is undefined because
+    /// γ ≥ 1.
+    MissingQInit {
+        /// The discount factor.
+        gamma: f64,
+    },
+    /// The rule lies on the same universe point in every antecedent as an earlier rule, and
+    /// duplicates were not allowed.
+    Duplicate {
+        /// 0-based index of the earlier rule.
+        of: u16,
+    },
+    /// An antecedent (or, with `dim` = the antecedent count, the explicit `q_init`) is NaN or ±∞.
+    NotFinite {
+        /// Antecedent dimension.
+        dim: u8,
+        /// The value.
+        value: f64,
+    },
+    /// An antecedent lies outside its universe.
+    OutsideUniverse {
+        /// Antecedent dimension.
+        dim: u8,
+        /// The value.
+        value: f64,
+        /// Smallest universe point.
+        min: f64,
+        /// Largest universe point.
+        max: f64,
+    },
+    /// More expert rules than provenance indices (65536).
+    TooMany {
+        /// Number of rules given.
+        count: u32,
+    },
+}
+
+impl fmt::Display for ExpertProblem {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            ExpertProblem::NotAnAction { value } => {
+                write!(f, "action {value:?} is not one of the action set's values")
+            }
+            ExpertProblem::MissingQInit { gamma } => write!(
+                f,
+                "no q_init given, and Q_init = eta*g_max/(1-gamma) is undefined for gamma = {gamma:?} >= 1"
+            ),
+            ExpertProblem::Duplicate { of } => write!(
+                f,
+                "lies on the same universe point in every antecedent as rule {} (duplicates not allowed)",
+                u32::from(of) + 1
+            ),
+            ExpertProblem::NotFinite { dim, value } => {
+                write!(f, "dimension {dim}: value {value} is not finite")
+            }
+            ExpertProblem::OutsideUniverse { dim, value, min, max } => write!(
+                f,
+                "dimension {dim}: value {value:?} lies outside the universe [{min:?}, {max:?}]"
+            ),
+            ExpertProblem::TooMany { count } => {
+                write!(f, "{count} expert rules; at most 65536 can be told apart")
+            }
+        }
+    }
 }
 
 impl fmt::Display for Error {
@@ -147,6 +229,9 @@ impl fmt::Display for Error {
                 write!(f, "parameter `{name}` has the invalid value {value}")
             }
             Error::EmptyRuleBase => write!(f, "the rule base is empty"),
+            Error::InvalidExpertRule { rule, problem } => {
+                write!(f, "expert rule {}: {problem}", u32::from(rule) + 1)
+            }
         }
     }
 }

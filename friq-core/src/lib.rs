@@ -11,7 +11,8 @@
 //! | [`space`] | the antecedent space: universes, actions, Shepard weighting | eq. (2) |
 //! | [`rule`], [`rulebase`] | rules with provenance; the fixed-capacity rule base | eq. (1) |
 //! | [`five`] | conclusion, weights, exact hits, greedy action | eq. (2), (7) |
-//! | [`policy`] | greedy and ε-greedy with an injected RNG | eq. (7) |
+//! | [`policy`] | greedy, ε-greedy with an injected RNG, heuristic | eq. (7), (9) |
+//! | [`expert`] | expert production rules, `Q_init`, the merge, the heuristic's expert action | eq. (8)–(14) |
 //! | [`learner`] | ΔQ, consequent updates, rule insertion, possible-rule grids | eq. (4)–(6) |
 //! | [`env`] | the plants and observation quantizers | §5 |
 //! | [`run`] | episodes and the construction loop | – |
@@ -54,6 +55,7 @@
 
 pub mod env;
 pub mod error;
+pub mod expert;
 pub mod five;
 pub mod learner;
 pub mod policy;
@@ -64,12 +66,13 @@ pub mod scalar;
 pub mod space;
 pub mod universe;
 
-pub use error::{Error, Result};
+pub use error::{Error, ExpertProblem, Result};
 pub use scalar::{Scalar, ScalarKind};
 
 /// The types most programs need.
 pub mod prelude {
     pub use crate::env::{Environment, GridQuantizer, ObservationGrid, Quantizer, Trig};
+    pub use crate::expert::{ExpertRule, QInit};
     pub use crate::five;
     pub use crate::learner::{Grid, Learner, LearnerConfig, UpdateMode};
     pub use crate::policy::Policy;

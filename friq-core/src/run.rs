@@ -42,6 +42,8 @@ pub struct StepRecord<'a, S, const D: usize> {
     pub rules_before: usize,
     /// What the update did.
     pub update: &'a Update<S>,
+    /// Every rule's consequent after the update, in rule order.
+    pub q: &'a [S],
 }
 
 /// Receives every step of a run (for traces and tests). `()` ignores everything.
@@ -149,6 +151,7 @@ where
             reward: t.reward,
             rules_before,
             update: &update,
+            q: agent.rules.q(),
         });
         prev = next;
         if t.done {
