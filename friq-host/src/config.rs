@@ -9,10 +9,10 @@ use serde::Deserialize;
 use std::path::Path;
 
 /// The profiles compiled into the binary: name and TOML text.
-pub const BUILTIN_PROFILES: &[(&str, &str)] = &[(
-    "reference",
-    include_str!("../../fixtures/profiles/reference.toml"),
-)];
+pub const BUILTIN_PROFILES: &[(&str, &str)] = &[
+    ("reference", include_str!("../../fixtures/profiles/reference.toml")),
+    ("paper", include_str!("../../fixtures/profiles/paper.toml")),
+];
 
 /// Which plant a profile drives.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
@@ -53,6 +53,9 @@ pub enum PolicyKind {
     Greedy,
     /// ε-greedy with the profile's `epsilon` and the run's seed.
     EpsilonGreedy,
+    /// The heuristic policy of the paper's eq. (9): the expert's action at an expert rule's
+    /// state, greedy elsewhere.
+    Heuristic,
 }
 
 /// How the Shepard power is evaluated.

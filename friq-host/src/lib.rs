@@ -12,7 +12,10 @@
 
 pub mod config;
 pub mod error;
+pub mod expert;
+pub mod plots;
 pub mod setup;
+pub mod study;
 pub mod train;
 pub mod tsv;
 

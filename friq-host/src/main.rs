@@ -18,6 +18,8 @@ enum Command {
     Train(commands::train::TrainArgs),
     /// List the profiles compiled into the binary.
     Profiles,
+    /// Run the paper's expert-heuristic study (Table 11 cases and the Table 4 eta sweep).
+    Study(commands::study::StudyArgs),
 }
 
 fn main() -> ExitCode {
@@ -25,6 +27,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         None => commands::train::run(&commands::train::TrainArgs::default()),
         Some(Command::Train(args)) => commands::train::run(&args),
+        Some(Command::Study(args)) => commands::study::run(&args),
         Some(Command::Profiles) => {
             for (name, _) in friq_host::config::BUILTIN_PROFILES {
                 println!("{name}");

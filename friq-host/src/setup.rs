@@ -111,6 +111,7 @@ pub fn policy(p: &Profile) -> Policy {
         PolicyKind::EpsilonGreedy => Policy::EpsilonGreedy {
             epsilon: p.learning.epsilon,
         },
+        PolicyKind::Heuristic => Policy::Heuristic,
     }
 }
 

@@ -71,6 +71,8 @@ pub struct StepInfo<'a> {
     pub update: Update<f64>,
     /// Rules changed by a weighted update, in order.
     pub weighted: &'a [usize],
+    /// Every rule's consequent after the update, in rule order.
+    pub q: &'a [f64],
 }
 
 /// The result of a run.
@@ -106,6 +108,7 @@ impl<const D: usize> Observer<f64, D> for DynObserver<'_, '_> {
             rules_before: r.rules_before,
             update: *r.update,
             weighted: &self.weighted,
+            q: r.q,
         });
         self.weighted.clear();
     }

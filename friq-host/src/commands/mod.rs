@@ -5,6 +5,8 @@ use friq_host::config::Profile;
 use friq_host::error::HostError;
 use std::path::{Path, PathBuf};
 
+pub mod expert;
+pub mod study;
 pub mod train;
 
 /// `--profile NAME | --config FILE`.

@@ -25,15 +25,37 @@ pub struct TrainArgs {
     /// Print only the summary line.
     #[arg(long, short)]
     quiet: bool,
+    /// Merge these expert rules (TOML, one [[rule]] per rule) into the initial rule base and
+    /// print the expert validation report after learning.
+    #[arg(long, value_name = "FILE")]
+    expert: Option<PathBuf>,
+    /// η of Q_init = η·g_max/(1−γ) for expert rules without their own q_init.
+    #[arg(long, value_name = "X", default_value_t = friq_host::expert::DEFAULT_ETA, requires = "expert")]
+    eta: f64,
+    /// Follow the expert rules' actions at their states (heuristic policy, eq. (9)).
+    #[arg(long, requires = "expert")]
+    heuristic: bool,
+    /// Write the expert validation report (.csv or .json by extension).
+    #[arg(long, value_name = "FILE", requires = "expert")]
+    report: Option<PathBuf>,
 }
 
 /// `friq train`.
 pub fn run(args: &TrainArgs) -> Result<(), HostError> {
-    let profile = args.profile.load()?;
-    let options = TrainOptions {
+    let mut profile = args.profile.load()?;
+    let mut options = TrainOptions {
         seed: args.seed,
         ..TrainOptions::default()
     };
+    let report_format = match &args.report {
+        Some(path) => Some(super::expert::ReportFormat::of(path)?),
+        None => None,
+    };
+    let expert = match &args.expert {
+        Some(path) => Some(super::expert::prepare(&mut profile, &mut options, path, args.eta, args.heuristic)?),
+        None => None,
+    };
+    let mut tracker = expert.as_ref().map(|e| friq_host::expert::ChangeTracker::new(&e.initial));
     let stdout = std::io::stdout();
     let quiet = args.quiet;
     let mut progress = |row: &EpisodeRow| {
@@ -51,7 +73,10 @@ pub fn run(args: &TrainArgs) -> Result<(), HostError> {
             );
         }
     };
-    let run = train(&profile, &options, &mut progress, None)?;
+    let run = match tracker.as_mut() {
+        Some(t) => train(&profile, &options, &mut progress, Some(&mut |s: &friq_host::train::StepInfo<'_>| t.step(s)))?,
+        None => train(&profile, &options, &mut progress, None)?,
+    };
     if let Some(path) = &args.episodes_out {
         write_file(path, &tsv::episodes(&run.episodes))?;
     }
@@ -59,6 +84,9 @@ pub fn run(args: &TrainArgs) -> Result<(), HostError> {
         let mut names: Vec<String> = profile.state.iter().map(|s| s.name.clone()).collect();
         names.push("action".into());
         write_file(path, &tsv::rules(&names, &run.rules))?;
+    }
+    if let (Some(e), Some(t)) = (&expert, &tracker) {
+        super::expert::report(&profile, e, &run.rules, t, args.report.as_deref(), report_format)?;
     }
     let last_steps = run.outcome.last.map_or(0, |l| l.steps);
     println!(

@@ -1,0 +1,86 @@
+//! `friq study`: the paper's mountain-car study, in parallel.
+
+use super::write_file;
+use clap::Args;
+use friq_host::config::Profile;
+use friq_host::error::HostError;
+use friq_host::study::{self, StudyConfig};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::path::PathBuf;
+use std::time::Instant;
+
+/// Arguments of `friq study`.
+#[derive(Args, Debug)]
+pub struct StudyArgs {
+    /// Independent runs per configuration (the paper: 10).
+    #[arg(long, default_value_t = 10)]
+    runs: usize,
+    /// Seed of the per-run start positions.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Output directory (runs.csv, summary.md, plots).
+    #[arg(long, value_name = "DIR", default_value = "study")]
+    out: PathBuf,
+    /// Worker threads (default: all cores).
+    #[arg(long, value_name = "J")]
+    jobs: Option<usize>,
+    /// Lowest start position.
+    #[arg(long, default_value_t = -0.6, allow_negative_numbers = true)]
+    start_min: f64,
+    /// Highest start position.
+    #[arg(long, default_value_t = -0.4, allow_negative_numbers = true)]
+    start_max: f64,
+    /// Profile (default: the built-in `paper`).
+    #[arg(long)]
+    config: Option<PathBuf>,
+}
+
+/// `friq study`.
+pub fn run(args: &StudyArgs) -> Result<(), HostError> {
+    if args.runs == 0 {
+        return Err(HostError::Usage("--runs must be at least 1".into()));
+    }
+    if !(args.start_min.is_finite()
+        && args.start_max.is_finite()
+        && args.start_min <= args.start_max)
+    {
+        return Err(HostError::Usage(format!(
+            "--start-min {} / --start-max {}: need finite values with min <= max",
+            args.start_min, args.start_max
+        )));
+    }
+    let profile = match &args.config {
+        Some(p) => Profile::load(p)?,
+        None => Profile::builtin("paper")?,
+    };
+    let config = StudyConfig {
+        runs: args.runs,
+        seed: args.seed,
+        start_range: (args.start_min, args.start_max),
+    };
+    let total = study::jobs(&config).len();
+    std::fs::create_dir_all(&args.out).map_err(|e| HostError::io(&args.out, &e))?;
+    let bar = ProgressBar::new(total as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} runs ({eta} left)")
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> "),
+    );
+    let began = Instant::now();
+    let results = study::run_all(&profile, &config, args.jobs, &|| bar.inc(1));
+    bar.finish_and_clear();
+    let results = results?;
+    let wall = began.elapsed().as_secs_f64();
+    write_file(&args.out.join("runs.csv"), &study::runs_csv(&results))?;
+    let summary = study::summary_md(&config, &results, Some(wall));
+    write_file(&args.out.join("summary.md"), &summary)?;
+    friq_host::plots::write_all(&args.out, &results)?;
+    print!("{summary}");
+    println!(
+        "study: {} runs in {wall:.1} s on {} threads; wrote {}/{{runs.csv,summary.md,learning_curves.svg,learning_curves.png,eta_sweep.svg,eta_sweep.png}}",
+        results.len(),
+        args.jobs.unwrap_or_else(rayon::current_num_threads),
+        args.out.display()
+    );
+    Ok(())
+}

@@ -1,0 +1,236 @@
+//! The study's plots (SVG and PNG with plotters): learning curves per case and the η sweep.
+
+use crate::error::HostError;
+use crate::study::{quantile, select, steps_at, Case, RunResult, CASES, CASE_ETA, PAPER_TABLE_4};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::path::Path;
+
+const FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+
+fn register_font() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        // The font is compiled in and known to be valid; a failure would only lose the text.
+        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, FONT);
+    });
+}
+
+const COLORS: [RGBColor; 5] = [
+    RGBColor(90, 90, 90),
+    RGBColor(31, 119, 180),
+    RGBColor(44, 160, 44),
+    RGBColor(255, 127, 14),
+    RGBColor(214, 39, 40),
+];
+
+fn err(path: &Path, e: impl std::fmt::Display) -> HostError {
+    HostError::Io {
+        path: path.display().to_string(),
+        message: format!("drawing failed: {e}"),
+    }
+}
+
+/// Per-episode median and quartiles of steps over the runs of a configuration.
+pub fn curve(runs: &[&RunResult], episodes: usize) -> Vec<(f64, f64, f64, f64)> {
+    (1..=episodes)
+        .map(|e| {
+            let mut v: Vec<f64> = runs.iter().filter_map(|r| steps_at(r, e)).collect();
+            v.sort_by(f64::total_cmp);
+            (
+                e as f64,
+                quantile(&v, 0.25),
+                quantile(&v, 0.5),
+                quantile(&v, 0.75),
+            )
+        })
+        .collect()
+}
+
+fn learning<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    results: &[RunResult],
+) -> Result<(), String> {
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let configs: Vec<(Case, Vec<&RunResult>)> = CASES
+        .iter()
+        .map(|&c| {
+            (
+                c,
+                select(
+                    results,
+                    c,
+                    if c == Case::Empty {
+                        None
+                    } else {
+                        Some(CASE_ETA)
+                    },
+                ),
+            )
+        })
+        .collect();
+    let longest = configs
+        .iter()
+        .flat_map(|(_, rs)| {
+            rs.iter()
+                .map(|r| r.convergence.unwrap_or(r.episodes) as usize)
+        })
+        .max()
+        .unwrap_or(1)
+        .clamp(2, 100);
+    let mut chart = ChartBuilder::on(root)
+        .caption(
+            "Learning curves (median steps per episode, IQR band)",
+            ("sans-serif", 22),
+        )
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(56)
+        .build_cartesian_2d(1f64..longest as f64, 0f64..1050f64)
+        .map_err(|e| e.to_string())?;
+    chart
+        .configure_mesh()
+        .x_desc("episode")
+        .y_desc("steps")
+        .label_style(("sans-serif", 14))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    for (i, (case, runs)) in configs.iter().enumerate() {
+        let color = COLORS[i % COLORS.len()];
+        let c = curve(runs, longest);
+        let mut band: Vec<(f64, f64)> = c.iter().map(|&(e, lo, _, _)| (e, lo)).collect();
+        band.extend(c.iter().rev().map(|&(e, _, _, hi)| (e, hi)));
+        chart
+            .draw_series(std::iter::once(Polygon::new(
+                band,
+                color.mix(0.15).filled(),
+            )))
+            .map_err(|e| e.to_string())?;
+        chart
+            .draw_series(LineSeries::new(
+                c.iter().map(|&(e, _, m, _)| (e, m)),
+                color.stroke_width(2),
+            ))
+            .map_err(|e| e.to_string())?
+            .label(case.name())
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
+            });
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 14))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    Ok(())
+}
+
+fn sweep<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    results: &[RunResult],
+) -> Result<(), String> {
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let mut points = Vec::new();
+    let mut ymax: f64 = 40.0;
+    for (eta, paper) in PAPER_TABLE_4 {
+        let mut v: Vec<f64> = select(results, Case::Proper, Some(eta))
+            .iter()
+            .filter_map(|r| r.convergence.map(f64::from))
+            .collect();
+        v.sort_by(f64::total_cmp);
+        let q = (quantile(&v, 0.25), quantile(&v, 0.5), quantile(&v, 0.75));
+        if q.2.is_finite() {
+            ymax = ymax.max(q.2 * 1.1);
+        }
+        points.push((eta, paper, q));
+    }
+    let mut chart = ChartBuilder::on(root)
+        .caption(
+            "η sweep: episodes to convergence (proper rules; paper's Figure 2)",
+            ("sans-serif", 20),
+        )
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(56)
+        .build_cartesian_2d((0.0001f64..1.5f64).log_scale(), 0f64..ymax)
+        .map_err(|e| e.to_string())?;
+    chart
+        .configure_mesh()
+        .x_desc("η (log scale)")
+        .y_desc("episodes")
+        .label_style(("sans-serif", 14))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    let ours = COLORS[1];
+    let theirs = COLORS[4];
+    chart
+        .draw_series(
+            points
+                .iter()
+                .filter(|p| p.2 .1.is_finite())
+                .map(|&(eta, _, (lo, _, hi))| {
+                    PathElement::new(vec![(eta, lo), (eta, hi)], ours.stroke_width(2))
+                }),
+        )
+        .map_err(|e| e.to_string())?;
+    chart
+        .draw_series(LineSeries::new(
+            points
+                .iter()
+                .filter(|p| p.2 .1.is_finite())
+                .map(|&(eta, _, (_, m, _))| (eta, m)),
+            ours.stroke_width(2),
+        ))
+        .map_err(|e| e.to_string())?
+        .label("friq: median, IQR")
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], ours.stroke_width(2)));
+    chart
+        .draw_series(
+            points
+                .iter()
+                .map(|&(eta, p, _)| Circle::new((eta, p), 5, theirs.filled())),
+        )
+        .map_err(|e| e.to_string())?
+        .label("paper, Table 4")
+        .legend(move |(x, y)| Circle::new((x + 9, y), 5, theirs.filled()));
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 14))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    Ok(())
+}
+
+macro_rules! both {
+    ($dir:expr, $stem:expr, $draw:ident, $results:expr) => {{
+        let svg = $dir.join(format!("{}.svg", $stem));
+        {
+            let root = SVGBackend::new(&svg, SIZE).into_drawing_area();
+            $draw(&root, $results).map_err(|e| err(&svg, e))?;
+            root.present().map_err(|e| err(&svg, e))?;
+        }
+        let png = $dir.join(format!("{}.png", $stem));
+        {
+            let root = BitMapBackend::new(&png, SIZE).into_drawing_area();
+            $draw(&root, $results).map_err(|e| err(&png, e))?;
+            root.present().map_err(|e| err(&png, e))?;
+        }
+    }};
+}
+
+const SIZE: (u32, u32) = (900, 560);
+
+/// Writes `learning_curves.{svg,png}` and `eta_sweep.{svg,png}` into `dir`.
+///
+/// # Errors
+/// [`HostError::Io`] naming the file that could not be drawn or written.
+pub fn write_all(dir: &Path, results: &[RunResult]) -> Result<(), HostError> {
+    register_font();
+    both!(dir, "learning_curves", learning, results);
+    both!(dir, "eta_sweep", sweep, results);
+    Ok(())
+}
