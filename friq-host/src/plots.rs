@@ -77,53 +77,63 @@ fn learning<DB: DrawingBackend>(
         })
         .max()
         .unwrap_or(1)
-        .clamp(2, 100);
-    let mut chart = ChartBuilder::on(root)
-        .caption(
-            "Learning curves (median steps per episode, IQR band)",
-            ("sans-serif", 22),
+        .clamp(2, 300);
+    let root = root
+        .titled(
+            "Learning curves: median steps per episode, interquartile band (grey dashes: empty)",
+            ("sans-serif", 20),
         )
-        .margin(12)
-        .x_label_area_size(40)
-        .y_label_area_size(56)
-        .build_cartesian_2d(1f64..longest as f64, 0f64..1050f64)
         .map_err(|e| e.to_string())?;
-    chart
-        .configure_mesh()
-        .x_desc("episode")
-        .y_desc("steps")
-        .label_style(("sans-serif", 14))
-        .draw()
-        .map_err(|e| e.to_string())?;
-    for (i, (case, runs)) in configs.iter().enumerate() {
+    let panels = root.split_evenly((2, 3));
+    let empty = curve(&configs[0].1, longest);
+    for (i, ((case, runs), panel)) in configs.iter().zip(panels.iter()).enumerate() {
         let color = COLORS[i % COLORS.len()];
         let c = curve(runs, longest);
+        let mut chart = ChartBuilder::on(panel)
+            .caption(
+                format!("{} ({} runs)", case.name(), runs.len()),
+                ("sans-serif", 16),
+            )
+            .margin(8)
+            .x_label_area_size(34)
+            .y_label_area_size(44)
+            .build_cartesian_2d(1f64..longest as f64, 0f64..1050f64)
+            .map_err(|e| e.to_string())?;
+        chart
+            .configure_mesh()
+            .light_line_style(WHITE)
+            .x_desc("episode")
+            .y_desc("steps")
+            .x_label_formatter(&|x| format!("{x:.0}"))
+            .y_label_formatter(&|y| format!("{y:.0}"))
+            .label_style(("sans-serif", 12))
+            .draw()
+            .map_err(|e| e.to_string())?;
         let mut band: Vec<(f64, f64)> = c.iter().map(|&(e, lo, _, _)| (e, lo)).collect();
         band.extend(c.iter().rev().map(|&(e, _, _, hi)| (e, hi)));
         chart
             .draw_series(std::iter::once(Polygon::new(
                 band,
-                color.mix(0.15).filled(),
+                color.mix(0.25).filled(),
             )))
             .map_err(|e| e.to_string())?;
+        if i > 0 {
+            chart
+                .draw_series(DashedLineSeries::new(
+                    empty.iter().map(|&(e, _, m, _)| (e, m)),
+                    4,
+                    4,
+                    COLORS[0].mix(0.7).stroke_width(1),
+                ))
+                .map_err(|e| e.to_string())?;
+        }
         chart
             .draw_series(LineSeries::new(
                 c.iter().map(|&(e, _, m, _)| (e, m)),
                 color.stroke_width(2),
             ))
-            .map_err(|e| e.to_string())?
-            .label(case.name())
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
-            });
+            .map_err(|e| e.to_string())?;
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 14))
-        .draw()
-        .map_err(|e| e.to_string())?;
     Ok(())
 }
 
@@ -146,6 +156,7 @@ fn sweep<DB: DrawingBackend>(
         }
         points.push((eta, paper, q));
     }
+    points.sort_by(|a, b| a.0.total_cmp(&b.0));
     let mut chart = ChartBuilder::on(root)
         .caption(
             "η sweep: episodes to convergence (proper rules; paper's Figure 2)",
@@ -158,13 +169,35 @@ fn sweep<DB: DrawingBackend>(
         .map_err(|e| e.to_string())?;
     chart
         .configure_mesh()
+        .light_line_style(WHITE)
         .x_desc("η (log scale)")
         .y_desc("episodes")
+        .y_label_formatter(&|y| format!("{y:.0}"))
         .label_style(("sans-serif", 14))
         .draw()
         .map_err(|e| e.to_string())?;
     let ours = COLORS[1];
     let theirs = COLORS[4];
+    let first = COLORS[2];
+    let firsts: Vec<(f64, f64)> = PAPER_TABLE_4
+        .iter()
+        .filter_map(|&(eta, _)| {
+            let mut v: Vec<f64> = select(results, Case::Proper, Some(eta))
+                .iter()
+                .filter_map(|r| r.first_success.map(f64::from))
+                .collect();
+            v.sort_by(f64::total_cmp);
+            let m = quantile(&v, 0.5);
+            m.is_finite().then_some((eta, m))
+        })
+        .collect();
+    let mut firsts = firsts;
+    firsts.sort_by(|a, b| a.0.total_cmp(&b.0));
+    chart
+        .draw_series(DashedLineSeries::new(firsts, 6, 4, first.stroke_width(2)))
+        .map_err(|e| e.to_string())?
+        .label("friq: median first success")
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], first.stroke_width(2)));
     chart
         .draw_series(
             points
@@ -184,7 +217,7 @@ fn sweep<DB: DrawingBackend>(
             ours.stroke_width(2),
         ))
         .map_err(|e| e.to_string())?
-        .label("friq: median, IQR")
+        .label("friq: median convergence, IQR")
         .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], ours.stroke_width(2)));
     chart
         .draw_series(
@@ -197,6 +230,7 @@ fn sweep<DB: DrawingBackend>(
         .legend(move |(x, y)| Circle::new((x + 9, y), 5, theirs.filled()));
     chart
         .configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
         .label_font(("sans-serif", 14))
@@ -222,7 +256,7 @@ macro_rules! both {
     }};
 }
 
-const SIZE: (u32, u32) = (900, 560);
+const SIZE: (u32, u32) = (1100, 680);
 
 /// Writes `learning_curves.{svg,png}` and `eta_sweep.{svg,png}` into `dir`.
 ///

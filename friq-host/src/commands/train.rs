@@ -25,7 +25,7 @@ pub struct TrainArgs {
     /// Print only the summary line.
     #[arg(long, short)]
     quiet: bool,
-    /// Merge these expert rules (TOML, one [[rule]] per rule) into the initial rule base and
+    /// Merge these expert rules (TOML, one `[[rule]]` table per rule) into the initial rule base and
     /// print the expert validation report after learning.
     #[arg(long, value_name = "FILE")]
     expert: Option<PathBuf>,
