@@ -463,6 +463,7 @@ fn column(runs: &[&RunResult], f: impl Fn(&RunResult) -> Option<f64>) -> (Option
 
 /// `summary.md`: our Table 11 and Table 4 next to the paper's.
 pub fn summary_md(
+    profile: &Profile,
     config: &StudyConfig,
     results: &[RunResult],
     wall_seconds: Option<f64>,
@@ -471,7 +472,11 @@ pub fn summary_md(
     let _ = writeln!(out, "# friq study: expert heuristic on the mountain car\n");
     let _ = writeln!(
         out,
-        "Profile `paper` (γ 0.99, g_max 100; step reward −10 is FRIRL's, not the paper's), {} runs per configuration, seed {}, start positions uniform in [{}, {}] with velocity 0 (run k starts at the same position in every configuration). Cells: mean / median / 95 % CI of the mean; `(k NA)` = runs censored at the episode cap, left out of the statistics.{}\n",
+        "Profile `{}` (γ {}, g_max {}, step reward {}; the paper gives no step reward, −10 is FRIRL's), {} runs per configuration, seed {}, start positions uniform in [{}, {}] with velocity 0 (run k starts at the same position in every configuration). Cells: mean / median / 95 % CI of the mean; `(k NA)` = runs censored at the episode cap, left out of the statistics.{}\n",
+        profile.name,
+        profile.learning.gamma,
+        crate::expert::goal_reward(profile),
+        profile.mountain_car.as_ref().map_or(f64::NAN, |m| m.step_reward),
         config.runs,
         config.seed,
         config.start_range.0,
@@ -531,11 +536,27 @@ pub fn summary_md(
         let _ = writeln!(
             out,
             "| {eta} | {:.1} | {} | {} | {} | {paper} |",
-            eta * 100.0 / (1.0 - 0.99),
+            friq_core::expert::q_init(&friq_core::expert::QInit {
+                eta,
+                g_max: crate::expert::goal_reward(profile),
+                gamma: profile.learning.gamma,
+            })
+            .unwrap_or(f64::NAN),
             fmt_stats(fs, fsc),
             fmt_stats(cv, cvc),
             fmt_stats(ru, 0)
         );
+    }
+    if let Ok(reference) = Profile::builtin("reference") {
+        if let Ok(run) = train(&reference, &TrainOptions::default(), &mut |_| {}, None) {
+            let _ = writeln!(
+                out,
+                "\nFor comparison, the reference run (profile `reference`: γ 1, goal reward 1000, start −0.5, 8 corner rules) has its first success at episode {} and meets the stop criterion after {} episodes with {} rules; the paper's Table 1 average (28.3 episodes) is close to the stop criterion, not to the first success.",
+                opt(run.outcome.first_success),
+                if run.outcome.converged { run.outcome.episodes.to_string() } else { "NA".into() },
+                run.rules.len()
+            );
+        }
     }
     let _ = writeln!(
         out,

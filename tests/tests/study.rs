@@ -23,8 +23,8 @@ fn runs_csv_is_identical_for_any_thread_count() {
         "case,eta,run,start_position,episodes_to_first_success,episodes_to_convergence,rules,final_steps"
     ));
     assert_eq!(
-        study::summary_md(&config, &one, None),
-        study::summary_md(&config, &two, None)
+        study::summary_md(&profile, &config, &one, None),
+        study::summary_md(&profile, &config, &two, None)
     );
     // A different seed moves the start positions.
     let other = StudyConfig {
@@ -72,7 +72,7 @@ fn censored_runs_write_na() {
     let empty = csv.lines().nth(1).unwrap();
     assert!(empty.starts_with("empty,NA,1,"), "{empty}");
     assert!(empty.split(',').nth(5) == Some("NA"), "{empty}");
-    assert!(study::summary_md(&config, &results, None).contains("NA)"));
+    assert!(study::summary_md(&profile, &config, &results, None).contains("NA)"));
 }
 
 #[test]

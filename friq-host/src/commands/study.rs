@@ -72,7 +72,7 @@ pub fn run(args: &StudyArgs) -> Result<(), HostError> {
     let results = results?;
     let wall = began.elapsed().as_secs_f64();
     write_file(&args.out.join("runs.csv"), &study::runs_csv(&results))?;
-    let summary = study::summary_md(&config, &results, Some(wall));
+    let summary = study::summary_md(&profile, &config, &results, Some(wall));
     write_file(&args.out.join("summary.md"), &summary)?;
     friq_host::plots::write_all(&args.out, &results)?;
     print!("{summary}");
