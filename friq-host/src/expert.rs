@@ -355,19 +355,24 @@ impl ExpertFile {
 
     fn core_error(&self, e: Error) -> HostError {
         if let Error::InvalidExpertRule { rule, problem } = e {
-            if let (Some(r), ExpertProblem::Duplicate { of }) =
-                (self.rules.get(usize::from(rule)), problem)
-            {
-                let first = self.rules.get(usize::from(of)).map_or(0, |f| f.line);
+            if let Some(r) = self.rules.get(usize::from(rule)) {
+                let n = u32::from(rule) + 1;
+                let message = match problem {
+                    ExpertProblem::Duplicate { of } => format!(
+                        "rule {n}: lies on the same universe point in every antecedent (state and action) as rule {} (line {}); set `allow_duplicates = true` at the top to keep both",
+                        u32::from(of) + 1,
+                        self.rules.get(usize::from(of)).map_or(0, |f| f.line)
+                    ),
+                    ExpertProblem::MissingQInit { gamma } => format!(
+                        "rule {n}: no `q_init`, and Q_init = eta*g_max/(1-gamma) is undefined for the profile's gamma = {gamma:?} >= 1; give `q_init` or use a profile with gamma < 1"
+                    ),
+                    other => format!("rule {n}: {other}"),
+                };
                 return HostError::Config {
                     file: self.origin.clone(),
                     line: r.line,
                     col: r.col,
-                    message: format!(
-                        "rule {}: lies on the same universe point in every antecedent (state and action) as rule {} (line {first}); set `allow_duplicates = true` at the top to keep both",
-                        u32::from(rule) + 1,
-                        u32::from(of) + 1
-                    ),
+                    message,
                 };
             }
         }
@@ -522,12 +527,18 @@ impl ValidationReport {
         self.rows.iter().filter(|r| r.confirmed).count()
     }
 
+    /// Expert rules whose consequent no learning step changed.
+    pub fn untouched(&self) -> usize {
+        self.rows.iter().filter(|r| r.largest_change == 0.0).count()
+    }
+
     /// The summary line.
     pub fn summary(&self) -> String {
         format!(
-            "expert validation: {} of {} expert rules confirmed (the greedy action at their state is the expert's); rule-base reduction does not exist yet, so no rule was removed",
+            "expert validation: {} of {} expert rules confirmed (the greedy action at their state is the expert's); {} never changed by learning; rule-base reduction does not exist yet, so no rule was removed",
             self.confirmed(),
-            self.rows.len()
+            self.rows.len(),
+            self.untouched()
         )
     }
 

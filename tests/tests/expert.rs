@@ -103,7 +103,12 @@ fn gamma_one_needs_an_explicit_q_init() {
     let text = "[[rule]]\nposition = -0.5\nvelocity = 0.0\naction = 1.0\n";
     let file = ExpertFile::parse(text, "x.toml", &reference).unwrap();
     let e = file.merged(&reference, 0.75).unwrap_err();
-    assert!(e.to_string().contains("gamma = 1.0 >= 1"), "{e}");
+    assert!(matches!(e, HostError::Config { line: 1, .. }), "{e:?}");
+    assert!(
+        e.to_string().contains("x.toml:1:1: rule 1: no `q_init`")
+            && e.to_string().contains("gamma = 1.0 >= 1"),
+        "{e}"
+    );
     let given = ExpertFile::parse(&format!("{text}q_init = 12.5\n"), "x.toml", &reference).unwrap();
     let (rows, _) = given.merged(&reference, 0.75).unwrap();
     assert_eq!(rows[0].q, 12.5);
