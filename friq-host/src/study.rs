@@ -337,12 +337,12 @@ fn opt(v: Option<u32>) -> String {
 /// `runs.csv`: a row per run in job order.
 pub fn runs_csv(results: &[RunResult]) -> String {
     let mut out = String::from(
-        "case,eta,run,start_position,episodes_to_first_success,episodes_to_convergence,rules,final_steps,episodes\n",
+        "case,eta,run,start_position,episodes_to_first_success,episodes_to_convergence,rules,final_steps\n",
     );
     for r in results {
         let _ = writeln!(
             out,
-            "{},{},{},{:?},{},{},{},{},{}",
+            "{},{},{},{:?},{},{},{},{}",
             r.job.case.name(),
             r.job.eta.map_or_else(|| "NA".into(), |e| format!("{e:?}")),
             r.job.run,
@@ -350,8 +350,7 @@ pub fn runs_csv(results: &[RunResult]) -> String {
             opt(r.first_success),
             opt(r.convergence),
             r.rules,
-            r.final_steps,
-            r.episodes
+            r.final_steps
         );
     }
     out

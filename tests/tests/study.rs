@@ -20,7 +20,7 @@ fn runs_csv_is_identical_for_any_thread_count() {
     // 5 cases + 5 further eta values, 2 runs each, plus the header.
     assert_eq!(csv.lines().count(), 1 + 10 * 2);
     assert!(csv.starts_with(
-        "case,eta,run,start_position,episodes_to_first_success,episodes_to_convergence,rules,final_steps"
+        "case,eta,run,start_position,episodes_to_first_success,episodes_to_convergence,rules,final_steps\n"
     ));
     assert_eq!(
         study::summary_md(&profile, &config, &one, None),
