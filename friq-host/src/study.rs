@@ -307,6 +307,12 @@ pub fn run_all(
     on_done: &(dyn Fn() + Sync),
 ) -> Result<Vec<RunResult>, HostError> {
     use rayon::prelude::*;
+    if profile.mountain_car.is_none() || profile.state.len() != 2 {
+        return Err(profile.invalid(
+            "environment",
+            "the study reproduces the paper's mountain car: it needs a mountain-car profile (position, velocity)",
+        ));
+    }
     let experts = expert_files(profile)?;
     let jobs = jobs(config);
     let mut builder = rayon::ThreadPoolBuilder::new().stack_size(WORKER_STACK);
