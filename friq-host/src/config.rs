@@ -16,6 +16,7 @@ pub const BUILTIN_PROFILES: &[(&str, &str)] = &[
         "reference",
         include_str!("../../fixtures/profiles/reference.toml"),
     ),
+    ("paper", include_str!("../../fixtures/profiles/paper.toml")),
     (
         "cartpole",
         include_str!("../../fixtures/profiles/cartpole.toml"),
@@ -102,6 +103,9 @@ pub enum PolicyKind {
     Greedy,
     /// ε-greedy with the profile's `epsilon` and the run's seed.
     EpsilonGreedy,
+    /// The heuristic policy of the paper's eq. (9): the expert's action at an expert rule's
+    /// state, greedy elsewhere.
+    Heuristic,
 }
 
 /// How the Shepard power is evaluated.

@@ -14,7 +14,10 @@ pub mod bench;
 pub mod cache;
 pub mod config;
 pub mod error;
+pub mod expert;
+pub mod plots;
 pub mod setup;
+pub mod study;
 pub mod train;
 pub mod tsv;
 

@@ -24,6 +24,8 @@ enum Command {
     Profiles,
     /// Time the construction against a simple scan-everything baseline.
     Bench(commands::bench::BenchArgs),
+    /// Run the paper's expert-heuristic study (Table 11 cases and the Table 4 eta sweep).
+    Study(commands::study::StudyArgs),
 }
 
 fn main() -> ExitCode {
@@ -32,6 +34,7 @@ fn main() -> ExitCode {
         None => commands::train::run(&commands::train::TrainArgs::default()),
         Some(Command::Train(args)) => commands::train::run(&args),
         Some(Command::Bench(args)) => commands::bench::run(&args),
+        Some(Command::Study(args)) => commands::study::run(&args),
         Some(Command::Profiles) => {
             for (name, _) in friq_host::config::BUILTIN_PROFILES {
                 println!("{name}");

@@ -6,6 +6,8 @@ use friq_host::error::HostError;
 use std::path::{Path, PathBuf};
 
 pub mod bench;
+pub mod expert;
+pub mod study;
 pub mod train;
 
 /// `--profile NAME | --config FILE`.
