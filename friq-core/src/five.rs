@@ -454,11 +454,32 @@ pub fn action_values_located<
     if let Some(i) = located.index.get_mut(action_slot) {
         *i = 0;
     }
+    if let Some(handle) = prepare_state(space, rules, &located, cache) {
+        if cached_pending(cache, handle, rules.q(), &pending, out) {
+            return Ok(());
+        }
+    }
+    uncached_pending(space, rules, &located, &pending, out);
+    Ok(())
+}
+
+/// Prepares the cache entry of the state part of `located` (its action slot is ignored): the
+/// weights of every rule for every action, computed exactly as the uncached loops do (state
+/// terms first, then the action term).
+fn prepare_state<S: Scalar, C: WeightCache<S>, const D: usize, const N: usize, const P: usize>(
+    space: &Space<S, D, P>,
+    rules: &RuleBase<S, D, N>,
+    located: &Located<S, D>,
+    cache: &mut C,
+) -> Option<usize> {
+    let action_slot = D - 1;
+    let mut state = located.index;
+    if let Some(i) = state.get_mut(action_slot) {
+        *i = 0;
+    }
     let columns = rules.ve_columns();
     let action_column = columns.get(action_slot).copied().unwrap_or(&[]);
     let action_ve = space.action_ves();
-    let n = rules.len();
-    let key = cell_key(&located.index);
     let shepard_cfg = space.shepard();
     let mut fill = |r: usize, w: &mut [S]| {
         let mut ss = S::ZERO;
@@ -474,13 +495,77 @@ pub fn action_values_located<
             }
         });
     };
-    if let Some(handle) = cache.prepare(key, rules.epoch(), n, n_actions, &mut fill) {
-        if cached_pending(cache, handle, rules.q(), &pending, out) {
-            return Ok(());
-        }
+    cache.prepare(
+        cell_key(&state),
+        rules.epoch(),
+        rules.len(),
+        space.actions().len(),
+        &mut fill,
+    )
+}
+
+/// The memoised weights of every rule at `located` (states and an action on an action's universe
+/// point) and their sequential sum; `None` when the cache keeps nothing, the action slot is not
+/// an action's point, or a weight is infinite. Bit-identical to the direct computation.
+pub fn cached_weights<
+    'c,
+    S: Scalar,
+    C: WeightCache<S>,
+    const D: usize,
+    const N: usize,
+    const P: usize,
+>(
+    space: &Space<S, D, P>,
+    rules: &RuleBase<S, D, N>,
+    located: &Located<S, D>,
+    cache: &'c mut C,
+) -> Option<(&'c [S], S)> {
+    let action_index = *located.index.last()?;
+    let a = space
+        .action_indices()
+        .iter()
+        .position(|&i| i == action_index)?;
+    let handle = prepare_state(space, rules, located, cache)?;
+    let (w, den) = cache.column(handle, a)?;
+    (den.is_finite() && w.len() >= rules.len()).then_some((w, den))
+}
+
+/// [`conclusion_located`] with memoised weights (see [`WeightCache`]); the same bits.
+///
+/// # Errors
+/// [`Error::EmptyRuleBase`].
+pub fn conclusion_cached<
+    S: Scalar,
+    C: WeightCache<S>,
+    const D: usize,
+    const N: usize,
+    const P: usize,
+>(
+    space: &Space<S, D, P>,
+    rules: &RuleBase<S, D, N>,
+    located: &Located<S, D>,
+    cache: &mut C,
+) -> Result<Conclusion<S>> {
+    if rules.is_empty() {
+        return Err(Error::EmptyRuleBase);
     }
-    uncached_pending(space, rules, &located, &pending, out);
-    Ok(())
+    if let Some(h) = rules.exact(&located.index) {
+        let value = rules.q().get(h).copied().unwrap_or(S::ZERO);
+        return Ok(Conclusion {
+            value,
+            hit: Some(h),
+        });
+    }
+    if let Some((w, den)) = cached_weights(space, rules, located, cache) {
+        let mut sums = [S::ZERO; 1];
+        weighted_sums(&[w], rules.q(), &mut sums);
+        let [num] = sums;
+        return Ok(Conclusion {
+            value: num / den,
+            hit: None,
+        });
+    }
+    Ok(shepard(space, rules, &located.ve))
 }
 
 /// The pending actions' values from memoised weights, in groups of up to three. `false` if an

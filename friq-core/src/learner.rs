@@ -2,7 +2,9 @@
 //! (paper eq. (4)–(6); spec §4.13–4.14).
 
 use crate::error::{Error, Result};
-use crate::five::{conclusion_located, distance};
+use crate::five::{
+    cached_weights, conclusion_cached, conclusion_located, distance, NoCache, WeightCache,
+};
 use crate::rule::{Provenance, Rule};
 use crate::rulebase::RuleBase;
 use crate::scalar::Scalar;
@@ -305,16 +307,27 @@ impl<S: Scalar, const D: usize, const P: usize> Learner<S, D, P> {
         q_next: Option<S>,
         on_weighted: &mut impl FnMut(usize),
     ) -> Result<Update<S>> {
-        self.update_located(space, rules, prev, None, reward, next, q_next, on_weighted)
+        self.update_located(
+            space,
+            rules,
+            prev,
+            None,
+            reward,
+            next,
+            q_next,
+            on_weighted,
+            &mut NoCache,
+        )
     }
 
     /// [`Learner::update_observed`] with `prev` already located (as the greedy choice that
-    /// picked its action located it); `None` locates it here.
+    /// picked its action located it; `None` locates it here) and memoised Shepard weights (see
+    /// [`WeightCache`]; the results are the same bits).
     ///
     /// # Errors
     /// As [`Learner::update`].
     #[allow(clippy::too_many_arguments)]
-    pub fn update_located<const N: usize>(
+    pub fn update_located<C: WeightCache<S>, const N: usize>(
         &mut self,
         space: &Space<S, D, P>,
         rules: &mut RuleBase<S, D, N>,
@@ -324,6 +337,7 @@ impl<S: Scalar, const D: usize, const P: usize> Learner<S, D, P> {
         next: &[S],
         q_next: Option<S>,
         on_weighted: &mut impl FnMut(usize),
+        cache: &mut C,
     ) -> Result<Update<S>> {
         if !reward.is_finite() {
             return Err(Error::NotFinite {
@@ -339,7 +353,7 @@ impl<S: Scalar, const D: usize, const P: usize> Learner<S, D, P> {
             Some(l) => *l,
             None => space.locate(prev)?,
         };
-        let now = conclusion_located(space, rules, &here)?;
+        let now = conclusion_cached(space, rules, &here, cache)?;
         let cfg = self.config;
         let dq = cfg.alpha * ((reward + cfg.gamma * q_p) - now.value);
         let mut large = None;
@@ -385,7 +399,16 @@ impl<S: Scalar, const D: usize, const P: usize> Learner<S, D, P> {
             // The most recent large-ΔQ event appended nothing.
             self.newest_excluded = false;
         }
-        let kind = self.update_rules(rules, space, &here, now.value, dq, now.hit, on_weighted);
+        let kind = self.update_rules(
+            rules,
+            space,
+            &here,
+            now.value,
+            dq,
+            now.hit,
+            on_weighted,
+            cache,
+        );
         Ok(Update {
             q_now: now.value,
             q_next: q_p,
@@ -396,7 +419,7 @@ impl<S: Scalar, const D: usize, const P: usize> Learner<S, D, P> {
     }
 
     #[allow(clippy::too_many_arguments)]
-    fn update_rules<const N: usize>(
+    fn update_rules<C: WeightCache<S>, const N: usize>(
         &self,
         rules: &mut RuleBase<S, D, N>,
         space: &Space<S, D, P>,
@@ -405,6 +428,7 @@ impl<S: Scalar, const D: usize, const P: usize> Learner<S, D, P> {
         dq: S,
         hit: Option<usize>,
         on_weighted: &mut impl FnMut(usize),
+        cache: &mut C,
     ) -> UpdateKind {
         let n = rules.len();
         let limit = if self.config.exclude_newest && self.newest_excluded {
@@ -425,6 +449,27 @@ impl<S: Scalar, const D: usize, const P: usize> Learner<S, D, P> {
             }
             return UpdateKind::Exact(h);
         }
+        let threshold = self.config.weight_threshold;
+        if let Some((w, den)) = cached_weights(space, rules, here, cache) {
+            let mut updated = 0;
+            for (r, (&wr, q)) in w
+                .iter()
+                .zip(rules.q_mut().iter_mut())
+                .enumerate()
+                .take(limit)
+            {
+                let weight = wr / den;
+                if weight > threshold {
+                    *q = match mode {
+                        UpdateMode::Reference => q_now + dq * weight,
+                        UpdateMode::Paper => *q + dq * weight,
+                    };
+                    updated += 1;
+                    on_weighted(r);
+                }
+            }
+            return UpdateKind::Weighted { limit, updated };
+        }
         // Two passes instead of a weight buffer: the normaliser over all rules (the excluded one
         // included), then each rule's weight again, bit-identical, to update in place.
         let mut den = S::ZERO;
@@ -433,7 +478,6 @@ impl<S: Scalar, const D: usize, const P: usize> Learner<S, D, P> {
                 den = den + space.weight(distance(&ve, &here.ve));
             }
         }
-        let threshold = self.config.weight_threshold;
         let mut updated = 0;
         for r in 0..limit {
             let w = match rules.ve_of(r) {

@@ -162,6 +162,7 @@ where
             &next,
             Some(choice.value),
             &mut |r| observer.weighted(r),
+            &mut agent.cache,
         )?;
         if update.large == Some(crate::learner::Large::CapacityExceeded) {
             refusals += 1;

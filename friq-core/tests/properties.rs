@@ -234,6 +234,39 @@ proptest! {
         }
     }
 
+    /// Memoised conclusions and weights equal the direct ones bit for bit, also after rules are
+    /// appended to a cached state.
+    #[test]
+    fn cached_conclusions_and_weights_are_the_direct_ones(
+        rules in prop::collection::vec(rule_strategy(), 1..200),
+        more in prop::collection::vec(rule_strategy(), 0..50),
+        (i, j, a) in (0usize..101, 0usize..101, 0usize..3),
+    ) {
+        let s = space::<f64>(3);
+        let mut rb = build(&s, &rules);
+        let mut cache = VecCache::default();
+        for stage in 0..2 {
+            if stage == 1 {
+                for &(ri, rj, ra, q) in &more {
+                    let r = Rule { antecedents: query(&s, ri, rj, ra), q, provenance: Provenance::Learned };
+                    rb.push(&s, r).unwrap();
+                }
+            }
+            let x = s.locate(&query(&s, i, j, a)).unwrap();
+            let direct = five::conclusion_located(&s, &rb, &x).unwrap();
+            let cached = five::conclusion_cached(&s, &rb, &x, &mut cache).unwrap();
+            prop_assert_eq!(direct.hit, cached.hit);
+            prop_assert_eq!(direct.value.to_bits(), cached.value.to_bits());
+            let mut w = vec![0.0; rb.len()];
+            if let Weighting::Spread = five::weights(&s, &rb, &query(&s, i, j, a), &mut w).unwrap() {
+                let (cw, den) = five::cached_weights(&s, &rb, &x, &mut cache).unwrap();
+                for (r, &wr) in w.iter().enumerate() {
+                    prop_assert_eq!((cw[r] / den).to_bits(), wr.to_bits());
+                }
+            }
+        }
+    }
+
     /// Subdivision keeps a grid sorted and free of duplicates, and snapping returns a grid value.
     #[test]
     fn grid_subdivision_keeps_the_grid_sorted_and_unique(
