@@ -268,3 +268,103 @@ pub fn write_all(dir: &Path, results: &[RunResult]) -> Result<(), HostError> {
     both!(dir, "eta_sweep", sweep, results);
     Ok(())
 }
+
+fn episode_chart<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    title: &str,
+    rows: &[crate::train::EpisodeRow],
+) -> Result<(), String> {
+    root.fill(&WHITE).map_err(|e| e.to_string())?;
+    let n = rows.len().max(2) as f64;
+    let (lo, hi) = rows
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), r| {
+            (l.min(r.total_reward), h.max(r.total_reward))
+        });
+    let pad = ((hi - lo).abs() * 0.05).max(1.0);
+    let max_rules = rows.iter().map(|r| r.rules).max().unwrap_or(1) as f64 * 1.05;
+    let mut chart = ChartBuilder::on(root)
+        .caption(title, ("sans-serif", 18))
+        .margin(10)
+        .x_label_area_size(36)
+        .y_label_area_size(64)
+        .right_y_label_area_size(52)
+        .build_cartesian_2d(1f64..n, (lo - pad)..(hi + pad))
+        .map_err(|e| e.to_string())?
+        .set_secondary_coord(1f64..n, 0f64..max_rules);
+    chart
+        .configure_mesh()
+        .light_line_style(WHITE)
+        .x_desc("episode")
+        .y_desc("total reward")
+        .x_label_formatter(&|x| format!("{x:.0}"))
+        .y_label_formatter(&|y| format!("{y:.0}"))
+        .label_style(("sans-serif", 12))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    chart
+        .configure_secondary_axes()
+        .y_desc("rules")
+        .y_label_formatter(&|y| format!("{y:.0}"))
+        .label_style(("sans-serif", 12))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    chart
+        .draw_series(LineSeries::new(
+            rows.iter().map(|r| (f64::from(r.episode), r.total_reward)),
+            COLORS[1].stroke_width(2),
+        ))
+        .map_err(|e| e.to_string())?
+        .label("total reward")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], COLORS[1].stroke_width(2)));
+    chart
+        .draw_secondary_series(LineSeries::new(
+            rows.iter().map(|r| (f64::from(r.episode), r.rules as f64)),
+            COLORS[3].stroke_width(2),
+        ))
+        .map_err(|e| e.to_string())?
+        .label("rules (right axis)")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 16, y)], COLORS[3].stroke_width(2)));
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 12))
+        .position(SeriesLabelPosition::LowerRight)
+        .draw()
+        .map_err(|e| e.to_string())?;
+    root.present().map_err(|e| e.to_string())
+}
+
+/// The learning curve of one run (total reward and rules per episode), as SVG or PNG by the
+/// file's extension.
+///
+/// # Errors
+/// [`HostError::Usage`] for another extension, [`HostError::Io`] if drawing or writing fails.
+pub fn episode_curve(
+    path: &Path,
+    title: &str,
+    rows: &[crate::train::EpisodeRow],
+) -> Result<(), HostError> {
+    register_font();
+    let size = (900, 420);
+    match path.extension().and_then(|e| e.to_str()) {
+        Some("svg") => episode_chart(
+            &SVGBackend::new(path, size).into_drawing_area(),
+            title,
+            rows,
+        ),
+        Some("png") => episode_chart(
+            &BitMapBackend::new(path, size).into_drawing_area(),
+            title,
+            rows,
+        ),
+        _ => {
+            return Err(HostError::Usage(format!(
+                "{}: the plot's file name must end in .svg or .png",
+                path.display()
+            )))
+        }
+    }
+    .map_err(|e| err(path, e))
+}

@@ -22,6 +22,9 @@ pub struct TrainArgs {
     /// Write the final rule base (TSV: antecedents, q, origin; shortest round-trip floats).
     #[arg(long, value_name = "FILE")]
     rules_out: Option<PathBuf>,
+    /// Draw the learning curve (total reward and rules per episode) to this .svg or .png file.
+    #[arg(long, value_name = "FILE")]
+    plot: Option<PathBuf>,
     /// Print only the summary line.
     #[arg(long, short)]
     quiet: bool,
@@ -90,6 +93,15 @@ pub fn run(args: &TrainArgs) -> Result<(), HostError> {
         )?,
         None => train(&profile, &options, &mut progress, None)?,
     };
+    if let Some(path) = &args.plot {
+        let title = format!(
+            "{}: {} episodes, {} rules",
+            profile.name,
+            run.episodes.len(),
+            run.rules.len()
+        );
+        friq_host::plots::episode_curve(path, &title, &run.episodes)?;
+    }
     if let Some(path) = &args.episodes_out {
         write_file(path, &tsv::episodes(&run.episodes))?;
     }
