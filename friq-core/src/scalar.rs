@@ -4,6 +4,9 @@
 //! formula in the crate is written once, against [`Scalar`], so the three agree by construction
 //! and differ only where their arithmetic does.
 
+#[cfg(feature = "std")]
+extern crate std;
+
 use core::fmt::Debug;
 use core::ops::{Add, Div, Mul, Neg, Sub};
 
@@ -97,7 +100,7 @@ impl Scalar for f64 {
     }
     #[inline]
     fn sqrt(self) -> Self {
-        libm::sqrt(self)
+        sqrt_f64(self)
     }
     #[inline]
     fn abs(self) -> Self {
@@ -141,7 +144,7 @@ impl Scalar for f32 {
     }
     #[inline]
     fn sqrt(self) -> Self {
-        libm::sqrtf(self)
+        sqrt_f32(self)
     }
     #[inline]
     fn abs(self) -> Self {
@@ -226,6 +229,34 @@ pub fn pow_x87(d: f64, n: u32) -> f64 {
         return d.powi_chain(n);
     }
     f64::from_bits(((biased as u64) << 52) | (m & ((1u64 << 52) - 1)))
+}
+
+// The one exception to "libm, never std": square roots. IEEE 754 requires them correctly
+// rounded, and both libm's and the platform's are, so the bits agree on every target. With the
+// `std` feature the compiler sees std's square root as an intrinsic and vectorizes the Shepard
+// loops with it; libm's x86 square root is inline assembly, which it cannot vectorize.
+#[cfg(feature = "std")]
+#[inline(always)]
+fn sqrt_f64(x: f64) -> f64 {
+    x.sqrt()
+}
+
+#[cfg(not(feature = "std"))]
+#[inline(always)]
+fn sqrt_f64(x: f64) -> f64 {
+    libm::sqrt(x)
+}
+
+#[cfg(feature = "std")]
+#[inline(always)]
+fn sqrt_f32(x: f32) -> f32 {
+    x.sqrt()
+}
+
+#[cfg(not(feature = "std"))]
+#[inline(always)]
+fn sqrt_f32(x: f32) -> f32 {
+    libm::sqrtf(x)
 }
 
 #[cfg(test)]
