@@ -47,6 +47,9 @@ fn shepard<S: Scalar, const D: usize, const N: usize, const P: usize>(
     rules: &RuleBase<S, D, N>,
     query_ve: &[S; D],
 ) -> Conclusion<S> {
+    if S::RELATIVE_WEIGHTS {
+        return crate::relative::shepard(space, rules, query_ve);
+    }
     let mut num = S::ZERO;
     let mut den = S::ZERO;
     let mut zero_at = None;
@@ -198,7 +201,12 @@ pub fn action_values<S: Scalar, const D: usize, const N: usize, const P: usize>(
     let mut located = space.locate_state(state)?;
     let mut pending: Vec<u16, P> = Vec::new();
     let action_slot = D - 1;
-    for (a, (&ai, slot)) in space.action_indices().iter().zip(out.iter_mut()).enumerate() {
+    for (a, (&ai, slot)) in space
+        .action_indices()
+        .iter()
+        .zip(out.iter_mut())
+        .enumerate()
+    {
         if let Some(i) = located.index.get_mut(action_slot) {
             *i = ai;
         }
@@ -211,6 +219,10 @@ pub fn action_values<S: Scalar, const D: usize, const N: usize, const P: usize>(
         }
     }
     if pending.is_empty() {
+        return Ok(());
+    }
+    if S::RELATIVE_WEIGHTS {
+        crate::relative::pending_values(space, rules, &located, &pending, out);
         return Ok(());
     }
     // heapless vectors sized to the pending actions: no zeroing of the whole capacity.
@@ -250,7 +262,11 @@ pub fn action_values<S: Scalar, const D: usize, const N: usize, const P: usize>(
         for &a in pending.iter() {
             let mut full = located;
             if let Some(i) = full.index.get_mut(action_slot) {
-                *i = space.action_indices().get(usize::from(a)).copied().unwrap_or(0);
+                *i = space
+                    .action_indices()
+                    .get(usize::from(a))
+                    .copied()
+                    .unwrap_or(0);
             }
             if let Some(v) = full.ve.get_mut(action_slot) {
                 *v = action_ve.get(usize::from(a)).copied().unwrap_or(S::ZERO);
@@ -263,7 +279,9 @@ pub fn action_values<S: Scalar, const D: usize, const N: usize, const P: usize>(
         return Ok(());
     }
     for (slot, &a) in pending.iter().enumerate() {
-        if let (Some(o), Some(&n), Some(&m)) = (out.get_mut(usize::from(a)), num.get(slot), den.get(slot)) {
+        if let (Some(o), Some(&n), Some(&m)) =
+            (out.get_mut(usize::from(a)), num.get(slot), den.get(slot))
+        {
             *o = n / m;
         }
     }
@@ -296,7 +314,10 @@ pub fn argmax<S: Scalar>(values: &[S]) -> Greedy<S> {
     };
     for (a, &v) in values.iter().enumerate().skip(1) {
         if best.value < v {
-            best = Greedy { action: a, value: v };
+            best = Greedy {
+                action: a,
+                value: v,
+            };
         }
     }
     best

@@ -46,7 +46,14 @@
 //! ```
 //!
 //! ## Features
-//! * `std` — implements `std::error::Error` for [`Error`].
+//! * `std` — implements `std::error::Error` for [`Error`] and [`model::ModelError`].
+//! * `fixed` — fixed-point controller scalars `fixed_point::Fx16` (I16F16) and `Fx32` (I32F32).
+//! * `fast-math` — `fast_math::FastF32`, f32 with micromath's approximate `sqrt` (opt-in).
+//!
+//! ## Deployment
+//! [`model`] defines the versioned `.friq` model file (see `FORMAT.md`) and the fixed-capacity
+//! [`model::Controller`] that loads it from a byte slice and makes greedy decisions, on a host or
+//! on a microcontroller.
 
 #![no_std]
 #![forbid(unsafe_code)]
@@ -54,9 +61,15 @@
 
 pub mod env;
 pub mod error;
+#[cfg(feature = "fast-math")]
+pub mod fast_math;
 pub mod five;
+#[cfg(feature = "fixed")]
+pub mod fixed_point;
 pub mod learner;
+pub mod model;
 pub mod policy;
+mod relative;
 pub mod rule;
 pub mod rulebase;
 pub mod run;

@@ -14,6 +14,14 @@ pub enum ScalarKind {
     F64,
     /// IEEE-754 binary32.
     F32,
+    /// Signed fixed point with `bits` bits in all, `frac` of them fractional (I16F16 is
+    /// `Fixed { bits: 32, frac: 16 }`).
+    Fixed {
+        /// Total width in bits.
+        bits: u8,
+        /// Fractional bits.
+        frac: u8,
+    },
 }
 
 /// The small set of operations FIVE and the learner need.
@@ -39,6 +47,22 @@ pub trait Scalar:
     const ONE: Self;
     /// The kind tag of this type.
     const KIND: ScalarKind;
+    /// The type Shepard sums are accumulated in on the relative-weight path (`Self` for floats).
+    type Wide: Scalar;
+    /// `true` for types whose range cannot hold `1/d^λ` and `Σ w·q` (fixed point): FIVE then
+    /// computes relative weights `(d_min/d)^λ` in [`Scalar::Wide`] (see `crate::relative`).
+    /// `false` keeps the plain path, whose arithmetic is untouched.
+    const RELATIVE_WEIGHTS: bool = false;
+    /// Converts to the wide type (exact where the type allows it).
+    #[inline]
+    fn widen(self) -> Self::Wide {
+        Self::Wide::from_f64(self.to_f64())
+    }
+    /// Converts back from the wide type (rounding, saturating where the type has a range).
+    #[inline]
+    fn narrow(wide: Self::Wide) -> Self {
+        Self::from_f64(wide.to_f64())
+    }
 
     /// Converts from `f64` (rounding to nearest where the type is narrower).
     fn from_f64(x: f64) -> Self;
@@ -86,6 +110,7 @@ impl Scalar for f64 {
     const ZERO: Self = 0.0;
     const ONE: Self = 1.0;
     const KIND: ScalarKind = ScalarKind::F64;
+    type Wide = f64;
 
     #[inline]
     fn from_f64(x: f64) -> Self {
@@ -130,6 +155,7 @@ impl Scalar for f32 {
     const ZERO: Self = 0.0;
     const ONE: Self = 1.0;
     const KIND: ScalarKind = ScalarKind::F32;
+    type Wide = f32;
 
     #[inline]
     fn from_f64(x: f64) -> Self {
@@ -259,11 +285,31 @@ mod tests {
     fn x87_fifth_power_matches_cartpole_vectors() {
         // Spec §A.9 test vectors (d, x87 chain, plain product).
         let vectors = [
-            ("0x1.eb851eb851eb8p-6", "0x1.a17887bc7c917p-26", "0x1.a17887bc7c918p-26"),
-            ("0x1.6a09e667f3bcdp-1", "0x1.6a09e667f3bcfp-3", "0x1.6a09e667f3bcep-3"),
-            ("0x1.7f85fe611386ep-5", "0x1.e2fdd7bf50028p-23", "0x1.e2fdd7bf50027p-23"),
-            ("0x1.e324623f3e9abp+1", "0x1.7f15a76da8002p+9", "0x1.7f15a76da8003p+9"),
-            ("0x1.180794a56c382p+2", "0x1.90ec0acde0585p+10", "0x1.90ec0acde0584p+10"),
+            (
+                "0x1.eb851eb851eb8p-6",
+                "0x1.a17887bc7c917p-26",
+                "0x1.a17887bc7c918p-26",
+            ),
+            (
+                "0x1.6a09e667f3bcdp-1",
+                "0x1.6a09e667f3bcfp-3",
+                "0x1.6a09e667f3bcep-3",
+            ),
+            (
+                "0x1.7f85fe611386ep-5",
+                "0x1.e2fdd7bf50028p-23",
+                "0x1.e2fdd7bf50027p-23",
+            ),
+            (
+                "0x1.e324623f3e9abp+1",
+                "0x1.7f15a76da8002p+9",
+                "0x1.7f15a76da8003p+9",
+            ),
+            (
+                "0x1.180794a56c382p+2",
+                "0x1.90ec0acde0585p+10",
+                "0x1.90ec0acde0584p+10",
+            ),
         ];
         for (d, x87, plain) in vectors {
             let d = hex(d);

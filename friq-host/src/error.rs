@@ -27,6 +27,13 @@ pub enum HostError {
         /// What is wrong.
         message: String,
     },
+    /// A model file is unusable (or a model cannot be written).
+    Model {
+        /// The file.
+        path: String,
+        /// The loader's (or encoder's) error.
+        error: friq_core::model::ModelError,
+    },
     /// The core refused something during a run.
     Core {
         /// What was being done.
@@ -47,10 +54,7 @@ impl HostError {
 
     /// Converts a TOML error, with its position in `text`.
     pub fn from_toml(file: &str, text: &str, e: &toml::de::Error) -> Self {
-        let (line, col) = e
-            .span()
-            .map(|s| line_col(text, s.start))
-            .unwrap_or((1, 1));
+        let (line, col) = e.span().map(|s| line_col(text, s.start)).unwrap_or((1, 1));
         HostError::Config {
             file: file.to_string(),
             line,
@@ -88,6 +92,7 @@ impl fmt::Display for HostError {
                 message,
             } => write!(f, "{file}:{line}:{col}: {message}"),
             HostError::Core { context, error } => write!(f, "{context}: {error}"),
+            HostError::Model { path, error } => write!(f, "{path}: {error}"),
         }
     }
 }
@@ -155,7 +160,10 @@ pub fn locate_key(text: &str, path: &str) -> Option<(usize, usize)> {
                 header_line = Some((n + 1, indent + 1));
             }
         }
-        if table.is_none() && key_name == current.as_ref().map(|c| c.0.as_str()).unwrap_or("") && header_line.is_none() {
+        if table.is_none()
+            && key_name == current.as_ref().map(|c| c.0.as_str()).unwrap_or("")
+            && header_line.is_none()
+        {
             header_line = Some((n + 1, indent + 1));
         }
     }
@@ -166,7 +174,8 @@ pub fn locate_key(text: &str, path: &str) -> Option<(usize, usize)> {
 mod tests {
     use super::*;
 
-    const TEXT: &str = "name = \"x\"\n[learning]\nalpha = 0.5\n[[state]]\ngrid = [1]\n[[state]]\n  grid = [2]\n";
+    const TEXT: &str =
+        "name = \"x\"\n[learning]\nalpha = 0.5\n[[state]]\ngrid = [1]\n[[state]]\n  grid = [2]\n";
 
     #[test]
     fn keys_are_located() {

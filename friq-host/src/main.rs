@@ -4,7 +4,11 @@ use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
 #[derive(Parser, Debug)]
-#[command(name = "friq", version, about = "FRIQ-learning: fuzzy rule interpolation based Q-learning")]
+#[command(
+    name = "friq",
+    version,
+    about = "FRIQ-learning: fuzzy rule interpolation based Q-learning"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
@@ -18,6 +22,12 @@ enum Command {
     Train(commands::train::TrainArgs),
     /// List the profiles compiled into the binary.
     Profiles,
+    /// Write a `.friq` model file from a rules TSV.
+    Export(commands::export::ExportArgs),
+    /// Show a model file: header, sizes, rules with linguistic terms.
+    Inspect(commands::inspect::InspectArgs),
+    /// Run a model file greedily for one episode (no learning).
+    Run(commands::run::RunArgs),
 }
 
 fn main() -> ExitCode {
@@ -25,6 +35,9 @@ fn main() -> ExitCode {
     let result = match cli.command {
         None => commands::train::run(&commands::train::TrainArgs::default()),
         Some(Command::Train(args)) => commands::train::run(&args),
+        Some(Command::Export(args)) => commands::export::run(&args),
+        Some(Command::Inspect(args)) => commands::inspect::run(&args),
+        Some(Command::Run(args)) => commands::run::run(&args),
         Some(Command::Profiles) => {
             for (name, _) in friq_host::config::BUILTIN_PROFILES {
                 println!("{name}");

@@ -5,6 +5,9 @@ use friq_host::config::Profile;
 use friq_host::error::HostError;
 use std::path::{Path, PathBuf};
 
+pub mod export;
+pub mod inspect;
+pub mod run;
 pub mod train;
 
 /// `--profile NAME | --config FILE`.
@@ -28,7 +31,6 @@ impl ProfileArgs {
         }
     }
 }
-
 
 /// Writes `text` to `path`, naming the path on failure.
 pub fn write_file(path: &Path, text: &str) -> Result<(), HostError> {

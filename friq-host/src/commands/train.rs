@@ -22,6 +22,12 @@ pub struct TrainArgs {
     /// Write the final rule base (TSV: antecedents, q, origin; shortest round-trip floats).
     #[arg(long, value_name = "FILE")]
     rules_out: Option<PathBuf>,
+    /// Write the final rule base as a `.friq` model file (see `--scalar`).
+    #[arg(long, value_name = "FILE")]
+    model_out: Option<PathBuf>,
+    /// What the exported controller computes in (training is always f64).
+    #[arg(long, value_enum, default_value_t = friq_host::deploy::ScalarType::F64)]
+    scalar: friq_host::deploy::ScalarType,
     /// Print only the summary line.
     #[arg(long, short)]
     quiet: bool,
@@ -60,6 +66,9 @@ pub fn run(args: &TrainArgs) -> Result<(), HostError> {
         names.push("action".into());
         write_file(path, &tsv::rules(&names, &run.rules))?;
     }
+    if let Some(path) = &args.model_out {
+        super::export::write_model(&profile, &run.rules, args.scalar, path)?;
+    }
     let last_steps = run.outcome.last.map_or(0, |l| l.steps);
     println!(
         "summary: episodes={} steps={} rules={} last_steps={} wall_ms={:.3}",
@@ -71,4 +80,3 @@ pub fn run(args: &TrainArgs) -> Result<(), HostError> {
     );
     Ok(())
 }
-

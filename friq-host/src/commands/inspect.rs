@@ -1,0 +1,197 @@
+//! `friq inspect`: header, sizes and a humanized rule table of a model file.
+
+use super::ProfileArgs;
+use clap::Args;
+use friq_core::model::KindName;
+use friq_host::deploy::{self, LoadedModel};
+use friq_host::error::HostError;
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+/// Arguments of `friq inspect`.
+#[derive(Args, Debug)]
+pub struct InspectArgs {
+    /// The model file.
+    #[arg(value_name = "FILE")]
+    model: PathBuf,
+    /// Take linguistic terms from this profile instead of the model (and the plant for
+    /// `--usage`; default: the reference profile).
+    #[command(flatten)]
+    profile: ProfileArgs,
+    /// Run one greedy episode and count how often each rule decided.
+    #[arg(long)]
+    usage: bool,
+    /// Start state of the `--usage` episode (default: the profile's).
+    #[arg(
+        long,
+        value_name = "P,V",
+        value_delimiter = ',',
+        allow_hyphen_values = true,
+        num_args = 1
+    )]
+    start: Option<Vec<f64>>,
+}
+
+/// The label of `q` relative to `max |q|` of the rule base.
+pub fn q_label(q: f64, max_abs: f64) -> &'static str {
+    let r = if max_abs > 0.0 { q / max_abs } else { 0.0 };
+    if r < -0.6 {
+        "very bad"
+    } else if r < -0.2 {
+        "bad"
+    } else if r <= 0.2 {
+        "neutral"
+    } else if r <= 0.6 {
+        "good"
+    } else {
+        "very good"
+    }
+}
+
+/// The term of `value` on a grid: the term of the nearest grid point, or the value itself.
+fn term(value: f64, grid: &[f64], terms: &[String]) -> String {
+    let nearest = grid
+        .iter()
+        .enumerate()
+        .min_by(|a, b| (a.1 - value).abs().total_cmp(&(b.1 - value).abs()))
+        .map(|(i, _)| i);
+    match nearest.and_then(|i| terms.get(i)) {
+        Some(t) if grid.get(nearest.unwrap_or(0)).is_some_and(|g| *g == value) => t.clone(),
+        Some(t) => format!("~{t}({value})"),
+        None => format!("{value}"),
+    }
+}
+
+/// Renders the report of `friq inspect`.
+pub fn report(
+    model: &LoadedModel,
+    file: &str,
+    terms: &[Vec<String>],
+    usage: Option<&deploy::GreedyRun>,
+) -> String {
+    let mut o = String::new();
+    let i = &model.info;
+    let _ = writeln!(o, "model: {file}");
+    let _ = writeln!(
+        o,
+        "format: version {}, scalar {}, CRC-32 {:#010x}",
+        i.version,
+        KindName(i.kind),
+        model.crc
+    );
+    let _ = writeln!(
+        o,
+        "sizes: {} bytes (header {}, rules {}, CRC 4)",
+        i.bytes, i.header_bytes, i.rule_bytes
+    );
+    let actions = model.actions();
+    let _ = writeln!(
+        o,
+        "states: {}, actions: {} {:?}, Shepard power {} ({:?})",
+        i.states, i.actions, actions, i.shepard.power, i.shepard.mode
+    );
+    let grids = model.grids();
+    for (k, (points, min, max, ve)) in model.universes().iter().enumerate() {
+        let name = model.names.get(k).map_or("", String::as_str);
+        let _ = write!(
+            o,
+            "dimension {k} `{name}`: universe {points} points [{min}, {max}], VE extent {ve:.6}"
+        );
+        match grids.get(k) {
+            Some((g, step)) => {
+                let _ = writeln!(o, "; grid {} points step {step}", g.len());
+            }
+            None => {
+                let _ = writeln!(o, " (action)");
+            }
+        }
+    }
+    let rules = model.rules();
+    let _ = writeln!(o, "rules: {}", rules.len());
+    let max_abs = rules.iter().map(|r| r.q.abs()).fold(0.0, f64::max);
+    let mut header: Vec<String> = model.names.clone();
+    header.insert(0, "#".into());
+    header.extend(["q".into(), "label".into(), "origin".into()]);
+    if usage.is_some() {
+        header.push("used".into());
+    }
+    let mut table = vec![header];
+    for (n, r) in rules.iter().enumerate() {
+        let mut row = vec![n.to_string()];
+        for (k, &a) in r.antecedents.iter().enumerate() {
+            let empty = Vec::new();
+            let t = terms.get(k).unwrap_or(&empty);
+            let grid = grids
+                .get(k)
+                .map_or(actions.as_slice(), |(g, _)| g.as_slice());
+            row.push(term(a, grid, t));
+        }
+        row.push(format!("{:.3}", r.q));
+        row.push(q_label(r.q, max_abs).into());
+        row.push(friq_host::tsv::provenance_name(r.provenance));
+        if let Some(u) = usage {
+            row.push(u.usage.get(n).copied().unwrap_or(0).to_string());
+        }
+        table.push(row);
+    }
+    let cols = table.first().map_or(0, Vec::len);
+    let widths: Vec<usize> = (0..cols)
+        .map(|c| {
+            table
+                .iter()
+                .map(|r| r.get(c).map_or(0, |s| s.chars().count()))
+                .max()
+                .unwrap_or(0)
+        })
+        .collect();
+    for row in &table {
+        let line: Vec<String> = row
+            .iter()
+            .zip(&widths)
+            .map(|(s, w)| format!("{s:<w$}"))
+            .collect();
+        let _ = writeln!(o, "  {}", line.join("  ").trim_end());
+    }
+    if let Some(u) = usage {
+        let _ = writeln!(
+            o,
+            "usage: one greedy episode, steps: {}, outcome: {}, rules used: {}",
+            u.steps,
+            if u.success { "goal" } else { "timeout" },
+            u.usage.iter().filter(|&&c| c > 0).count()
+        );
+    }
+    o
+}
+
+/// `friq inspect`.
+pub fn run(args: &InspectArgs) -> Result<(), HostError> {
+    let file = args.model.display().to_string();
+    let bytes = std::fs::read(&args.model).map_err(|e| HostError::io(&args.model, &e))?;
+    let model = deploy::load(&bytes, &file)?;
+    let explicit = args.profile.profile.is_some() || args.profile.config.is_some();
+    let profile = args.profile.load()?;
+    let terms: Vec<Vec<String>> = if explicit {
+        let mut t: Vec<Vec<String>> = profile.state.iter().map(|d| d.terms.clone()).collect();
+        t.push(profile.action.terms.clone());
+        t
+    } else {
+        model.terms.clone()
+    };
+    let usage = if args.usage {
+        let start = args
+            .start
+            .clone()
+            .unwrap_or_else(|| profile.run.start.clone());
+        Some(model.run(
+            deploy::mountain_car_params(&profile)?,
+            profile.trig,
+            &start,
+            profile.run.max_steps,
+        )?)
+    } else {
+        None
+    };
+    print!("{}", report(&model, &file, &terms, usage.as_ref()));
+    Ok(())
+}

@@ -1,0 +1,60 @@
+//! `friq run`: one greedy closed-loop episode of a model file (no learning).
+
+use super::ProfileArgs;
+use clap::Args;
+use friq_host::deploy;
+use friq_host::error::HostError;
+use std::path::PathBuf;
+
+/// Arguments of `friq run`.
+#[derive(Args, Debug)]
+pub struct RunArgs {
+    /// The model file.
+    #[arg(long, value_name = "FILE")]
+    model: PathBuf,
+    /// The plant (and its default start state and step limit) from this profile.
+    #[command(flatten)]
+    profile: ProfileArgs,
+    /// Raw start state, comma-separated (e.g. `-0.5,0`); default: the profile's.
+    #[arg(
+        long,
+        value_name = "P,V",
+        value_delimiter = ',',
+        allow_hyphen_values = true,
+        num_args = 1
+    )]
+    pub start: Option<Vec<f64>>,
+    /// Print the action sequence and its checksum.
+    #[arg(long)]
+    actions: bool,
+}
+
+/// `friq run`.
+pub fn run(args: &RunArgs) -> Result<(), HostError> {
+    let profile = args.profile.load()?;
+    let bytes = std::fs::read(&args.model).map_err(|e| HostError::io(&args.model, &e))?;
+    let model = deploy::load(&bytes, &args.model.display().to_string())?;
+    let start = args
+        .start
+        .clone()
+        .unwrap_or_else(|| profile.run.start.clone());
+    let r = model.run(
+        deploy::mountain_car_params(&profile)?,
+        profile.trig,
+        &start,
+        profile.run.max_steps,
+    )?;
+    println!("steps: {}", r.steps);
+    println!("outcome: {}", if r.success { "goal" } else { "timeout" });
+    println!("total_reward: {:.6}", r.total_reward);
+    if args.actions {
+        let seq: String = r
+            .actions
+            .iter()
+            .map(|a| char::from(b'0' + (*a as u8 % 10)))
+            .collect();
+        println!("actions: {seq}");
+        println!("checksum: {:08x}", deploy::action_checksum(&r.actions));
+    }
+    Ok(())
+}

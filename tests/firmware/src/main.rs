@@ -1,0 +1,286 @@
+//! friq on a Cortex-M4F: loads the model exported from the reference run (compiled in with
+//! `include_bytes!`), drives the mountain car greedily from (−0.5, 0) with libm's `cos`, and
+//! reports over semihosting: steps, outcome, the action sequence and its checksum, and the cost
+//! of decisions in instructions (QEMU `-icount shift=0`, SysTick calibrated against a loop of a
+//! known instruction count), the peak stack and the controller's RAM.
+
+#![no_std]
+#![no_main]
+
+use core::arch::asm;
+use core::mem::size_of;
+use core::panic::PanicInfo;
+use core::ptr::{addr_of, addr_of_mut};
+use cortex_m::peripheral::syst::SystClkSource;
+use cortex_m::peripheral::SYST;
+use cortex_m_rt::entry;
+use cortex_m_semihosting::{debug, hprintln};
+use friq_core::env::mountain_car::{MountainCar, MountainCarParams};
+use friq_core::env::LibmTrig;
+use friq_core::model::Controller;
+
+#[cfg(feature = "f64")]
+mod scalar {
+    pub type S = f64;
+    pub const NAME: &str = "f64";
+    pub static MODEL: &[u8] = include_bytes!("../../../fixtures/models/reference-f64.friq");
+}
+#[cfg(all(feature = "i16f16", not(feature = "f64")))]
+mod scalar {
+    pub type S = friq_core::fixed_point::Fx16;
+    pub const NAME: &str = "i16f16";
+    pub static MODEL: &[u8] = include_bytes!("../../../fixtures/models/reference-i16f16.friq");
+}
+#[cfg(all(feature = "i32f32", not(any(feature = "f64", feature = "i16f16"))))]
+mod scalar {
+    pub type S = friq_core::fixed_point::Fx32;
+    pub const NAME: &str = "i32f32";
+    pub static MODEL: &[u8] = include_bytes!("../../../fixtures/models/reference-i32f32.friq");
+}
+mod hw_f32;
+
+#[cfg(not(any(feature = "f64", feature = "i16f16", feature = "i32f32")))]
+mod scalar {
+    /// IEEE f32 with the FPU's square root (same bits as `f32`, see `hw_f32`).
+    pub type S = super::hw_f32::HwF32;
+    pub const NAME: &str = "f32";
+    pub static MODEL: &[u8] = include_bytes!("../../../fixtures/models/reference-f32.friq");
+}
+
+use scalar::{MODEL, NAME, S};
+
+/// Two states and the action; 128 rules (a power of two above the reference's 110); 48 points
+/// per universe, grid and action set (the reference needs 41).
+type Ctl = Controller<S, 3, 128, 48>;
+
+const MAX_STEPS: usize = 1000;
+const REPEAT: u32 = 1000;
+const PAINT: u32 = 0x5AA5_C33C;
+
+static mut CONTROLLER: Ctl = Ctl::new();
+static mut ACTIONS: [u8; MAX_STEPS] = [0; MAX_STEPS];
+static mut TICKS: [u32; MAX_STEPS] = [0; MAX_STEPS];
+
+extern "C" {
+    static mut __sheap: u32;
+    static _stack_start: u32;
+}
+
+fn fail(what: &str) -> ! {
+    hprintln!("error: {}", what);
+    debug::exit(debug::EXIT_FAILURE);
+    loop {}
+}
+
+#[panic_handler]
+fn panic(_: &PanicInfo) -> ! {
+    fail("panic")
+}
+
+/// Fills the free stack (from the end of the static data to just below the current stack
+/// pointer) with a pattern.
+fn paint_stack() {
+    let sp = cortex_m::register::msp::read() as usize - 64;
+    let mut p = addr_of_mut!(__sheap) as usize;
+    while p < sp {
+        // SAFETY: the range lies between the end of the statics and the live stack.
+        unsafe { core::ptr::write_volatile(p as *mut u32, PAINT) };
+        p += 4;
+    }
+}
+
+/// Bytes of stack ever used: from the top of the stack to the lowest overwritten word.
+fn peak_stack() -> usize {
+    let mut p = addr_of_mut!(__sheap) as usize;
+    let top = addr_of!(_stack_start) as usize;
+    // SAFETY: reads within RAM, below the live stack.
+    while p < top && unsafe { core::ptr::read_volatile(p as *const u32) } == PAINT {
+        p += 4;
+    }
+    top - p
+}
+
+#[inline(always)]
+fn now() -> u32 {
+    SYST::get_current()
+}
+
+#[inline(always)]
+fn ticks_since(start: u32) -> u32 {
+    // SysTick counts down from 0xFFFFFF.
+    start.wrapping_sub(now()) & 0x00FF_FFFF
+}
+
+/// Executes exactly `2·n` instructions (`subs` and `bne` per round).
+#[inline(never)]
+fn spin(n: u32) {
+    // SAFETY: a register-only countdown loop.
+    unsafe {
+        asm!("2:", "subs {0}, {0}, #1", "bne 2b", inout(reg) n => _, options(nomem, nostack));
+    }
+}
+
+fn fnv1a(bytes: &[u8]) -> u32 {
+    let mut h: u32 = 0x811c_9dc5;
+    for &b in bytes {
+        h ^= u32::from(b);
+        h = h.wrapping_mul(0x0100_0193);
+    }
+    h
+}
+
+#[entry]
+fn main() -> ! {
+    paint_stack();
+    let Some(mut cp) = cortex_m::Peripherals::take() else {
+        fail("peripherals")
+    };
+    cp.SYST.set_clock_source(SystClkSource::Core);
+    cp.SYST.set_reload(0x00FF_FFFF);
+    cp.SYST.clear_current();
+    cp.SYST.enable_counter();
+
+    // Calibration: instructions per SysTick tick, ×1000.
+    let rounds = 1_000_000u32;
+    let t = now();
+    spin(rounds);
+    let calib_ticks = ticks_since(t).max(1);
+    let per_tick_milli = (2 * u64::from(rounds) * 1000) / u64::from(calib_ticks);
+    let instr = |ticks: u64| ticks * per_tick_milli / 1000;
+
+    // SAFETY: the only reference to the statics, taken once.
+    let (c, actions, ticks) = unsafe {
+        (
+            &mut *addr_of_mut!(CONTROLLER),
+            &mut *addr_of_mut!(ACTIONS),
+            &mut *addr_of_mut!(TICKS),
+        )
+    };
+
+    let t = now();
+    let Ok(info) = c.load(MODEL) else {
+        fail("the model does not load")
+    };
+    let load_ticks = ticks_since(t);
+    let load_stack = peak_stack();
+    paint_stack();
+
+    // The closed loop, timing every decision (quantization and FIVE).
+    let mut car = MountainCar::<LibmTrig>::new(MountainCarParams::default());
+    if friq_core::env::Environment::reset(&mut car, &[-0.5, 0.0]).is_err() {
+        fail("reset");
+    }
+    let mut steps = 0usize;
+    let mut success = false;
+    while steps < MAX_STEPS {
+        let state = friq_core::env::Environment::state(&car);
+        let t = now();
+        let g = c.best_action(state);
+        let dt = ticks_since(t);
+        let Ok(g) = g else { fail("a decision failed") };
+        let Ok(value) = c.action_value(g.action) else {
+            fail("no such action")
+        };
+        actions[steps] = g.action as u8;
+        ticks[steps] = dt;
+        steps += 1;
+        let tr = friq_core::env::Environment::step(&mut car, value);
+        if tr.done {
+            success = tr.success;
+            break;
+        }
+    }
+    let decided = &mut ticks[..steps];
+    // Insertion sort: a few hundred bytes instead of the library's quicksort.
+    for i in 1..decided.len() {
+        let mut j = i;
+        while j > 0 && decided[j - 1] > decided[j] {
+            decided.swap(j - 1, j);
+            j -= 1;
+        }
+    }
+    let median = decided[steps / 2];
+    let max = decided[steps - 1];
+    let min = decided[0];
+
+    // One state whose every action is an exact hit, and one with none: the grid points.
+    let Some(space) = c.space() else {
+        fail("no space")
+    };
+    let mut exact_state: Option<[S; 2]> = None;
+    let mut interp_state: Option<[S; 2]> = None;
+    let grids = c.grids();
+    for &x in grids[0].values() {
+        for &v in grids[1].values() {
+            let s = [
+                <S as friq_core::Scalar>::from_f64(x),
+                <S as friq_core::Scalar>::from_f64(v),
+            ];
+            let Ok(mut loc) = space.locate_state(&s) else {
+                continue;
+            };
+            let mut hits = 0;
+            for &ai in space.action_indices() {
+                loc.index[2] = ai;
+                if c.rules().exact(&loc.index).is_some() {
+                    hits += 1;
+                }
+            }
+            if hits == space.actions().len() && exact_state.is_none() {
+                exact_state = Some(s);
+            }
+            if hits == 0 && interp_state.is_none() {
+                interp_state = Some(s);
+            }
+        }
+    }
+    let time_state = |s: Option<[S; 2]>| -> u64 {
+        let Some(s) = s else { return 0 };
+        let t = now();
+        let mut acc = 0usize;
+        for _ in 0..REPEAT {
+            match c.best_action_state(core::hint::black_box(&s)) {
+                Ok(g) => acc += g.action,
+                Err(_) => fail("a timed decision failed"),
+            }
+        }
+        core::hint::black_box(acc);
+        instr(u64::from(ticks_since(t))) / u64::from(REPEAT)
+    };
+    let exact = time_state(exact_state);
+    let interp = time_state(interp_state);
+    let decide_stack = peak_stack();
+
+    hprintln!("scalar: {}", NAME);
+    hprintln!("model_bytes: {}", MODEL.len());
+    hprintln!("rules: {}", info.rules);
+    hprintln!("controller_bytes: {}", size_of::<Ctl>());
+    hprintln!("steps: {}", steps);
+    hprintln!("outcome: {}", if success { "goal" } else { "timeout" });
+    let mut seq = [0u8; MAX_STEPS];
+    for (d, &a) in seq.iter_mut().zip(actions[..steps].iter()) {
+        *d = b'0' + a;
+    }
+    hprintln!(
+        "actions: {}",
+        core::str::from_utf8(&seq[..steps]).unwrap_or("?")
+    );
+    hprintln!("checksum: {:08x}", fnv1a(&actions[..steps]));
+    hprintln!("instructions_per_tick_milli: {}", per_tick_milli);
+    hprintln!("load_instructions: {}", instr(u64::from(load_ticks)));
+    hprintln!(
+        "decision_instructions: median {} min {} max {}",
+        instr(u64::from(median)),
+        instr(u64::from(min)),
+        instr(u64::from(max))
+    );
+    hprintln!("exact_hit_instructions: {}", exact);
+    hprintln!("interpolated_instructions: {}", interp);
+    hprintln!(
+        "peak_stack_bytes: load {} decisions {}",
+        load_stack,
+        decide_stack
+    );
+    debug::exit(debug::EXIT_SUCCESS);
+    loop {}
+}

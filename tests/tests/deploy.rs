@@ -1,0 +1,188 @@
+//! Deployment end to end: the committed model fixtures are what training exports, the f64 model
+//! rebuilds the training space exactly, and the numeric table of `friq-core/README.md` (greedy
+//! agreement, max |ΔQ|, closed-loop steps per scalar type against f64).
+
+use friq_core::env::mountain_car::MountainCarParams;
+use friq_core::fast_math::FastF32;
+use friq_core::fixed_point::{Fx16, Fx32};
+use friq_core::model::ModelScalar;
+use friq_host::config::{Profile, TrigSource};
+use friq_host::deploy::{self, HostController, ScalarType};
+use friq_host::train::{train, TrainOptions};
+use std::path::PathBuf;
+
+fn fixture(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../fixtures/models")
+        .join(name)
+}
+
+fn model_bytes(scalar: ScalarType) -> Vec<u8> {
+    let path = fixture(&format!("reference-{}.friq", scalar.name()));
+    std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+const TYPES: [ScalarType; 4] = [
+    ScalarType::F64,
+    ScalarType::F32,
+    ScalarType::I16f16,
+    ScalarType::I32f32,
+];
+
+#[test]
+fn committed_models_are_what_training_exports() {
+    let profile = Profile::builtin("reference").unwrap();
+    let run = train(&profile, &TrainOptions::default(), &mut |_| {}, None).unwrap();
+    assert_eq!(run.rules.len(), 110);
+    for t in TYPES {
+        let bytes = deploy::export(&profile, &run.rules, t, "export").unwrap();
+        if std::env::var_os("FRIQ_BLESS").is_some() {
+            std::fs::write(fixture(&format!("reference-{}.friq", t.name())), &bytes).unwrap();
+        }
+        assert_eq!(
+            bytes,
+            model_bytes(t),
+            "fixtures/models/reference-{}.friq is stale",
+            t.name()
+        );
+    }
+    // The f64 model holds the trained rules exactly.
+    let model = deploy::load(&model_bytes(ScalarType::F64), "f64").unwrap();
+    assert_eq!(model.rules(), run.rules);
+}
+
+#[test]
+fn f64_model_rebuilds_the_training_space_bit_for_bit() {
+    let profile = Profile::builtin("reference").unwrap();
+    let space = friq_host::setup::space::<3>(&profile).unwrap();
+    let mut c: Box<HostController<f64>> = Box::default();
+    c.load(&model_bytes(ScalarType::F64)).unwrap();
+    let loaded = c.space().unwrap();
+    for (a, b) in space.universes().iter().zip(loaded.universes()) {
+        assert_eq!(a.points(), b.points());
+        assert_eq!(a.ve(), b.ve());
+    }
+    assert_eq!(space.actions(), loaded.actions());
+    assert_eq!(space.shepard(), loaded.shepard());
+}
+
+/// One row of the numeric table.
+struct Row {
+    name: &'static str,
+    agree: usize,
+    total: usize,
+    max_dq: f64,
+    steps: u32,
+    success: bool,
+}
+
+const GRID: usize = 200;
+
+fn grid_state(i: usize, j: usize) -> [f64; 2] {
+    let p = -1.5 + (0.45 - -1.5) * i as f64 / (GRID - 1) as f64;
+    let v = -0.07 + 0.14 * j as f64 / (GRID - 1) as f64;
+    [p, v]
+}
+
+fn q_values<S: ModelScalar>(c: &HostController<S>, state: [f64; 2]) -> Vec<f64> {
+    let s = [S::from_f64(state[0]), S::from_f64(state[1])];
+    let mut out = vec![S::ZERO; 3];
+    c.action_values_state(&s, &mut out).unwrap();
+    out.iter().map(|v| v.to_f64()).collect()
+}
+
+fn argmax(q: &[f64]) -> usize {
+    let mut best = 0;
+    for (a, &v) in q.iter().enumerate().skip(1) {
+        if q[best] < v {
+            best = a;
+        }
+    }
+    best
+}
+
+fn measure<S: ModelScalar>(name: &'static str, bytes: &[u8], reference: &[Vec<f64>]) -> Row {
+    let mut c: Box<HostController<S>> = Box::default();
+    c.load(bytes).unwrap();
+    let mut agree = 0;
+    let mut max_dq: f64 = 0.0;
+    for i in 0..GRID {
+        for j in 0..GRID {
+            let q = q_values(&c, grid_state(i, j));
+            let r = &reference[i * GRID + j];
+            if argmax(&q) == argmax(r) {
+                agree += 1;
+            }
+            for (a, b) in q.iter().zip(r) {
+                max_dq = max_dq.max((a - b).abs());
+            }
+        }
+    }
+    let mut env = friq_core::env::mountain_car::MountainCar::<friq_core::env::LibmTrig>::new(
+        MountainCarParams::default(),
+    );
+    let out = c
+        .run_episode(&mut env, &[-0.5, 0.0], 1000, &mut |_| {})
+        .unwrap();
+    Row {
+        name,
+        agree,
+        total: GRID * GRID,
+        max_dq,
+        steps: out.steps,
+        success: out.success,
+    }
+}
+
+#[test]
+fn numeric_types_against_f64() {
+    let f64_bytes = model_bytes(ScalarType::F64);
+    let mut c: Box<HostController<f64>> = Box::default();
+    c.load(&f64_bytes).unwrap();
+    let reference: Vec<Vec<f64>> = (0..GRID * GRID)
+        .map(|k| q_values(&c, grid_state(k / GRID, k % GRID)))
+        .collect();
+    let f32_bytes = model_bytes(ScalarType::F32);
+    let rows = [
+        measure::<f64>("f64", &f64_bytes, &reference),
+        measure::<f32>("f32", &f32_bytes, &reference),
+        measure::<FastF32>("f32 + fast-math (micromath sqrt)", &f32_bytes, &reference),
+        measure::<Fx32>("I32F32", &model_bytes(ScalarType::I32f32), &reference),
+        measure::<Fx16>("I16F16", &model_bytes(ScalarType::I16f16), &reference),
+    ];
+    println!("| scalar | greedy agreement (200×200) | max abs dQ | steps from (-0.5, 0) |");
+    println!("|---|---|---|---|");
+    for r in &rows {
+        println!(
+            "| {} | {}/{} ({:.2} %) | {:.3e} | {}{} |",
+            r.name,
+            r.agree,
+            r.total,
+            100.0 * r.agree as f64 / r.total as f64,
+            r.max_dq,
+            r.steps,
+            if r.success { " (goal)" } else { " (timeout)" }
+        );
+    }
+    let f64_row = &rows[0];
+    assert_eq!(f64_row.agree, f64_row.total);
+    assert_eq!(f64_row.max_dq, 0.0);
+    assert!(f64_row.success);
+    // f32 must make the f64 controller's closed loop exactly.
+    assert_eq!(
+        rows[1].steps, f64_row.steps,
+        "f32 closed loop differs from f64"
+    );
+    // The plain model path of f64 is the training path: the closed loop via the CLI's runner
+    // agrees with the controller's.
+    let model = deploy::load(&f64_bytes, "f64").unwrap();
+    let run = model
+        .run(
+            MountainCarParams::default(),
+            TrigSource::Libm,
+            &[-0.5, 0.0],
+            1000,
+        )
+        .unwrap();
+    assert_eq!(run.steps, f64_row.steps);
+}

@@ -1,0 +1,192 @@
+//! Builds the Cortex-M4F firmware of `tests/firmware/` for each scalar type, runs it in QEMU
+//! (mps2-an386) and checks that the device makes the host's decisions: same steps, same action
+//! sequence, same checksum. Needs the `thumbv7em-none-eabihf` target and `qemu-system-arm`
+//! (`ci/setup.sh` installs both); without them the test fails and says so.
+
+use friq_core::env::mountain_car::MountainCarParams;
+use friq_host::config::TrigSource;
+use friq_host::deploy::{self, ScalarType};
+use std::io::Read;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+fn firmware_dir() -> PathBuf {
+    root().join("tests/firmware")
+}
+
+fn build(feature: &str) -> PathBuf {
+    let dir = firmware_dir();
+    let target_dir = dir.join("target");
+    let status = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
+        .current_dir(&dir)
+        .args([
+            "build",
+            "--release",
+            "--quiet",
+            "--no-default-features",
+            "--features",
+            feature,
+        ])
+        .arg("--target-dir")
+        .arg(&target_dir)
+        .env_remove("RUSTFLAGS")
+        .env_remove("CARGO_ENCODED_RUSTFLAGS")
+        .env_remove("CARGO_BUILD_TARGET")
+        .env_remove("CARGO_TARGET_DIR")
+        .status()
+        .expect("cargo runs");
+    assert!(
+        status.success(),
+        "building tests/firmware for `{feature}` failed (is the thumbv7em-none-eabihf target installed? run `bash ci/setup.sh`)"
+    );
+    let elf = target_dir.join("thumbv7em-none-eabihf/release/friq-firmware");
+    // Keep one ELF per scalar type for the size report.
+    let copy = target_dir.join(format!("friq-firmware-{feature}.elf"));
+    std::fs::copy(&elf, &copy).expect("the firmware ELF exists");
+    copy
+}
+
+fn run_qemu(elf: &Path) -> String {
+    let mut child = Command::new("qemu-system-arm")
+        .args(["-M", "mps2-an386", "-cpu", "cortex-m4", "-nographic"])
+        .args([
+            "-semihosting-config",
+            "enable=on,target=native",
+            "-icount",
+            "shift=0",
+        ])
+        .arg("-kernel")
+        .arg(elf)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("qemu-system-arm is installed (run `bash ci/setup.sh`)");
+    let began = Instant::now();
+    let status = loop {
+        if let Some(s) = child.try_wait().expect("qemu can be waited for") {
+            break s;
+        }
+        if began.elapsed() > Duration::from_secs(300) {
+            let _ = child.kill();
+            panic!("qemu did not finish within 300 s");
+        }
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    let mut out = String::new();
+    child
+        .stdout
+        .take()
+        .expect("piped")
+        .read_to_string(&mut out)
+        .expect("utf-8 output");
+    let mut err = String::new();
+    let _ = child.stderr.take().expect("piped").read_to_string(&mut err);
+    assert!(status.success(), "firmware failed: {status}\n{out}\n{err}");
+    out
+}
+
+fn field<'a>(out: &'a str, key: &str) -> &'a str {
+    out.lines()
+        .find_map(|l| l.strip_prefix(key).and_then(|r| r.strip_prefix(": ")))
+        .unwrap_or_else(|| panic!("no `{key}:` line in\n{out}"))
+}
+
+/// `.text`, `.data` and `.bss` sizes from the ELF section headers (32-bit little-endian ELF).
+fn section_sizes(elf: &Path) -> (u32, u32, u32, u32) {
+    let b = std::fs::read(elf).expect("ELF readable");
+    let u16_at = |o: usize| u16::from_le_bytes([b[o], b[o + 1]]) as usize;
+    let u32_at = |o: usize| u32::from_le_bytes([b[o], b[o + 1], b[o + 2], b[o + 3]]);
+    assert_eq!(&b[..4], b"\x7fELF");
+    let shoff = u32_at(0x20) as usize;
+    let shentsize = u16_at(0x2e);
+    let shnum = u16_at(0x30);
+    let shstrndx = u16_at(0x32);
+    let strtab = u32_at(shoff + shstrndx * shentsize + 0x10) as usize;
+    let (mut text, mut rodata, mut data, mut bss) = (0, 0, 0, 0);
+    for i in 0..shnum {
+        let h = shoff + i * shentsize;
+        let name_off = strtab + u32_at(h) as usize;
+        let end = b[name_off..].iter().position(|&c| c == 0).unwrap_or(0);
+        let name = std::str::from_utf8(&b[name_off..name_off + end]).unwrap_or("");
+        let size = u32_at(h + 0x14);
+        match name {
+            ".text" => text += size,
+            ".rodata" => rodata += size,
+            ".data" => data += size,
+            ".bss" => bss += size,
+            _ => {}
+        }
+    }
+    (text, rodata, data, bss)
+}
+
+#[test]
+fn firmware_decides_as_the_host() {
+    let mut report = Vec::new();
+    for (feature, scalar) in [
+        ("f32", ScalarType::F32),
+        ("i16f16", ScalarType::I16f16),
+        ("i32f32", ScalarType::I32f32),
+        ("f64", ScalarType::F64),
+    ] {
+        let elf = build(feature);
+        let out = run_qemu(&elf);
+        let path = root().join(format!("fixtures/models/reference-{}.friq", scalar.name()));
+        let bytes = std::fs::read(&path).expect("model fixture");
+        let model =
+            deploy::load(&bytes, &path.display().to_string()).expect("model loads on the host");
+        let host = model
+            .run(
+                MountainCarParams::default(),
+                TrigSource::Libm,
+                &[-0.5, 0.0],
+                1000,
+            )
+            .expect("host run");
+        let host_actions: String = host
+            .actions
+            .iter()
+            .map(|&a| char::from(b'0' + a as u8))
+            .collect();
+        assert_eq!(field(&out, "scalar"), feature);
+        assert_eq!(field(&out, "rules"), "110");
+        assert_eq!(
+            field(&out, "steps"),
+            host.steps.to_string(),
+            "{feature}: steps differ\n{out}"
+        );
+        assert_eq!(
+            field(&out, "actions"),
+            host_actions,
+            "{feature}: action sequences differ"
+        );
+        assert_eq!(
+            field(&out, "checksum"),
+            format!("{:08x}", deploy::action_checksum(&host.actions)),
+            "{feature}: checksums differ"
+        );
+        assert_eq!(
+            field(&out, "outcome"),
+            if host.success { "goal" } else { "timeout" }
+        );
+        let (text, rodata, data, bss) = section_sizes(&elf);
+        report.push(format!(
+            "{feature}: .text {text} .rodata {rodata} .data {data} .bss {bss} | steps {} | controller {} B | peak stack {} B | decision {} | exact hit {} | interpolated {} | load {}",
+            field(&out, "steps"),
+            field(&out, "controller_bytes"),
+            field(&out, "peak_stack_bytes"),
+            field(&out, "decision_instructions"),
+            field(&out, "exact_hit_instructions"),
+            field(&out, "interpolated_instructions"),
+            field(&out, "load_instructions"),
+        ));
+    }
+    for line in &report {
+        println!("{line}");
+    }
+}
