@@ -201,12 +201,7 @@ pub fn action_values<S: Scalar, const D: usize, const N: usize, const P: usize>(
     let mut located = space.locate_state(state)?;
     let mut pending: Vec<u16, P> = Vec::new();
     let action_slot = D - 1;
-    for (a, (&ai, slot)) in space
-        .action_indices()
-        .iter()
-        .zip(out.iter_mut())
-        .enumerate()
-    {
+    for (a, (&ai, slot)) in space.action_indices().iter().zip(out.iter_mut()).enumerate() {
         if let Some(i) = located.index.get_mut(action_slot) {
             *i = ai;
         }
@@ -262,11 +257,7 @@ pub fn action_values<S: Scalar, const D: usize, const N: usize, const P: usize>(
         for &a in pending.iter() {
             let mut full = located;
             if let Some(i) = full.index.get_mut(action_slot) {
-                *i = space
-                    .action_indices()
-                    .get(usize::from(a))
-                    .copied()
-                    .unwrap_or(0);
+                *i = space.action_indices().get(usize::from(a)).copied().unwrap_or(0);
             }
             if let Some(v) = full.ve.get_mut(action_slot) {
                 *v = action_ve.get(usize::from(a)).copied().unwrap_or(S::ZERO);
@@ -279,9 +270,7 @@ pub fn action_values<S: Scalar, const D: usize, const N: usize, const P: usize>(
         return Ok(());
     }
     for (slot, &a) in pending.iter().enumerate() {
-        if let (Some(o), Some(&n), Some(&m)) =
-            (out.get_mut(usize::from(a)), num.get(slot), den.get(slot))
-        {
+        if let (Some(o), Some(&n), Some(&m)) = (out.get_mut(usize::from(a)), num.get(slot), den.get(slot)) {
             *o = n / m;
         }
     }
@@ -314,10 +303,7 @@ pub fn argmax<S: Scalar>(values: &[S]) -> Greedy<S> {
     };
     for (a, &v) in values.iter().enumerate().skip(1) {
         if best.value < v {
-            best = Greedy {
-                action: a,
-                value: v,
-            };
+            best = Greedy { action: a, value: v };
         }
     }
     best

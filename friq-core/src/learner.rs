@@ -60,16 +60,8 @@ impl<S: Scalar> LearnerConfig<S> {
                 })
             }
         };
-        check(
-            "alpha",
-            self.alpha,
-            self.alpha > S::ZERO && self.alpha <= S::ONE,
-        )?;
-        check(
-            "gamma",
-            self.gamma,
-            self.gamma >= S::ZERO && self.gamma <= S::ONE,
-        )?;
+        check("alpha", self.alpha, self.alpha > S::ZERO && self.alpha <= S::ONE)?;
+        check("gamma", self.gamma, self.gamma >= S::ZERO && self.gamma <= S::ONE)?;
         check("insert_above", self.insert_above, true)?;
         check(
             "insert_below",
@@ -150,27 +142,13 @@ impl<S: Scalar, const P: usize> Grid<S, P> {
     /// grid is left unchanged).
     pub fn snap(&mut self, o: S, dim: u8) -> Result<S> {
         let i = match self.values.iter().position(|&g| o < g) {
-            None => {
-                return self
-                    .values
-                    .last()
-                    .copied()
-                    .ok_or(Error::InvalidGrid { dim, index: 0 })
-            }
+            None => return self.values.last().copied().ok_or(Error::InvalidGrid { dim, index: 0 }),
             Some(i) => i,
         };
-        let (lo, hi) = match (
-            i.checked_sub(1).and_then(|j| self.values.get(j)),
-            self.values.get(i),
-        ) {
+        let (lo, hi) = match (i.checked_sub(1).and_then(|j| self.values.get(j)), self.values.get(i)) {
             (Some(&lo), Some(&hi)) => (lo, hi),
             (None, Some(&hi)) => return Ok(hi),
-            _ => {
-                return Err(Error::InvalidGrid {
-                    dim,
-                    index: i as u16,
-                })
-            }
+            _ => return Err(Error::InvalidGrid { dim, index: i as u16 }),
         };
         let diff = (hi - lo).abs();
         let two = S::from_f64(2.0);

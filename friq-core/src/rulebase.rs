@@ -126,11 +126,7 @@ impl<S: Scalar, const D: usize, const N: usize> RuleBase<S, D, N> {
     /// # Errors
     /// [`Error::CapacityExceeded`] when `N` rules are stored (the rule base is unchanged), or an
     /// antecedent error of [`Space::locate`].
-    pub fn push<const P: usize>(
-        &mut self,
-        space: &Space<S, D, P>,
-        rule: Rule<S, D>,
-    ) -> Result<usize> {
+    pub fn push<const P: usize>(&mut self, space: &Space<S, D, P>, rule: Rule<S, D>) -> Result<usize> {
         let full = Error::CapacityExceeded { capacity: N as u32 };
         if self.len() >= N {
             return Err(full);
@@ -247,10 +243,7 @@ mod tests {
         };
         assert_eq!(rb.push(&s, r(0.0)), Ok(0));
         assert_eq!(rb.push(&s, r(0.1)), Ok(1));
-        assert_eq!(
-            rb.push(&s, r(0.2)),
-            Err(Error::CapacityExceeded { capacity: 2 })
-        );
+        assert_eq!(rb.push(&s, r(0.2)), Err(Error::CapacityExceeded { capacity: 2 }));
         assert_eq!(rb.len(), 2);
     }
 
@@ -283,10 +276,7 @@ mod tests {
             q: 0.0,
             provenance: Provenance::Learned,
         };
-        assert!(matches!(
-            rb.push(&s, bad),
-            Err(Error::OutsideUniverse { dim: 0, .. })
-        ));
+        assert!(matches!(rb.push(&s, bad), Err(Error::OutsideUniverse { dim: 0, .. })));
         let nan_q = Rule {
             antecedents: [0.0, 1.0],
             q: f64::NAN,

@@ -269,8 +269,7 @@ where
         if result.success && outcome.first_success.is_none() {
             outcome.first_success = Some(episode);
         }
-        let repeat =
-            prev.is_some_and(|p| p.steps == result.steps && p.total_reward == result.total_reward);
+        let repeat = prev.is_some_and(|p| p.steps == result.steps && p.total_reward == result.total_reward);
         let converged = agent.rules.len() == n_before
             && repeat
             && result.total_reward > config.stop.reward_above

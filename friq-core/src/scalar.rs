@@ -285,31 +285,11 @@ mod tests {
     fn x87_fifth_power_matches_cartpole_vectors() {
         // Spec §A.9 test vectors (d, x87 chain, plain product).
         let vectors = [
-            (
-                "0x1.eb851eb851eb8p-6",
-                "0x1.a17887bc7c917p-26",
-                "0x1.a17887bc7c918p-26",
-            ),
-            (
-                "0x1.6a09e667f3bcdp-1",
-                "0x1.6a09e667f3bcfp-3",
-                "0x1.6a09e667f3bcep-3",
-            ),
-            (
-                "0x1.7f85fe611386ep-5",
-                "0x1.e2fdd7bf50028p-23",
-                "0x1.e2fdd7bf50027p-23",
-            ),
-            (
-                "0x1.e324623f3e9abp+1",
-                "0x1.7f15a76da8002p+9",
-                "0x1.7f15a76da8003p+9",
-            ),
-            (
-                "0x1.180794a56c382p+2",
-                "0x1.90ec0acde0585p+10",
-                "0x1.90ec0acde0584p+10",
-            ),
+            ("0x1.eb851eb851eb8p-6", "0x1.a17887bc7c917p-26", "0x1.a17887bc7c918p-26"),
+            ("0x1.6a09e667f3bcdp-1", "0x1.6a09e667f3bcfp-3", "0x1.6a09e667f3bcep-3"),
+            ("0x1.7f85fe611386ep-5", "0x1.e2fdd7bf50028p-23", "0x1.e2fdd7bf50027p-23"),
+            ("0x1.e324623f3e9abp+1", "0x1.7f15a76da8002p+9", "0x1.7f15a76da8003p+9"),
+            ("0x1.180794a56c382p+2", "0x1.90ec0acde0585p+10", "0x1.90ec0acde0584p+10"),
         ];
         for (d, x87, plain) in vectors {
             let d = hex(d);

@@ -73,9 +73,7 @@ impl<S: Scalar, const D: usize, const P: usize> Space<S, D, P> {
                 count: actions.len() as u32,
             };
             action_index.push(i).map_err(|_| overflow)?;
-            action_ve
-                .push(action_universe.ve_at(i))
-                .map_err(|_| overflow)?;
+            action_ve.push(action_universe.ve_at(i)).map_err(|_| overflow)?;
             values.push(a).map_err(|_| overflow)?;
         }
         Ok(Self {

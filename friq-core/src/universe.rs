@@ -26,7 +26,11 @@ pub struct ScalingPoint<S> {
 ///
 /// # Errors
 /// [`Error::InvalidUniverse`] if `n` exceeds `P` or `step` is not finite and positive.
-pub fn generate_points<S: Scalar, const P: usize>(n: usize, step: S, dim: u8) -> Result<Vec<S, P>> {
+pub fn generate_points<S: Scalar, const P: usize>(
+    n: usize,
+    step: S,
+    dim: u8,
+) -> Result<Vec<S, P>> {
     let invalid = Error::InvalidUniverse {
         dim,
         points: n as u32,
@@ -284,9 +288,7 @@ impl<S: Scalar, const P: usize> Universe<S, P> {
 ///
 /// # Errors
 /// [`Error::InvalidActions`] if `n` is zero or above `P`.
-pub fn frirl_action_scaling<S: Scalar, const P: usize>(
-    n: usize,
-) -> Result<Vec<ScalingPoint<S>, P>> {
+pub fn frirl_action_scaling<S: Scalar, const P: usize>(n: usize) -> Result<Vec<ScalingPoint<S>, P>> {
     let mut out = Vec::new();
     if n == 0 || n > P {
         return Err(Error::InvalidActions { count: n as u32 });
@@ -371,14 +373,8 @@ mod tests {
         assert_eq!(u.index(-0.5, 0).unwrap(), 15);
         assert_eq!(u.index(2.0, 0).unwrap(), 40);
         assert_eq!(u.index(-2.0, 0).unwrap(), 0);
-        assert!(matches!(
-            u.index(2.5, 0),
-            Err(Error::OutsideUniverse { .. })
-        ));
-        assert!(matches!(
-            u.index(f64::NAN, 1),
-            Err(Error::NotFinite { dim: 1, .. })
-        ));
+        assert!(matches!(u.index(2.5, 0), Err(Error::OutsideUniverse { .. })));
+        assert!(matches!(u.index(f64::NAN, 1), Err(Error::NotFinite { dim: 1, .. })));
         assert_eq!(u.index(1e-310, 0).unwrap(), 20);
     }
 
@@ -407,9 +403,7 @@ mod tests {
         assert_eq!(sp[0].left, 10.0);
         let sp3: Vec<ScalingPoint<f64>, 32> = frirl_action_scaling(3).unwrap();
         assert_eq!(
-            sp3.iter()
-                .map(|p| p.point)
-                .collect::<heapless::Vec<f64, 3>>()[..],
+            sp3.iter().map(|p| p.point).collect::<heapless::Vec<f64, 3>>()[..],
             [-1.0, 0.0, 1.0]
         );
         let sp4: Vec<ScalingPoint<f64>, 32> = frirl_action_scaling(4).unwrap();

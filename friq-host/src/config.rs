@@ -228,8 +228,7 @@ impl Profile {
     /// [`HostError::Config`] with line and column for syntax errors, unknown keys, wrong types
     /// and invalid values.
     pub fn parse(text: &str, origin: &str) -> Result<Self, HostError> {
-        let mut profile: Profile =
-            toml::from_str(text).map_err(|e| HostError::from_toml(origin, text, &e))?;
+        let mut profile: Profile = toml::from_str(text).map_err(|e| HostError::from_toml(origin, text, &e))?;
         profile.origin = origin.to_string();
         profile.source = text.to_string();
         profile.validate()?;
@@ -320,10 +319,7 @@ impl Profile {
         if l.insert_below > l.insert_above {
             return Err(self.invalid(
                 "learning.insert_below",
-                format!(
-                    "{} is above insert_above = {}",
-                    l.insert_below, l.insert_above
-                ),
+                format!("{} is above insert_above = {}", l.insert_below, l.insert_above),
             ));
         }
         finite("learning.weight_threshold", l.weight_threshold)?;
@@ -335,10 +331,7 @@ impl Profile {
         }
         finite("learning.epsilon", l.epsilon)?;
         if !(0.0..=1.0).contains(&l.epsilon) {
-            return Err(self.invalid(
-                "learning.epsilon",
-                format!("{} is outside [0, 1]", l.epsilon),
-            ));
+            return Err(self.invalid("learning.epsilon", format!("{} is outside [0, 1]", l.epsilon)));
         }
         let r = &self.run;
         if r.max_steps == 0 {
@@ -379,22 +372,14 @@ impl Profile {
             let key = |f: &str| format!("state[{k}].{f}");
             if let Some(n) = dim.grid_points {
                 if !(1..=crate::UNIVERSE_CAPACITY).contains(&n) {
-                    return Err(self.invalid(
-                        &key("grid_points"),
-                        format!("{n} is outside 1..={}", crate::UNIVERSE_CAPACITY),
-                    ));
+                    return Err(self.invalid(&key("grid_points"), format!("{n} is outside 1..={}", crate::UNIVERSE_CAPACITY)));
                 }
             }
             match (&dim.grid, dim.grid_points) {
                 (Some(_), Some(_)) => {
-                    return Err(self.invalid(
-                        &key("grid_points"),
-                        "give either `grid` or `grid_points`, not both",
-                    ))
+                    return Err(self.invalid(&key("grid_points"), "give either `grid` or `grid_points`, not both"))
                 }
-                (None, None) => {
-                    return Err(self.invalid(&key("grid"), "missing (or give `grid_points`)"))
-                }
+                (None, None) => return Err(self.invalid(&key("grid"), "missing (or give `grid_points`)")),
                 _ => {}
             }
             finite(&key("step"), dim.step)?;
@@ -405,21 +390,12 @@ impl Profile {
             check_sorted(self, &key("grid"), &grid)?;
             finite(&key("steepness"), dim.steepness)?;
             if dim.steepness <= 0.0 {
-                return Err(self.invalid(
-                    &key("steepness"),
-                    format!("{} is not positive", dim.steepness),
-                ));
+                return Err(self.invalid(&key("steepness"), format!("{} is not positive", dim.steepness)));
             }
             if let Some(sp) = &dim.scaling {
                 check_scaling(self, &key("scaling"), sp)?;
             }
-            check_universe(
-                self,
-                &key("universe_points"),
-                &key("universe_step"),
-                dim.universe_points,
-                dim.universe_step,
-            )?;
+            check_universe(self, &key("universe_points"), &key("universe_step"), dim.universe_points, dim.universe_step)?;
             let (lo, hi) = universe_range(dim.universe_points, dim.universe_step);
             for (i, &g) in grid.iter().enumerate() {
                 if g < lo || g > hi {
@@ -439,18 +415,11 @@ impl Profile {
         let a = &self.action;
         if let Some(n) = a.count {
             if !(1..=crate::UNIVERSE_CAPACITY).contains(&n) {
-                return Err(self.invalid(
-                    "action.count",
-                    format!("{n} is outside 1..={}", crate::UNIVERSE_CAPACITY),
-                ));
+                return Err(self.invalid("action.count", format!("{n} is outside 1..={}", crate::UNIVERSE_CAPACITY)));
             }
         }
         match (&a.values, a.count) {
-            (Some(_), Some(_)) => {
-                return Err(
-                    self.invalid("action.count", "give either `values` or `count`, not both")
-                )
-            }
+            (Some(_), Some(_)) => return Err(self.invalid("action.count", "give either `values` or `count`, not both")),
             (None, None) => return Err(self.invalid("action.values", "missing (or give `count`)")),
             _ => {}
         }
@@ -468,13 +437,7 @@ impl Profile {
                 "FRIRL's action scaling has slope (2-1)/2 = 0 for two actions; give `action.scaling`",
             ));
         }
-        check_universe(
-            self,
-            "action.universe_points",
-            "action.universe_step",
-            a.universe_points,
-            a.universe_step,
-        )?;
+        check_universe(self, "action.universe_points", "action.universe_step", a.universe_points, a.universe_step)?;
         let (lo, hi) = universe_range(a.universe_points, a.universe_step);
         for (i, &v) in actions.iter().enumerate() {
             if v < lo || v > hi {
@@ -493,15 +456,10 @@ impl Profile {
         match self.environment {
             EnvironmentKind::MountainCar => {
                 let Some(mc) = &self.mountain_car else {
-                    return Err(
-                        self.invalid("environment", "`mountain_car` needs a [mountain_car] table")
-                    );
+                    return Err(self.invalid("environment", "`mountain_car` needs a [mountain_car] table"));
                 };
                 if self.state.len() != 2 {
-                    return Err(self.invalid(
-                        "state",
-                        "mountain car has exactly 2 state dimensions (position, velocity)",
-                    ));
+                    return Err(self.invalid("state", "mountain car has exactly 2 state dimensions (position, velocity)"));
                 }
                 for (k, v) in [
                     ("force", mc.force),
@@ -533,10 +491,7 @@ pub fn generate(n: usize, step: f64) -> Vec<f64> {
 /// The smallest and largest points of a generated universe.
 pub fn universe_range(points: usize, step: f64) -> (f64, f64) {
     let u = generate(points, step);
-    (
-        u.first().copied().unwrap_or(0.0),
-        u.last().copied().unwrap_or(0.0),
-    )
+    (u.first().copied().unwrap_or(0.0), u.last().copied().unwrap_or(0.0))
 }
 
 fn check_sorted(p: &Profile, key: &str, values: &[f64]) -> Result<(), HostError> {
@@ -550,11 +505,7 @@ fn check_sorted(p: &Profile, key: &str, values: &[f64]) -> Result<(), HostError>
         if i > 0 && values[i - 1] >= *v {
             return Err(p.invalid(
                 key,
-                format!(
-                    "value {i} ({v}) is not greater than value {} ({})",
-                    i - 1,
-                    values[i - 1]
-                ),
+                format!("value {i} ({v}) is not greater than value {} ({})", i - 1, values[i - 1]),
             ));
         }
     }
@@ -573,22 +524,13 @@ fn check_scaling(p: &Profile, key: &str, points: &[[f64; 3]]) -> Result<(), Host
             return Err(p.invalid(key, format!("point {i} has a slope that is not positive")));
         }
         if i > 0 && points[i - 1][0] >= *x {
-            return Err(p.invalid(
-                key,
-                format!("point {i} ({x}) is not greater than the one before"),
-            ));
+            return Err(p.invalid(key, format!("point {i} ({x}) is not greater than the one before")));
         }
     }
     Ok(())
 }
 
-fn check_universe(
-    p: &Profile,
-    points_key: &str,
-    step_key: &str,
-    points: usize,
-    step: f64,
-) -> Result<(), HostError> {
+fn check_universe(p: &Profile, points_key: &str, step_key: &str, points: usize, step: f64) -> Result<(), HostError> {
     if !(2..=crate::UNIVERSE_CAPACITY).contains(&points) {
         return Err(p.invalid(
             points_key,

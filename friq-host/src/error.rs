@@ -54,7 +54,10 @@ impl HostError {
 
     /// Converts a TOML error, with its position in `text`.
     pub fn from_toml(file: &str, text: &str, e: &toml::de::Error) -> Self {
-        let (line, col) = e.span().map(|s| line_col(text, s.start)).unwrap_or((1, 1));
+        let (line, col) = e
+            .span()
+            .map(|s| line_col(text, s.start))
+            .unwrap_or((1, 1));
         HostError::Config {
             file: file.to_string(),
             line,
@@ -160,10 +163,7 @@ pub fn locate_key(text: &str, path: &str) -> Option<(usize, usize)> {
                 header_line = Some((n + 1, indent + 1));
             }
         }
-        if table.is_none()
-            && key_name == current.as_ref().map(|c| c.0.as_str()).unwrap_or("")
-            && header_line.is_none()
-        {
+        if table.is_none() && key_name == current.as_ref().map(|c| c.0.as_str()).unwrap_or("") && header_line.is_none() {
             header_line = Some((n + 1, indent + 1));
         }
     }
@@ -174,8 +174,7 @@ pub fn locate_key(text: &str, path: &str) -> Option<(usize, usize)> {
 mod tests {
     use super::*;
 
-    const TEXT: &str =
-        "name = \"x\"\n[learning]\nalpha = 0.5\n[[state]]\ngrid = [1]\n[[state]]\n  grid = [2]\n";
+    const TEXT: &str = "name = \"x\"\n[learning]\nalpha = 0.5\n[[state]]\ngrid = [1]\n[[state]]\n  grid = [2]\n";
 
     #[test]
     fn keys_are_located() {

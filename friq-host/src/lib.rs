@@ -23,8 +23,7 @@ pub const RULE_CAPACITY: usize = 16384;
 pub const UNIVERSE_CAPACITY: usize = 1024;
 
 /// The host's agent type for `D` antecedents.
-pub type HostAgent<const D: usize> =
-    friq_core::run::Agent<f64, D, RULE_CAPACITY, UNIVERSE_CAPACITY>;
+pub type HostAgent<const D: usize> = friq_core::run::Agent<f64, D, RULE_CAPACITY, UNIVERSE_CAPACITY>;
 
 /// `sin`/`cos` of the platform C library through `std` (glibc on linux-gnu, as the C reference).
 #[derive(Clone, Copy, Debug, Default)]

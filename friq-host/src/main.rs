@@ -4,11 +4,7 @@ use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
 #[derive(Parser, Debug)]
-#[command(
-    name = "friq",
-    version,
-    about = "FRIQ-learning: fuzzy rule interpolation based Q-learning"
-)]
+#[command(name = "friq", version, about = "FRIQ-learning: fuzzy rule interpolation based Q-learning")]
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,

@@ -14,10 +14,7 @@ use friq_core::universe::{frirl_action_scaling, ScalingPoint, Universe};
 
 type U = Universe<f64, UNIVERSE_CAPACITY>;
 
-fn scaling_points(
-    explicit: &Option<Vec<[f64; 3]>>,
-    defaults: impl Fn() -> Vec<ScalingPoint<f64>>,
-) -> Vec<ScalingPoint<f64>> {
+fn scaling_points(explicit: &Option<Vec<[f64; 3]>>, defaults: impl Fn() -> Vec<ScalingPoint<f64>>) -> Vec<ScalingPoint<f64>> {
     match explicit {
         Some(list) => list
             .iter()
@@ -55,13 +52,8 @@ pub fn space<const D: usize>(p: &Profile) -> Result<Space<f64, D, UNIVERSE_CAPAC
             .map_err(|e| p.invalid("action.values", e.to_string()))?
             .to_vec(),
     };
-    let au = U::generate(
-        p.action.universe_points,
-        p.action.universe_step,
-        &sp,
-        (D - 1) as u8,
-    )
-    .map_err(|e| p.invalid("action.universe_points", e.to_string()))?;
+    let au = U::generate(p.action.universe_points, p.action.universe_step, &sp, (D - 1) as u8)
+        .map_err(|e| p.invalid("action.universe_points", e.to_string()))?;
     universes.push(au);
     let universes: [U; D] = universes
         .try_into()
@@ -80,9 +72,7 @@ pub fn space<const D: usize>(p: &Profile) -> Result<Space<f64, D, UNIVERSE_CAPAC
 ///
 /// # Errors
 /// [`HostError::Config`] naming the key whose value the core refused.
-pub fn learner<const D: usize>(
-    p: &Profile,
-) -> Result<Learner<f64, D, UNIVERSE_CAPACITY>, HostError> {
+pub fn learner<const D: usize>(p: &Profile) -> Result<Learner<f64, D, UNIVERSE_CAPACITY>, HostError> {
     let mut grids = Vec::with_capacity(D);
     for (k, dim) in p.state.iter().enumerate() {
         grids.push(
@@ -155,18 +145,11 @@ pub fn corner_rules<const D: usize>(p: &Profile) -> Vec<Rule<f64, D>> {
 ///
 /// # Errors
 /// [`HostError::Config`] for a profile the core refuses or a capacity above the compiled one.
-pub fn agent<const D: usize>(
-    p: &Profile,
-    initial: &[Rule<f64, D>],
-) -> Result<Box<HostAgent<D>>, HostError> {
+pub fn agent<const D: usize>(p: &Profile, initial: &[Rule<f64, D>]) -> Result<Box<HostAgent<D>>, HostError> {
     if p.run.capacity > crate::RULE_CAPACITY {
         return Err(p.invalid(
             "run.capacity",
-            format!(
-                "{} exceeds the compiled capacity of {}",
-                p.run.capacity,
-                crate::RULE_CAPACITY
-            ),
+            format!("{} exceeds the compiled capacity of {}", p.run.capacity, crate::RULE_CAPACITY),
         ));
     }
     let space = space::<D>(p)?;

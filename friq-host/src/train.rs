@@ -9,10 +9,7 @@ use friq_core::env::mountain_car::{MountainCar, MountainCarParams};
 use friq_core::env::{Environment, LibmTrig, Quantizer};
 use friq_core::learner::Update;
 use friq_core::rule::{Provenance, Rule};
-use friq_core::run::{
-    construct, ConstructConfig, ConstructOutcome, EpisodeReport, Observer, StepRecord,
-    StopCriterion,
-};
+use friq_core::run::{construct, ConstructConfig, ConstructOutcome, EpisodeReport, Observer, StepRecord, StopCriterion};
 use rand_core::SeedableRng;
 use std::time::{Duration, Instant};
 
@@ -129,10 +126,7 @@ pub fn train(
         3 => train_d::<3>(profile, options, on_episode, observer),
         n => Err(profile.invalid(
             "state",
-            format!(
-                "{} state dimensions are not supported by this build (supported: 2)",
-                n - 1
-            ),
+            format!("{} state dimensions are not supported by this build (supported: 2)", n - 1),
         )),
     }
 }
@@ -141,23 +135,16 @@ pub fn train(
 ///
 /// # Errors
 /// As [`setup::agent`].
-pub fn initial_agent<const D: usize>(
-    profile: &Profile,
-    options: &TrainOptions,
-) -> Result<Box<HostAgent<D>>, HostError> {
+pub fn initial_agent<const D: usize>(profile: &Profile, options: &TrainOptions) -> Result<Box<HostAgent<D>>, HostError> {
     let initial: Vec<Rule<f64, D>> = match &options.initial {
         Some(rows) => rows
             .iter()
             .map(|r| {
-                let antecedents: [f64; D] = r.antecedents.as_slice().try_into().map_err(|_| {
-                    profile.invalid(
-                        "state",
-                        format!(
-                            "an initial rule has {} antecedents, not {D}",
-                            r.antecedents.len()
-                        ),
-                    )
-                })?;
+                let antecedents: [f64; D] = r
+                    .antecedents
+                    .as_slice()
+                    .try_into()
+                    .map_err(|_| profile.invalid("state", format!("an initial rule has {} antecedents, not {D}", r.antecedents.len())))?;
                 Ok(Rule {
                     antecedents,
                     q: r.q,
@@ -196,24 +183,8 @@ fn train_d<const D: usize>(
                 step_reward: mc.step_reward,
             };
             match trig {
-                TrigSource::Std => drive(
-                    profile,
-                    options,
-                    &mut agent,
-                    &mut MountainCar::<StdTrig>::new(params),
-                    &quantizer,
-                    on_episode,
-                    observer,
-                ),
-                TrigSource::Libm => drive(
-                    profile,
-                    options,
-                    &mut agent,
-                    &mut MountainCar::<LibmTrig>::new(params),
-                    &quantizer,
-                    on_episode,
-                    observer,
-                ),
+                TrigSource::Std => drive(profile, options, &mut agent, &mut MountainCar::<StdTrig>::new(params), &quantizer, on_episode, observer),
+                TrigSource::Libm => drive(profile, options, &mut agent, &mut MountainCar::<LibmTrig>::new(params), &quantizer, on_episode, observer),
             }
         }
     }
@@ -240,10 +211,7 @@ pub fn drive<E: Environment, Q: Quantizer, const D: usize>(
             q_tolerance: profile.run.stop_q_tolerance,
         },
     };
-    let start = options
-        .start
-        .clone()
-        .unwrap_or_else(|| profile.run.start.clone());
+    let start = options.start.clone().unwrap_or_else(|| profile.run.start.clone());
     let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(options.seed.unwrap_or(profile.run.seed));
     let mut episodes = Vec::new();
     let mut record = |r: &EpisodeReport| {
@@ -266,27 +234,9 @@ pub fn drive<E: Environment, Q: Quantizer, const D: usize>(
                 weighted: Vec::new(),
                 _b: std::marker::PhantomData,
             };
-            construct(
-                agent,
-                env,
-                quantizer,
-                &start,
-                &config,
-                &mut rng,
-                &mut obs,
-                &mut record,
-            )
+            construct(agent, env, quantizer, &start, &config, &mut rng, &mut obs, &mut record)
         }
-        None => construct(
-            agent,
-            env,
-            quantizer,
-            &start,
-            &config,
-            &mut rng,
-            &mut (),
-            &mut record,
-        ),
+        None => construct(agent, env, quantizer, &start, &config, &mut rng, &mut (), &mut record),
     }
     .map_err(|e| HostError::core(format!("training profile `{}`", profile.name), e))?;
     let wall = began.elapsed();

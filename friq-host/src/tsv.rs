@@ -9,11 +9,7 @@ use std::fmt::Write as _;
 pub fn episodes(rows: &[EpisodeRow]) -> String {
     let mut out = String::from("episode\tsteps\ttotal_reward\trules\n");
     for r in rows {
-        let _ = writeln!(
-            out,
-            "{}\t{}\t{:.6}\t{}",
-            r.episode, r.steps, r.total_reward, r.rules
-        );
+        let _ = writeln!(out, "{}\t{}\t{:.6}\t{}", r.episode, r.steps, r.total_reward, r.rules);
     }
     out
 }

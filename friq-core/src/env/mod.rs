@@ -195,9 +195,7 @@ mod tests {
 
     #[test]
     fn quantizer_rounds_and_clamps_to_the_grid() {
-        let p = [
-            -1.5, -1.295, -1.09, -0.885, -0.68, -0.475, -0.27, -0.065, 0.14, 0.345,
-        ];
+        let p = [-1.5, -1.295, -1.09, -0.885, -0.68, -0.475, -0.27, -0.065, 0.14, 0.345];
         let g: ObservationGrid<16> = ObservationGrid::new(&p, 0.205, 0).unwrap();
         assert_eq!(g.quantize(0.45, 0).unwrap(), 0.345);
         assert_eq!(g.quantize(-0.5, 0).unwrap(), -0.475);

@@ -87,8 +87,7 @@ impl<T: Trig> Environment for MountainCar<T> {
     fn step(&mut self, action: f64) -> Transition {
         let p = &self.params;
         let [x, v] = self.state;
-        let mut v =
-            ((v + p.force * action) + p.gravity * T::cos(p.hill_frequency * x)) * p.friction;
+        let mut v = ((v + p.force * action) + p.gravity * T::cos(p.hill_frequency * x)) * p.friction;
         if v < -p.max_speed {
             v = -p.max_speed;
         }

@@ -48,16 +48,27 @@ pub fn q_label(q: f64, max_abs: f64) -> &'static str {
     }
 }
 
-/// The term of `value` on a grid: the term of the nearest grid point, or the value itself.
+/// The term of `value` on a grid: the term of the grid point it sits on (within a thousandth
+/// of the smallest grid spacing, which absorbs the rounding of f32 and fixed-point models), the
+/// nearest point's term marked `~` with the value otherwise, or the value when there are no
+/// terms.
 fn term(value: f64, grid: &[f64], terms: &[String]) -> String {
+    let spacing = grid
+        .windows(2)
+        .map(|w| (w[1] - w[0]).abs())
+        .fold(f64::INFINITY, f64::min);
+    let tolerance = if spacing.is_finite() {
+        spacing / 1000.0
+    } else {
+        0.0
+    };
     let nearest = grid
         .iter()
         .enumerate()
-        .min_by(|a, b| (a.1 - value).abs().total_cmp(&(b.1 - value).abs()))
-        .map(|(i, _)| i);
-    match nearest.and_then(|i| terms.get(i)) {
-        Some(t) if grid.get(nearest.unwrap_or(0)).is_some_and(|g| *g == value) => t.clone(),
-        Some(t) => format!("~{t}({value})"),
+        .min_by(|a, b| (a.1 - value).abs().total_cmp(&(b.1 - value).abs()));
+    match nearest.and_then(|(i, &g)| terms.get(i).map(|t| (t, g))) {
+        Some((t, g)) if (g - value).abs() <= tolerance => t.clone(),
+        Some((t, _)) => format!("~{t}({value})"),
         None => format!("{value}"),
     }
 }

@@ -32,6 +32,7 @@ impl ProfileArgs {
     }
 }
 
+
 /// Writes `text` to `path`, naming the path on failure.
 pub fn write_file(path: &Path, text: &str) -> Result<(), HostError> {
     std::fs::write(path, text).map_err(|e| HostError::io(path, &e))

@@ -80,3 +80,4 @@ pub fn run(args: &TrainArgs) -> Result<(), HostError> {
     );
     Ok(())
 }
+

@@ -78,26 +78,48 @@ fn panic(_: &PanicInfo) -> ! {
 }
 
 /// Fills the free stack (from the end of the static data to just below the current stack
-/// pointer) with a pattern.
-fn paint_stack() {
-    let sp = cortex_m::register::msp::read() as usize - 64;
+/// pointer) with a pattern; returns the address painting stopped at.
+#[inline(never)]
+fn paint_stack() -> usize {
+    let sp = cortex_m::register::msp::read() as usize - 128;
     let mut p = addr_of_mut!(__sheap) as usize;
     while p < sp {
         // SAFETY: the range lies between the end of the statics and the live stack.
         unsafe { core::ptr::write_volatile(p as *mut u32, PAINT) };
         p += 4;
     }
+    sp
 }
 
-/// Bytes of stack ever used: from the top of the stack to the lowest overwritten word.
-fn peak_stack() -> usize {
+/// Bytes of stack used below `mark` (a [`paint_stack`] result) since it was painted.
+fn stack_used_below(mark: usize) -> usize {
     let mut p = addr_of_mut!(__sheap) as usize;
-    let top = addr_of!(_stack_start) as usize;
     // SAFETY: reads within RAM, below the live stack.
-    while p < top && unsafe { core::ptr::read_volatile(p as *const u32) } == PAINT {
+    while p < mark && unsafe { core::ptr::read_volatile(p as *const u32) } == PAINT {
         p += 4;
     }
-    top - p
+    mark - p
+}
+
+/// Loads the model (kept out of `main` so that its stack frame is measured, not merged).
+#[inline(never)]
+fn load(
+    c: &mut Ctl,
+    bytes: &[u8],
+) -> Result<friq_core::model::ModelInfo, friq_core::model::ModelError> {
+    c.load(bytes)
+}
+
+/// One decision on a raw observation (kept out of `main`, as [`load`]).
+#[inline(never)]
+fn decide(c: &Ctl, observation: &[f64]) -> Result<friq_core::five::Greedy<S>, friq_core::Error> {
+    c.best_action(observation)
+}
+
+/// One decision on a quantized state (kept out of `main`, as [`load`]).
+#[inline(never)]
+fn decide_state(c: &Ctl, state: &[S; 2]) -> Result<friq_core::five::Greedy<S>, friq_core::Error> {
+    c.best_action_state(state)
 }
 
 #[inline(always)]
@@ -131,7 +153,8 @@ fn fnv1a(bytes: &[u8]) -> u32 {
 
 #[entry]
 fn main() -> ! {
-    paint_stack();
+    let main_mark = paint_stack();
+    let main_frame = addr_of!(_stack_start) as usize - main_mark;
     let Some(mut cp) = cortex_m::Peripherals::take() else {
         fail("peripherals")
     };
@@ -158,12 +181,12 @@ fn main() -> ! {
     };
 
     let t = now();
-    let Ok(info) = c.load(MODEL) else {
+    let Ok(info) = load(c, MODEL) else {
         fail("the model does not load")
     };
     let load_ticks = ticks_since(t);
-    let load_stack = peak_stack();
-    paint_stack();
+    let load_stack = stack_used_below(main_mark);
+    let mark = paint_stack();
 
     // The closed loop, timing every decision (quantization and FIVE).
     let mut car = MountainCar::<LibmTrig>::new(MountainCarParams::default());
@@ -175,7 +198,7 @@ fn main() -> ! {
     while steps < MAX_STEPS {
         let state = friq_core::env::Environment::state(&car);
         let t = now();
-        let g = c.best_action(state);
+        let g = decide(c, state);
         let dt = ticks_since(t);
         let Ok(g) = g else { fail("a decision failed") };
         let Ok(value) = c.action_value(g.action) else {
@@ -239,7 +262,7 @@ fn main() -> ! {
         let t = now();
         let mut acc = 0usize;
         for _ in 0..REPEAT {
-            match c.best_action_state(core::hint::black_box(&s)) {
+            match decide_state(c, core::hint::black_box(&s)) {
                 Ok(g) => acc += g.action,
                 Err(_) => fail("a timed decision failed"),
             }
@@ -249,7 +272,7 @@ fn main() -> ! {
     };
     let exact = time_state(exact_state);
     let interp = time_state(interp_state);
-    let decide_stack = peak_stack();
+    let decide_stack = stack_used_below(mark);
 
     hprintln!("scalar: {}", NAME);
     hprintln!("model_bytes: {}", MODEL.len());
@@ -277,7 +300,8 @@ fn main() -> ! {
     hprintln!("exact_hit_instructions: {}", exact);
     hprintln!("interpolated_instructions: {}", interp);
     hprintln!(
-        "peak_stack_bytes: load {} decisions {}",
+        "stack_bytes: main frame {} load {} decision {}",
+        main_frame,
         load_stack,
         decide_stack
     );
