@@ -19,8 +19,11 @@ use friq_core::space::{PowerMode, Shepard};
 use friq_core::universe::{frirl_action_scaling, ScalingPoint};
 use friq_core::{Scalar, ScalarKind};
 
-/// Rules a host-side controller holds (the host's training capacity).
-pub const MODEL_RULE_CAPACITY: usize = crate::RULE_CAPACITY;
+/// Rules a host-side controller holds. A controller is built on the stack before it is boxed
+/// (no `unsafe` to build it in place), so this stays well below the training capacity: about
+/// 400 KiB for `f64`, safe on a 2 MiB test thread. Larger models are refused with
+/// `ModelError::TooManyRules`.
+pub const MODEL_RULE_CAPACITY: usize = 4096;
 
 /// Antecedents supported by the host (two state dimensions and the action).
 pub const HOST_DIMS: usize = 3;

@@ -176,10 +176,10 @@ fn firmware_decides_as_the_host() {
         );
         let (text, rodata, data, bss) = section_sizes(&elf);
         report.push(format!(
-            "{feature}: .text {text} .rodata {rodata} .data {data} .bss {bss} | steps {} | controller {} B | peak stack {} B | decision {} | exact hit {} | interpolated {} | load {}",
+            "{feature}: .text {text} .rodata {rodata} .data {data} .bss {bss} | steps {} | controller {} B | stack {} | decision {} | exact hit {} | interpolated {} | load {}",
             field(&out, "steps"),
             field(&out, "controller_bytes"),
-            field(&out, "peak_stack_bytes"),
+            field(&out, "stack_bytes"),
             field(&out, "decision_instructions"),
             field(&out, "exact_hit_instructions"),
             field(&out, "interpolated_instructions"),
