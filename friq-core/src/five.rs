@@ -109,6 +109,9 @@ fn shepard<S: Scalar, const D: usize, const N: usize, const P: usize>(
     rules: &RuleBase<S, D, N>,
     query_ve: &[S; D],
 ) -> Conclusion<S> {
+    if S::RELATIVE_WEIGHTS {
+        return crate::relative::shepard(space, rules, query_ve);
+    }
     let columns = rules.ve_columns();
     let q = rules.q();
     let n = rules.len();
@@ -449,6 +452,10 @@ pub fn action_values_located<
         }
     }
     if pending.is_empty() {
+        return Ok(());
+    }
+    if S::RELATIVE_WEIGHTS {
+        crate::relative::pending_values(space, rules, &located, &pending, out);
         return Ok(());
     }
     if let Some(i) = located.index.get_mut(action_slot) {

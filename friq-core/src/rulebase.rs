@@ -225,6 +225,11 @@ impl<S: Scalar, const D: usize, const N: usize> RuleBase<S, D, N> {
         core::array::from_fn(|k| self.ve_column(k))
     }
 
+    /// Cached VE values of every rule's antecedents, rule by rule (gathered from the columns).
+    pub fn ve_rows(&self) -> impl ExactSizeIterator<Item = [S; D]> + '_ {
+        (0..self.len()).map(|i| self.ve_of(i).unwrap_or([S::ZERO; D]))
+    }
+
     /// Cached VE values of rule `i`'s antecedents.
     pub fn ve_of(&self, i: usize) -> Option<[S; D]> {
         let mut out = [S::ZERO; D];

@@ -17,6 +17,14 @@ pub enum ScalarKind {
     F64,
     /// IEEE-754 binary32.
     F32,
+    /// Signed fixed point with `bits` bits in all, `frac` of them fractional (I16F16 is
+    /// `Fixed { bits: 32, frac: 16 }`).
+    Fixed {
+        /// Total width in bits.
+        bits: u8,
+        /// Fractional bits.
+        frac: u8,
+    },
 }
 
 /// The small set of operations FIVE and the learner need.
@@ -42,6 +50,22 @@ pub trait Scalar:
     const ONE: Self;
     /// The kind tag of this type.
     const KIND: ScalarKind;
+    /// The type Shepard sums are accumulated in on the relative-weight path (`Self` for floats).
+    type Wide: Scalar;
+    /// `true` for types whose range cannot hold `1/d^λ` and `Σ w·q` (fixed point): FIVE then
+    /// computes relative weights `(d_min/d)^λ` in [`Scalar::Wide`] (see `crate::relative`).
+    /// `false` keeps the plain path, whose arithmetic is untouched.
+    const RELATIVE_WEIGHTS: bool = false;
+    /// Converts to the wide type (exact where the type allows it).
+    #[inline]
+    fn widen(self) -> Self::Wide {
+        Self::Wide::from_f64(self.to_f64())
+    }
+    /// Converts back from the wide type (rounding, saturating where the type has a range).
+    #[inline]
+    fn narrow(wide: Self::Wide) -> Self {
+        Self::from_f64(wide.to_f64())
+    }
 
     /// Converts from `f64` (rounding to nearest where the type is narrower).
     fn from_f64(x: f64) -> Self;
@@ -89,6 +113,7 @@ impl Scalar for f64 {
     const ZERO: Self = 0.0;
     const ONE: Self = 1.0;
     const KIND: ScalarKind = ScalarKind::F64;
+    type Wide = f64;
 
     #[inline]
     fn from_f64(x: f64) -> Self {
@@ -133,6 +158,7 @@ impl Scalar for f32 {
     const ZERO: Self = 0.0;
     const ONE: Self = 1.0;
     const KIND: ScalarKind = ScalarKind::F32;
+    type Wide = f32;
 
     #[inline]
     fn from_f64(x: f64) -> Self {

@@ -27,6 +27,13 @@ pub enum HostError {
         /// What is wrong.
         message: String,
     },
+    /// A model file is unusable (or a model cannot be written).
+    Model {
+        /// The file.
+        path: String,
+        /// The loader's (or encoder's) error.
+        error: friq_core::model::ModelError,
+    },
     /// The core refused something during a run.
     Core {
         /// What was being done.
@@ -85,6 +92,7 @@ impl fmt::Display for HostError {
                 message,
             } => write!(f, "{file}:{line}:{col}: {message}"),
             HostError::Core { context, error } => write!(f, "{context}: {error}"),
+            HostError::Model { path, error } => write!(f, "{path}: {error}"),
         }
     }
 }

@@ -13,6 +13,7 @@
 pub mod bench;
 pub mod cache;
 pub mod config;
+pub mod deploy;
 pub mod error;
 pub mod expert;
 pub mod plots;

@@ -26,6 +26,12 @@ enum Command {
     Bench(commands::bench::BenchArgs),
     /// Run the paper's expert-heuristic study (Table 11 cases and the Table 4 eta sweep).
     Study(commands::study::StudyArgs),
+    /// Write a `.friq` model file from a rules TSV.
+    Export(commands::export::ExportArgs),
+    /// Show a model file: header, sizes, rules with linguistic terms.
+    Inspect(commands::inspect::InspectArgs),
+    /// Run a model file greedily for one episode (no learning).
+    Run(commands::run::RunArgs),
 }
 
 fn main() -> ExitCode {
@@ -35,6 +41,9 @@ fn main() -> ExitCode {
         Some(Command::Train(args)) => commands::train::run(&args),
         Some(Command::Bench(args)) => commands::bench::run(&args),
         Some(Command::Study(args)) => commands::study::run(&args),
+        Some(Command::Export(args)) => commands::export::run(&args),
+        Some(Command::Inspect(args)) => commands::inspect::run(&args),
+        Some(Command::Run(args)) => commands::run::run(&args),
         Some(Command::Profiles) => {
             for (name, _) in friq_host::config::BUILTIN_PROFILES {
                 println!("{name}");

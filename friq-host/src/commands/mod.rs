@@ -7,6 +7,9 @@ use std::path::{Path, PathBuf};
 
 pub mod bench;
 pub mod expert;
+pub mod export;
+pub mod inspect;
+pub mod run;
 pub mod study;
 pub mod train;
 

@@ -25,6 +25,12 @@ pub struct TrainArgs {
     /// Draw the learning curve (total reward and rules per episode) to this .svg or .png file.
     #[arg(long, value_name = "FILE")]
     plot: Option<PathBuf>,
+    /// Write the final rule base as a `.friq` model file (see `--scalar`).
+    #[arg(long, value_name = "FILE")]
+    model_out: Option<PathBuf>,
+    /// What the exported controller computes in (training is always f64).
+    #[arg(long, value_enum, default_value_t = friq_host::deploy::ScalarType::F64)]
+    scalar: friq_host::deploy::ScalarType,
     /// Print only the summary line.
     #[arg(long, short)]
     quiet: bool,
@@ -119,6 +125,9 @@ pub fn run(args: &TrainArgs) -> Result<(), HostError> {
             args.report.as_deref(),
             report_format,
         )?;
+    }
+    if let Some(path) = &args.model_out {
+        super::export::write_model(&profile, &run.rules, args.scalar, path)?;
     }
     let last_steps = run.outcome.last.map_or(0, |l| l.steps);
     println!(
