@@ -15,6 +15,7 @@ pub mod cache;
 pub mod config;
 pub mod error;
 pub mod expert;
+pub mod fuzzing;
 pub mod plots;
 pub mod setup;
 pub mod study;

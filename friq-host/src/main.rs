@@ -29,7 +29,10 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => return commands::clap_error(&e),
+    };
     let result = match cli.command {
         None => commands::train::run(&commands::train::TrainArgs::default()),
         Some(Command::Train(args)) => commands::train::run(&args),
@@ -37,7 +40,7 @@ fn main() -> ExitCode {
         Some(Command::Study(args)) => commands::study::run(&args),
         Some(Command::Profiles) => {
             for (name, _) in friq_host::config::BUILTIN_PROFILES {
-                println!("{name}");
+                commands::out(format_args!("{name}\n"));
             }
             Ok(())
         }
@@ -45,7 +48,7 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e}");
+            commands::report(&e);
             ExitCode::from(e.exit_code() as u8)
         }
     }

@@ -31,24 +31,25 @@ pub fn run(args: &BenchArgs) -> Result<(), HostError> {
     let ours = report.friq_median().as_secs_f64();
     let base = report.baseline_median().as_secs_f64();
     let w = report.work;
-    println!(
+    outln!(
         "profile `{}`: {} runs of each, interleaved; thread CPU time of the construction",
-        profile.name, runs
+        profile.name,
+        runs
     );
-    println!("friq      median {:>9.3} ms", ours * 1e3);
-    println!(
+    outln!("friq      median {:>9.3} ms", ours * 1e3);
+    outln!(
         "baseline  median {:>9.3} ms   (scan every rule, recompute every distance)",
         base * 1e3
     );
-    println!("ratio baseline/friq: {:.1}", base / ours);
-    println!("steps: {}   steps/s: {:.0}", w.steps, w.steps as f64 / ours);
-    println!(
+    outln!("ratio baseline/friq: {:.1}", base / ours);
+    outln!("steps: {}   steps/s: {:.0}", w.steps, w.steps as f64 / ours);
+    outln!(
         "FIVE evaluations: {} conclusions + {} weightings   FIVE evaluations/s: {:.0}",
         w.conclusions,
         w.weightings,
         (w.conclusions + w.weightings) as f64 / ours
     );
-    println!(
+    outln!(
         "rule distances: {}   rule distances/s (same work): {:.3e}",
         w.distances,
         w.distances as f64 / ours

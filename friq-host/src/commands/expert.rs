@@ -52,9 +52,14 @@ pub fn prepare(
     eta: f64,
     heuristic: bool,
 ) -> Result<Prepared, HostError> {
+    if !(eta.is_finite() && (0.0..=1.0).contains(&eta)) {
+        return Err(HostError::Usage(format!(
+            "--eta {eta}: must be a finite number in [0, 1]"
+        )));
+    }
     let file = ExpertFile::load(path, profile)?;
     let (initial, summary) = file.merged(profile, eta)?;
-    println!(
+    outln!(
         "expert: {} rules from {} merged with {} corner rules ({} replaced): {} initial rules{}",
         summary.experts,
         path.display(),
@@ -81,7 +86,7 @@ pub fn report(
 ) -> Result<(), HostError> {
     let report =
         ValidationReport::build(profile, &prepared.file, &prepared.initial, rules, tracker)?;
-    print!("{}", report.text());
+    outp!("{}", report.text());
     if let (Some(path), Some(format)) = (out, format) {
         let text = match format {
             ReportFormat::Csv => report.csv(),

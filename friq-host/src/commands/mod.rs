@@ -3,7 +3,23 @@
 use clap::Args;
 use friq_host::config::Profile;
 use friq_host::error::HostError;
+use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+/// `println!` through [`out`] (a closed stdout pipe ends the program quietly).
+macro_rules! outln {
+    ($($arg:tt)*) => {
+        $crate::commands::out(format_args!("{}\n", format_args!($($arg)*)))
+    };
+}
+
+/// `print!` through [`out`].
+macro_rules! outp {
+    ($($arg:tt)*) => {
+        $crate::commands::out(format_args!($($arg)*))
+    };
+}
 
 pub mod bench;
 pub mod expert;
@@ -35,4 +51,47 @@ impl ProfileArgs {
 /// Writes `text` to `path`, naming the path on failure.
 pub fn write_file(path: &Path, text: &str) -> Result<(), HostError> {
     std::fs::write(path, text).map_err(|e| HostError::io(path, &e))
+}
+
+/// Writes to standard output like `print!`, but a closed pipe (`friq train | head -1`) ends the
+/// program quietly with status 0 instead of panicking, and any other write failure ends it with
+/// the one-line error `error: stdout: …` and status 2.
+pub fn out(args: std::fmt::Arguments<'_>) {
+    let mut stdout = std::io::stdout().lock();
+    if let Err(e) = stdout.write_fmt(args).and_then(|()| stdout.flush()) {
+        if e.kind() == std::io::ErrorKind::BrokenPipe {
+            std::process::exit(0);
+        }
+        report(&HostError::Io {
+            path: "stdout".into(),
+            message: e.to_string(),
+        });
+        std::process::exit(2);
+    }
+}
+
+/// Prints `error: {e}` as one line on standard error (never panics, even on a closed stderr).
+pub fn report(e: &HostError) {
+    let _ = writeln!(std::io::stderr().lock(), "error: {e}");
+}
+
+/// Handles a command-line parse error: help and version go to stdout (status 0); a usage error
+/// becomes the one line `error: …` on stderr with status 2 (clap's several lines joined, without
+/// its usage block).
+pub fn clap_error(e: &clap::Error) -> ExitCode {
+    if !e.use_stderr() {
+        out(format_args!("{e}"));
+        return ExitCode::SUCCESS;
+    }
+    let text = e.to_string();
+    let message: Vec<&str> = text
+        .lines()
+        .map(str::trim)
+        .take_while(|l| !l.starts_with("Usage:") && !l.starts_with("For more information"))
+        .filter(|l| !l.is_empty())
+        .collect();
+    let message = message.join(" ");
+    let message = message.strip_prefix("error:").unwrap_or(&message).trim();
+    report(&HostError::Usage(format!("{message} (see --help)")));
+    ExitCode::from(2)
 }

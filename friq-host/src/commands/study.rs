@@ -2,7 +2,7 @@
 
 use super::write_file;
 use clap::Args;
-use friq_host::config::Profile;
+use friq_host::config::{universe_range, Profile};
 use friq_host::error::HostError;
 use friq_host::study::{self, StudyConfig};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -53,6 +53,17 @@ pub fn run(args: &StudyArgs) -> Result<(), HostError> {
         Some(p) => Profile::load(p)?,
         None => Profile::builtin("paper")?,
     };
+    // The start positions must lie in the position universe (checked here, before any run, so
+    // the error is a usage error and not a failed run).
+    if let Some(dim) = profile.state.first() {
+        let (lo, hi) = universe_range(dim.universe_points, dim.universe_step);
+        if args.start_min < lo || args.start_max > hi {
+            return Err(HostError::Usage(format!(
+                "--start-min {} / --start-max {}: outside the `{}` universe [{lo}, {hi}] of {}",
+                args.start_min, args.start_max, dim.name, profile.origin
+            )));
+        }
+    }
     let config = StudyConfig {
         runs: args.runs,
         seed: args.seed,
@@ -75,8 +86,8 @@ pub fn run(args: &StudyArgs) -> Result<(), HostError> {
     let summary = study::summary_md(&profile, &config, &results, Some(wall));
     write_file(&args.out.join("summary.md"), &summary)?;
     friq_host::plots::write_all(&args.out, &results)?;
-    print!("{summary}");
-    println!(
+    outp!("{summary}");
+    outln!(
         "study: {} runs in {wall:.1} s on {} threads; wrote {}/{{runs.csv,summary.md,learning_curves.svg,learning_curves.png,eta_sweep.svg,eta_sweep.png}}",
         results.len(),
         args.jobs.unwrap_or_else(rayon::current_num_threads),

@@ -30,7 +30,7 @@ pub struct TrainArgs {
     #[arg(long, value_name = "FILE")]
     expert: Option<PathBuf>,
     /// η of Q_init = η·g_max/(1−γ) for expert rules without their own q_init.
-    #[arg(long, value_name = "X", default_value_t = friq_host::expert::DEFAULT_ETA, requires = "expert")]
+    #[arg(long, value_name = "X", default_value_t = friq_host::expert::DEFAULT_ETA, requires = "expert", allow_negative_numbers = true)]
     eta: f64,
     /// Follow the expert rules' actions at their states (heuristic policy, eq. (9)).
     #[arg(long, requires = "expert")]
@@ -65,11 +65,13 @@ pub fn run(args: &TrainArgs) -> Result<(), HostError> {
         .as_ref()
         .map(|e| friq_host::expert::ChangeTracker::new(&e.initial));
     let stdout = std::io::stdout();
-    let quiet = args.quiet;
+    // Progress stops at the first failed write (a closed pipe); the run and its files go on, and
+    // the summary line then ends the program quietly (see `super::out`).
+    let mut printing = !args.quiet;
     let mut progress = |row: &EpisodeRow| {
-        if !quiet {
+        if printing {
             let mut out = stdout.lock();
-            let _ = writeln!(
+            printing = writeln!(
                 out,
                 "episode {:>4}  steps {:>5}  reward {:>12.3}  rules {:>6}{}{}",
                 row.episode,
@@ -78,7 +80,8 @@ pub fn run(args: &TrainArgs) -> Result<(), HostError> {
                 row.rules,
                 if row.success { "  goal" } else { "" },
                 if row.converged { "  converged" } else { "" },
-            );
+            )
+            .is_ok();
         }
     };
     let run = match tracker.as_mut() {
@@ -109,13 +112,13 @@ pub fn run(args: &TrainArgs) -> Result<(), HostError> {
         )?;
     }
     let last_steps = run.outcome.last.map_or(0, |l| l.steps);
-    println!(
-        "summary: episodes={} steps={} rules={} last_steps={} wall_ms={:.3}",
+    super::out(format_args!(
+        "summary: episodes={} steps={} rules={} last_steps={} wall_ms={:.3}\n",
         run.outcome.episodes,
         run.outcome.steps,
         run.rules.len(),
         last_steps,
         run.wall.as_secs_f64() * 1e3
-    );
+    ));
     Ok(())
 }
