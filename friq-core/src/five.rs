@@ -101,9 +101,13 @@ fn block_sum_of_squares<S: Scalar, const D: usize>(
 
 /// Shepard interpolation over all rules: `Σ w_r q_r / Σ w_r` with `w_r = 1 / d_r^λ`.
 ///
-/// Callers have ruled out an exact hit via the cell index; a zero distance can still arise if two
-/// universe points share a VE value in a low-precision type, and is then treated as a hit on the
-/// first such rule, as the reference's scan would.
+/// Callers have ruled out an exact hit via the cell index; a weight can still be infinite (or
+/// NaN) when a distance is zero or so small that `1/d^λ` overflows — two universe points sharing
+/// a VE value in a low-precision type, or VE gaps whose squares underflow — and that rule is then
+/// treated as a hit (the first such rule), as the reference's scan would. A zero distance with a
+/// finite weight (λ = 0, where every weight is 1) is an ordinary weight: λ = 0 gives the mean.
+/// The cached paths decline every computation with a non-finite weight sum, so they agree with
+/// this one bit for bit (found by the `five_eval` fuzz target).
 fn shepard<S: Scalar, const D: usize, const N: usize, const P: usize>(
     space: &Space<S, D, P>,
     rules: &RuleBase<S, D, N>,
@@ -127,8 +131,8 @@ fn shepard<S: Scalar, const D: usize, const N: usize, const P: usize>(
         with_weight!(space.shepard(), |weight| {
             for x in w.iter_mut() {
                 let d = x.sqrt();
-                zero |= d == S::ZERO;
                 *x = weight(d);
+                zero |= !x.is_finite();
             }
         });
         if zero {
@@ -230,12 +234,12 @@ pub fn weights<S: Scalar, const D: usize, const N: usize, const P: usize>(
         with_weight!(space.shepard(), |weight| {
             for x in w.iter_mut() {
                 let d = x.sqrt();
-                zero |= d == S::ZERO;
                 *x = weight(d);
+                zero |= !x.is_finite();
             }
         });
         if zero {
-            // See `shepard`: only reachable in low-precision types.
+            // See `shepard`: a non-finite weight (zero or underflowed distance) is a hit.
             let r = w
                 .iter()
                 .position(|x| !x.is_finite())
@@ -642,8 +646,8 @@ fn uncached_pending<S: Scalar, const D: usize, const N: usize, const P: usize>(
                 for ((x, &s), &r) in w.iter_mut().zip(ss.iter()).zip(ra.iter()) {
                     let da = va - r;
                     let d = (s + da * da).sqrt();
-                    zero |= d == S::ZERO;
                     *x = weight(d);
+                    zero |= !x.is_finite();
                 }
             });
             if zero {
@@ -657,8 +661,7 @@ fn uncached_pending<S: Scalar, const D: usize, const N: usize, const P: usize>(
         start += len;
     }
     if zero {
-        // Only reachable when two universe points share a VE value (low-precision types): one
-        // conclusion per pending action handles it.
+        // A non-finite weight (see `shepard`): one conclusion per pending action handles it.
         for &a in pending {
             let mut full = *located;
             if let Some(v) = full.ve.get_mut(action_slot) {
