@@ -568,6 +568,15 @@ impl LoadedModel {
         r.map_err(|e| HostError::core(format!("running the model from {start:?}"), e))
     }
 
+    /// The greedy action index at a raw observation (quantized as in training).
+    ///
+    /// # Errors
+    /// [`HostError::Core`] if the decision fails (e.g. a non-finite observation).
+    pub fn decide(&self, observation: &[f64]) -> Result<usize, HostError> {
+        with_controller!(&self.controller, c => c.best_action(observation).map(|g| g.action))
+            .map_err(|e| HostError::core(format!("deciding at {observation:?}"), e))
+    }
+
     /// The rules, converted to `f64`.
     pub fn rules(&self) -> Vec<RuleRow> {
         with_controller!(&self.controller, c => c

@@ -35,7 +35,10 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => return commands::clap_error(&e),
+    };
     let result = match cli.command {
         None => commands::train::run(&commands::train::TrainArgs::default()),
         Some(Command::Train(args)) => commands::train::run(&args),
@@ -46,7 +49,7 @@ fn main() -> ExitCode {
         Some(Command::Run(args)) => commands::run::run(&args),
         Some(Command::Profiles) => {
             for (name, _) in friq_host::config::BUILTIN_PROFILES {
-                println!("{name}");
+                commands::out(format_args!("{name}\n"));
             }
             Ok(())
         }
@@ -54,7 +57,7 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e}");
+            commands::report(&e);
             ExitCode::from(e.exit_code() as u8)
         }
     }
