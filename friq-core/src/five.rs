@@ -99,6 +99,37 @@ fn block_sum_of_squares<S: Scalar, const D: usize>(
     }
 }
 
+/// Phases one and two of a block: the Shepard weights of rules `start .. start + w.len()` at
+/// `query`, written to `w`. Returns the first rule whose weight is not finite (a zero or
+/// underflowed distance), which the callers treat as an exact hit.
+#[inline(always)]
+fn block_weights<S: Scalar, const D: usize, const P: usize>(
+    space: &Space<S, D, P>,
+    columns: &[&[S]; D],
+    query: &[S; D],
+    start: usize,
+    w: &mut [S],
+) -> Option<usize> {
+    block_sum_of_squares(columns, query, D, start, w);
+    let mut zero = false;
+    with_weight!(space.shepard(), |weight| {
+        for x in w.iter_mut() {
+            let d = x.sqrt();
+            *x = weight(d);
+            zero |= !x.is_finite();
+        }
+    });
+    if zero {
+        Some(
+            w.iter()
+                .position(|x| !x.is_finite())
+                .map_or(start, |i| start + i),
+        )
+    } else {
+        None
+    }
+}
+
 /// Shepard interpolation over all rules: `Σ w_r q_r / Σ w_r` with `w_r = 1 / d_r^λ`.
 ///
 /// Callers have ruled out an exact hit via the cell index; a weight can still be infinite (or
@@ -129,20 +160,7 @@ fn shepard<S: Scalar, const D: usize, const N: usize, const P: usize>(
             (Some(w), Some(qs)) => (w, qs),
             _ => break,
         };
-        block_sum_of_squares(&columns, query_ve, D, start, w);
-        let mut zero = false;
-        with_weight!(space.shepard(), |weight| {
-            for x in w.iter_mut() {
-                let d = x.sqrt();
-                *x = weight(d);
-                zero |= !x.is_finite();
-            }
-        });
-        if zero {
-            let r = w
-                .iter()
-                .position(|x| !x.is_finite())
-                .map_or(start, |i| start + i);
+        if let Some(r) = block_weights(space, &columns, query_ve, start, w) {
             return Conclusion {
                 value: q.get(r).copied().unwrap_or(S::ZERO),
                 hit: Some(r),
@@ -232,21 +250,8 @@ pub fn weights<S: Scalar, const D: usize, const N: usize, const P: usize>(
     let mut den = S::ZERO;
     let mut start = 0;
     for w in out.chunks_mut(BLOCK) {
-        block_sum_of_squares(&columns, &located.ve, D, start, w);
-        let mut zero = false;
-        with_weight!(space.shepard(), |weight| {
-            for x in w.iter_mut() {
-                let d = x.sqrt();
-                *x = weight(d);
-                zero |= !x.is_finite();
-            }
-        });
-        if zero {
+        if let Some(r) = block_weights(space, &columns, &located.ve, start, w) {
             // See `shepard`: a non-finite weight (zero or underflowed distance) is a hit.
-            let r = w
-                .iter()
-                .position(|x| !x.is_finite())
-                .map_or(start, |i| start + i);
             return Ok(Weighting::Hit(r));
         }
         for &wi in w.iter() {
