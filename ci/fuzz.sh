@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Runs every fuzz target for SECONDS seconds each (default 20): installs cargo-fuzz from crates.io
+# Usage: ci/fuzz.sh [SECONDS] [TARGET ...]
+# Runs every fuzz target (or just the TARGETs named) for SECONDS seconds each (default 20): installs cargo-fuzz from crates.io
 # if missing (about 2.5 min on 2 cores), builds the targets with nightly, seeds each from a copy of
 # fixtures/fuzz/<target>/, prints the executions per target and exits non-zero on a crash.
 #
@@ -24,8 +25,20 @@ cd fuzz
 cargo +"$TOOLCHAIN" fuzz build -a
 status=0
 summary=""
-for src in fuzz_targets/*.rs; do
-    target="$(basename "$src" .rs)"
+shift || true
+if [ "$#" -gt 0 ]; then
+    targets=("$@")
+else
+    targets=()
+    for src in fuzz_targets/*.rs; do
+        targets+=("$(basename "$src" .rs)")
+    done
+fi
+for target in "${targets[@]}"; do
+    if [ ! -f "fuzz_targets/$target.rs" ]; then
+        echo "ci/fuzz.sh: no fuzz target '$target' (no fuzz/fuzz_targets/$target.rs)" >&2
+        exit 2
+    fi
     corpus="corpus/$target"
     mkdir -p "$corpus" "artifacts/$target"
     if [ -d "../fixtures/fuzz/$target" ]; then
