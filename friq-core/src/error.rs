@@ -48,6 +48,14 @@ pub enum Error {
         /// The compiled capacity.
         capacity: u32,
     },
+    /// A universe step is positive but below the scalar type's smallest normal value
+    /// ([`crate::Scalar::MIN_NORMAL`]): its points would be spaced by subnormals.
+    SubnormalStep {
+        /// Dimension.
+        dim: u8,
+        /// The step.
+        value: f64,
+    },
     /// The scaling points of a dimension are not strictly increasing.
     UnsortedScalingPoints {
         /// Dimension.
@@ -206,6 +214,10 @@ impl fmt::Display for Error {
             } => write!(
                 f,
                 "dimension {dim}: a universe needs 2..={capacity} points and a positive finite step (got {points} points)"
+            ),
+            Error::SubnormalStep { dim, value } => write!(
+                f,
+                "dimension {dim}: the step {value:e} is subnormal (below the smallest normal value of the scalar type)"
             ),
             Error::UnsortedScalingPoints { dim, index } => write!(
                 f,

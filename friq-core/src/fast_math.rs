@@ -39,6 +39,7 @@ impl Scalar for FastF32 {
     const ZERO: Self = FastF32(0.0);
     const ONE: Self = FastF32(1.0);
     const KIND: ScalarKind = ScalarKind::F32;
+    const MIN_NORMAL: f64 = f32::MIN_POSITIVE as f64;
     type Wide = FastF32;
 
     #[inline]

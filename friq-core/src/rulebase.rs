@@ -6,11 +6,17 @@ use crate::rule::{Provenance, Rule};
 use crate::scalar::Scalar;
 use crate::space::Space;
 use core::hash::Hasher;
-use hash32::BuildHasherDefault;
-use heapless::{IndexMap, Vec};
+use heapless::Vec;
 
-/// Hasher for packed cell keys: one multiply-xorshift of the 128-bit key. The keys are small
-/// integers packed 16 bits apart, so this spreads them well and costs a few cycles.
+/// The hash of a packed cell key ([`cell_key`]): one multiply of the folded 128-bit key. The
+/// keys are small integers packed 16 bits apart; the multiply spreads them into the high bits.
+#[inline]
+pub fn cell_hash(key: u128) -> u64 {
+    let folded = (key as u64) ^ ((key >> 64) as u64).rotate_left(29);
+    folded.wrapping_mul(0x9e37_79b9_7f4a_7c15)
+}
+
+/// [`Hasher`] for packed cell keys ([`cell_hash`]), for hash maps keyed by [`cell_key`].
 #[derive(Default)]
 pub struct CellHasher(u64);
 
@@ -27,18 +33,8 @@ impl Hasher for CellHasher {
     }
     #[inline]
     fn write_u128(&mut self, key: u128) {
-        let folded = (key as u64) ^ ((key >> 64) as u64).rotate_left(29);
-        let h = folded.wrapping_mul(0x9e37_79b9_7f4a_7c15);
-        // heapless keeps the low 16 bits of `finish`; the multiply mixes best into the high
-        // half, so swap the halves.
-        self.0 = h.rotate_left(32);
-    }
-}
-
-impl hash32::Hasher for CellHasher {
-    #[inline]
-    fn finish32(&self) -> u32 {
-        self.0 as u32
+        // std's hash maps take their bucket from the low bits: swap the well-mixed high half in.
+        self.0 = cell_hash(key).rotate_left(32);
     }
 }
 
@@ -50,14 +46,118 @@ pub fn cell_key(index: &[u16]) -> u128 {
         .fold(0u128, |acc, &i| (acc << 16) | u128::from(i))
 }
 
-type CellIndex<const N: usize> = IndexMap<u128, u32, BuildHasherDefault<CellHasher>, N>;
+/// The exact-hit index: open addressing with linear probing. Each slot holds a rule's index plus
+/// one (0 is empty); the keys themselves are the rule base's own index column, so a slot costs 4
+/// bytes. The capacity is `2 · N` slots, of which only a power-of-two prefix of at least twice the
+/// number of rules is in use: it grows by doubling and rehashing, so the load stays at most ½, and
+/// an empty rule base touches none of its capacity (no zeroing of unused slots, no page faults).
+#[derive(Clone)]
+struct CellTable<const N: usize> {
+    // Pairs only to get `2 · N` slots without const-generic arithmetic; read flattened.
+    slots: Vec<[u32; 2], N>,
+}
+
+/// Slots of the smallest table.
+const MIN_SLOTS: usize = 4;
+
+impl<const N: usize> CellTable<N> {
+    const fn new() -> Self {
+        Self { slots: Vec::new() }
+    }
+
+    fn clear(&mut self) {
+        self.slots.clear();
+    }
+
+    /// The home slot of a cell in a table of `len` slots (a power of two, at least 4): the top
+    /// bits of a multiplicative hash of its indices, rotated in 16 bits apart. The hash need not
+    /// be injective (slots are confirmed against the rule's own indices); in u64 arithmetic it
+    /// costs two instructions per antecedent, where packing a `u128` key costs several.
+    #[inline]
+    fn home(cell: &[u16], len: usize) -> usize {
+        let packed = cell
+            .iter()
+            .fold(0u64, |acc, &i| acc.rotate_left(16) ^ u64::from(i));
+        (packed.wrapping_mul(0x9e37_79b9_7f4a_7c15) >> (64 - len.trailing_zeros())) as usize
+    }
+
+    /// The first rule on `query`, given every rule's indices.
+    #[inline]
+    fn find<const D: usize>(&self, indices: &[[u16; D]], query: &[u16; D]) -> Option<usize> {
+        let slots = self.slots.as_flattened();
+        if slots.is_empty() {
+            return None;
+        }
+        let mask = slots.len() - 1;
+        let mut i = Self::home(query, slots.len());
+        // At most half the slots are full, so an empty slot ends every probe; the bound only
+        // makes termination obvious.
+        for _ in 0..slots.len() {
+            let rule = slots.get(i).copied()?.checked_sub(1)? as usize;
+            if indices.get(rule) == Some(query) {
+                return Some(rule);
+            }
+            i = (i + 1) & mask;
+        }
+        None
+    }
+
+    /// Records rule `id` (the next rule, not yet in `indices`) as the first on `cell`, which has
+    /// no rule yet. `false` only if the table cannot grow (more than `N` rules).
+    fn insert<const D: usize>(&mut self, indices: &[[u16; D]], id: usize, cell: &[u16; D]) -> bool {
+        let needed = (2 * (id + 1)).max(MIN_SLOTS).next_power_of_two();
+        if self.slots.as_flattened().len() < needed && !self.rebuild(indices, needed) {
+            return false;
+        }
+        self.place(cell, id)
+    }
+
+    /// Writes `id` into the first empty slot of `cell`'s probe sequence.
+    fn place<const D: usize>(&mut self, cell: &[u16; D], id: usize) -> bool {
+        let Ok(value) = u32::try_from(id + 1) else {
+            return false;
+        };
+        let slots = self.slots.as_flattened_mut();
+        let len = slots.len();
+        if len == 0 {
+            return false;
+        }
+        let mut i = Self::home(cell, len);
+        for _ in 0..len {
+            match slots.get_mut(i) {
+                Some(s) if *s == 0 => {
+                    *s = value;
+                    return true;
+                }
+                Some(_) => i = (i + 1) & (len - 1),
+                None => return false,
+            }
+        }
+        false
+    }
+
+    /// Rehashes every rule into `len` slots, keeping the first rule of each cell.
+    fn rebuild<const D: usize>(&mut self, indices: &[[u16; D]], len: usize) -> bool {
+        self.slots.clear();
+        if self.slots.resize(len / 2, [0, 0]).is_err() {
+            return false;
+        }
+        for (rule, cell) in indices.iter().enumerate() {
+            if self.find(indices, cell).is_none() && !self.place(cell, rule) {
+                return false;
+            }
+        }
+        true
+    }
+}
 
 /// The Q-function rule base (paper eq. (1)).
 ///
 /// `D` is the number of antecedents (states plus action, at most 8), `N` the capacity: a power of
-/// two, at least 2 and at most 65536 (the exact-hit index is a fixed-capacity hash map). The type
-/// never allocates; with a large `N` it is big (about `N · (16·D + 40)` bytes), so hosts keep it on
-/// the heap or in a static.
+/// two, at least 2 (the exact-hit table doubles up to `2 · N` slots). The type never allocates;
+/// with a large `N` it is big (about `N · (17·D + 17)` bytes for f64), so hosts keep it on the
+/// heap or in a static. Building one writes only its length fields: the capacity is touched as
+/// rules arrive.
 #[derive(Clone)]
 pub struct RuleBase<S, const D: usize, const N: usize> {
     antecedents: Vec<[S; D], N>,
@@ -67,21 +167,49 @@ pub struct RuleBase<S, const D: usize, const N: usize> {
     // Structure of arrays: one column of cached VE values per antecedent, so the interpolation
     // loops read contiguous memory and vectorize.
     ve: [Vec<S, N>; D],
-    cells: CellIndex<N>,
+    cells: CellTable<N>,
     epoch: u64,
 }
 
+/// An empty `heapless::Vec` built so that the compiler stores only its length: a plain
+/// `Vec::new()` among other fields of a struct literal is folded into one constant that codegen
+/// writes with a `memset` over every buffer (about 1.2 MB for a host-sized rule base, each page a
+/// page fault). Building it through `array::from_fn` keeps the stores apart.
+#[inline(always)]
+fn empty<T, const N: usize>() -> Vec<T, N> {
+    let [v] = core::array::from_fn(|_| Vec::new());
+    v
+}
+
 impl<S: Scalar, const D: usize, const N: usize> Default for RuleBase<S, D, N> {
+    /// The same empty rule base as [`RuleBase::new`], built at run time without touching the
+    /// capacity: only the length fields are written, so a large rule base on the heap costs no
+    /// page faults until rules arrive. Prefer it over `new` outside `const` contexts.
     fn default() -> Self {
-        Self::new()
+        let _ = const { Self::new() }; // the same compile-time checks of `D` and `N`
+        Self {
+            antecedents: empty(),
+            q: empty(),
+            provenance: empty(),
+            index: empty(),
+            ve: core::array::from_fn(|_| empty()),
+            cells: CellTable { slots: empty() },
+            epoch: 0,
+        }
     }
 }
 
 impl<S: Scalar, const D: usize, const N: usize> RuleBase<S, D, N> {
-    /// An empty rule base. Nothing is initialised beyond the hash index's slot table.
+    /// An empty rule base, `const` so that it can live in a static (which then costs nothing
+    /// until used). At run time prefer [`RuleBase::default`]: the compiler writes `new()`'s
+    /// result with one `memset` over the whole capacity.
     pub const fn new() -> Self {
         const {
             assert!(D >= 1 && D <= 8, "a rule has 1 to 8 antecedents");
+            assert!(
+                N >= 2 && N.is_power_of_two(),
+                "the capacity is a power of two, at least 2"
+            );
         }
         Self {
             antecedents: Vec::new(),
@@ -89,7 +217,7 @@ impl<S: Scalar, const D: usize, const N: usize> RuleBase<S, D, N> {
             provenance: Vec::new(),
             index: Vec::new(),
             ve: [const { Vec::new() }; D],
-            cells: IndexMap::new(),
+            cells: CellTable::new(),
             epoch: 0,
         }
     }
@@ -157,9 +285,10 @@ impl<S: Scalar, const D: usize, const N: usize> RuleBase<S, D, N> {
         }
         let located = space.locate(&rule.antecedents)?;
         let id = self.len();
-        let key = cell_key(&located.index);
-        if self.cells.get(&key).is_none() {
-            self.cells.insert(key, id as u32).map_err(|_| full)?;
+        if self.exact(&located.index).is_none()
+            && !self.cells.insert(&self.index, id, &located.index)
+        {
+            return Err(full);
         }
         // Capacity was checked above, so none of these pushes can fail; map the impossible
         // failure to the same error rather than panicking.
@@ -176,7 +305,7 @@ impl<S: Scalar, const D: usize, const N: usize> RuleBase<S, D, N> {
     /// The first rule (in rule order) on exactly these universe indices, if any.
     #[inline]
     pub fn exact(&self, index: &[u16; D]) -> Option<usize> {
-        self.cells.get(&cell_key(index)).map(|&i| i as usize)
+        self.cells.find(&self.index, index)
     }
 
     /// Rule `i`, if it exists.
@@ -308,6 +437,34 @@ mod tests {
         let loc = s.locate(&[0.52, -1.0]).unwrap();
         assert_eq!(rb.exact(&loc.index), Some(0));
         assert_eq!(rb.len(), 2);
+    }
+
+    #[test]
+    fn exact_hits_survive_every_table_growth() {
+        let s = space();
+        let mut rb: RuleBase<f64, 2, 1024> = RuleBase::default();
+        let mut state = 7u32;
+        for n in 0..1024 {
+            // A fixed pseudo-random walk over the 41 × 41 cells, so cells repeat.
+            state = state.wrapping_mul(1_103_515_245).wrapping_add(12_345);
+            let (x, a) = ((state >> 8) % 41, (state >> 20) % 41);
+            let rule = Rule {
+                antecedents: [f64::from(x) * 0.1 - 2.0, f64::from(a) * 0.1 - 2.0],
+                q: f64::from(n),
+                provenance: Provenance::Learned,
+            };
+            assert_eq!(rb.push(&s, rule), Ok(n as usize));
+            if n % 97 == 0 || n == 1023 {
+                for cell in rb.indices() {
+                    let first = rb.indices().iter().position(|c| c == cell);
+                    assert_eq!(rb.exact(cell), first, "after {} rules", n + 1);
+                }
+                assert_eq!(rb.exact(&[40, 41]), None);
+            }
+        }
+        assert!(rb.push(&s, rb.rule(0).unwrap()).is_err());
+        rb.clear();
+        assert_eq!(rb.exact(&[0, 0]), None);
     }
 
     #[test]

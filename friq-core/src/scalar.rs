@@ -56,6 +56,10 @@ pub trait Scalar:
     /// computes relative weights `(d_min/d)^λ` in [`Scalar::Wide`] (see `crate::relative`).
     /// `false` keeps the plain path, whose arithmetic is untouched.
     const RELATIVE_WEIGHTS: bool = false;
+    /// The smallest positive normal value as `f64` (0 for types without subnormals): a universe
+    /// step below it is rejected, since subnormal gaps lose their relative precision and their
+    /// Shepard weights overflow.
+    const MIN_NORMAL: f64 = 0.0;
     /// Converts to the wide type (exact where the type allows it).
     #[inline]
     fn widen(self) -> Self::Wide {
@@ -113,6 +117,7 @@ impl Scalar for f64 {
     const ZERO: Self = 0.0;
     const ONE: Self = 1.0;
     const KIND: ScalarKind = ScalarKind::F64;
+    const MIN_NORMAL: f64 = f64::MIN_POSITIVE;
     type Wide = f64;
 
     #[inline]
@@ -142,7 +147,7 @@ impl Scalar for f64 {
     }
     #[inline]
     fn round_half_away(self) -> Self {
-        libm::round(self)
+        round_f64(self)
     }
     #[inline]
     fn floor(self) -> Self {
@@ -158,6 +163,7 @@ impl Scalar for f32 {
     const ZERO: Self = 0.0;
     const ONE: Self = 1.0;
     const KIND: ScalarKind = ScalarKind::F32;
+    const MIN_NORMAL: f64 = f32::MIN_POSITIVE as f64;
     type Wide = f32;
 
     #[inline]
@@ -192,6 +198,28 @@ impl Scalar for f32 {
     fn floor(self) -> Self {
         libm::floorf(self)
     }
+}
+
+/// `x` rounded to the nearest integer, halfway cases away from zero: C's `round` (and
+/// `libm::round`), bit for bit for every input, NaN, ±∞ and −0 included. Two conversions and a
+/// compare instead of libm's bit manipulation: the observation quantizer calls it on every step.
+#[inline]
+pub fn round_f64(x: f64) -> f64 {
+    // From 2^52 on every f64 is an integer; NaN and ±∞ return themselves.
+    if x.is_nan() || libm::fabs(x) >= 4_503_599_627_370_496.0 {
+        return x;
+    }
+    let t = (x as i64) as f64; // toward zero, exact below 2^52
+    let frac = x - t; // exact: the bits of x below the binary point
+    let r = if frac >= 0.5 {
+        t + 1.0
+    } else if frac <= -0.5 {
+        t - 1.0
+    } else {
+        t
+    };
+    // r is zero or has x's sign: OR-ing in x's sign bit only turns round(-0.3) into -0.0.
+    f64::from_bits(r.to_bits() | (x.to_bits() & (1 << 63)))
 }
 
 /// `d^n` exactly as the C reference computes it: an x87 80-bit `long double` accumulator (64-bit
@@ -288,6 +316,62 @@ fn sqrt_f32(x: f32) -> f32 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn round_f64_is_libm_round_bit_for_bit() {
+        let same = |x: f64| {
+            let (ours, libm) = (round_f64(x), libm::round(x));
+            assert!(
+                ours.to_bits() == libm.to_bits() || (ours.is_nan() && libm.is_nan()),
+                "round({x:e} = {:#x}): {ours:e} against libm's {libm:e}",
+                x.to_bits()
+            );
+        };
+        let edges = [
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            1.5,
+            -1.5,
+            2.5,
+            0.49999999999999994,
+            -0.49999999999999994,
+            4_503_599_627_370_495.5,
+            4_503_599_627_370_496.0,
+            9_007_199_254_740_993.0,
+            5e-324,
+            f64::MIN_POSITIVE,
+            f64::MAX,
+            f64::MIN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+        ];
+        for x in edges {
+            same(x);
+            same(-x);
+        }
+        for k in -2000..2000 {
+            let half = f64::from(k) + 0.5;
+            for x in [
+                half,
+                f64::from_bits(half.to_bits() + 1),
+                f64::from_bits(half.to_bits() - 1),
+            ] {
+                same(x);
+            }
+        }
+        // Every exponent, random significands (a fixed LCG, so the test is deterministic).
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        for _ in 0..200_000 {
+            state = state
+                .wrapping_mul(6_364_136_223_846_793_005)
+                .wrapping_add(1);
+            same(f64::from_bits(state));
+            same(f64::from_bits(state >> 12 | 0x4000_0000_0000_0000)); // [2, 4): small values
+        }
+    }
 
     fn hex(s: &str) -> f64 {
         // Tiny hex-float parser for test vectors of the form [-]0x1.<hex>p<exp>.

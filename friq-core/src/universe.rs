@@ -25,7 +25,8 @@ pub struct ScalingPoint<S> {
 /// of the first. Used for universes and for generated grids.
 ///
 /// # Errors
-/// [`Error::InvalidUniverse`] if `n` exceeds `P` or `step` is not finite and positive.
+/// [`Error::InvalidUniverse`] if `n` exceeds `P` or `step` is not finite and positive;
+/// [`Error::SubnormalStep`] for a positive step below [`Scalar::MIN_NORMAL`].
 pub fn generate_points<S: Scalar, const P: usize>(n: usize, step: S, dim: u8) -> Result<Vec<S, P>> {
     let invalid = Error::InvalidUniverse {
         dim,
@@ -34,6 +35,12 @@ pub fn generate_points<S: Scalar, const P: usize>(n: usize, step: S, dim: u8) ->
     };
     if n == 0 || n > P || !step.is_finite() || step <= S::ZERO {
         return Err(invalid);
+    }
+    if step.to_f64() < S::MIN_NORMAL {
+        return Err(Error::SubnormalStep {
+            dim,
+            value: step.to_f64(),
+        });
     }
     let mut out: Vec<S, P> = Vec::new();
     let from = -(S::from_f64((n - 1) as f64) * step) / S::from_f64(2.0);
@@ -339,6 +346,25 @@ mod tests {
         assert_eq!(u[23], -u[17]);
         let a: Vec<f64, 4> = generate_points(3, 1.0, 0).unwrap();
         assert_eq!(&a[..], &[-1.0, 0.0, 1.0]);
+    }
+
+    #[test]
+    fn subnormal_steps_are_a_typed_error() {
+        assert_eq!(
+            Universe::<f64, 64>::generate(41, 5e-324, &[], 2).err(),
+            Some(Error::SubnormalStep {
+                dim: 2,
+                value: 5e-324
+            })
+        );
+        let tiny_f32 = f32::MIN_POSITIVE / 2.0;
+        assert!(matches!(
+            Universe::<f32, 64>::generate(41, tiny_f32, &[], 0),
+            Err(Error::SubnormalStep { dim: 0, .. })
+        ));
+        // The smallest normal steps still build strictly increasing universes.
+        let u = Universe::<f64, 64>::generate(41, f64::MIN_POSITIVE, &[], 0).unwrap();
+        assert!(u.points().windows(2).all(|w| w[0] < w[1]));
     }
 
     #[test]

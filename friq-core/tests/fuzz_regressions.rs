@@ -3,15 +3,32 @@
 
 use friq_core::five;
 use friq_core::prelude::*;
+use friq_core::Error;
 
-/// A state universe of three points and an action universe whose VE gaps (5e-324) square to
-/// zero, with Shepard power `power`.
+/// A state universe of three points and an action universe whose VE gaps (about 1e-323) square
+/// to zero, with Shepard power `power`. The fuzzer found it with a subnormal step, which is now a
+/// typed error ([`Error::SubnormalStep`]); a normal step of 1e-300 with the scaling slope 1e-23
+/// underflows the VE gaps the same way.
 fn underflowing_space(power: u32) -> Space<f64, 2, 8> {
     let s = Universe::generate(3, 1.0, &[], 0).unwrap();
-    let a = Universe::generate(5, 5e-324, &[], 1).unwrap();
+    assert_eq!(
+        Universe::<f64, 8>::generate(5, 5e-324, &[], 1).err(),
+        Some(Error::SubnormalStep {
+            dim: 1,
+            value: 5e-324
+        })
+    );
+    let flat = [ScalingPoint {
+        point: 0.0,
+        left: 1e-23,
+        right: 1e-23,
+    }];
+    let a = Universe::generate(5, 1e-300, &flat, 1).unwrap();
+    let gap = a.ve()[1] - a.ve()[0];
+    assert!(gap > 0.0 && gap < f64::MIN_POSITIVE && gap * gap == 0.0);
     Space::new(
         [s, a],
-        &[-1e-323, 1e-323],
+        &[-2e-300, 2e-300],
         Shepard {
             power,
             mode: PowerMode::Multiplied,
@@ -22,7 +39,7 @@ fn underflowing_space(power: u32) -> Space<f64, 2, 8> {
 
 fn rules(space: &Space<f64, 2, 8>) -> RuleBase<f64, 2, 4> {
     let mut rb = RuleBase::new();
-    for (a, q) in [(-1e-323, 1.0), (1e-323, 3.0)] {
+    for (a, q) in [(-2e-300, 1.0), (2e-300, 3.0)] {
         rb.push(
             space,
             Rule {
@@ -44,12 +61,12 @@ fn rules(space: &Space<f64, 2, 8>) -> RuleBase<f64, 2, 4> {
 fn lambda_zero_with_an_underflowed_distance_gives_the_mean() {
     let space = underflowing_space(0);
     let rb = rules(&space);
-    let c = five::conclusion(&space, &rb, &[0.0, -5e-324]).unwrap();
+    let c = five::conclusion(&space, &rb, &[0.0, -1e-300]).unwrap();
     assert_eq!(c.hit, None);
     assert_eq!(c.value, 2.0);
     let mut w = [0.0; 4];
     assert_eq!(
-        five::weights(&space, &rb, &[0.0, -5e-324], &mut w).unwrap(),
+        five::weights(&space, &rb, &[0.0, -1e-300], &mut w).unwrap(),
         five::Weighting::Spread
     );
     assert_eq!(&w[..2], &[0.5, 0.5]);
@@ -61,7 +78,7 @@ fn lambda_zero_with_an_underflowed_distance_gives_the_mean() {
 fn an_infinite_weight_is_a_hit_in_every_path() {
     let space = underflowing_space(2);
     let rb = rules(&space);
-    let c = five::conclusion(&space, &rb, &[0.0, -5e-324]).unwrap();
+    let c = five::conclusion(&space, &rb, &[0.0, -1e-300]).unwrap();
     assert_eq!((c.hit, c.value), (Some(0), 1.0));
     let mut values = [0.0; 2];
     // State 1.0 is not any rule's state: distances are 1 and finite, an ordinary interpolation.

@@ -62,8 +62,11 @@ impl<S: Scalar> WeightCache<S> for StateWeightCache<S> {
                 if self.stored + n * actions > MAX_CACHED_WEIGHTS {
                     return None;
                 }
+                // Room for the rules there are and as many again, so that appended rules
+                // rarely reallocate.
+                let room = (2 * n).max(64);
                 self.entries.push(Entry {
-                    columns: vec![Vec::new(); actions],
+                    columns: (0..actions).map(|_| Vec::with_capacity(room)).collect(),
                     sums: vec![S::ZERO; actions],
                 });
                 let h = self.entries.len() - 1;

@@ -185,7 +185,7 @@ pub fn agent<const D: usize>(
         Box::new_uninit(),
         HostAgent::<D> {
             space,
-            rules: RuleBase::new(),
+            rules: RuleBase::default(),
             learner,
             policy: policy(p),
             cache: Default::default(),

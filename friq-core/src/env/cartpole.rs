@@ -276,7 +276,7 @@ impl Quantizer for CartPoleQuantizer {
                 found: state.len().min(255) as u8,
             });
         };
-        let mut v = libm::round(x_dot);
+        let mut v = crate::scalar::round_f64(x_dot);
         if v > self.velocity_limit {
             v = self.velocity_limit;
         }

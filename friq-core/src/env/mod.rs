@@ -120,7 +120,7 @@ impl<const P: usize> ObservationGrid<P> {
             return Err(Error::NotFinite { dim, value: x });
         }
         let first = self.values.first().copied().unwrap_or(0.0);
-        let w = libm::round((x + libm::fabs(first)) / self.step) as i64;
+        let w = crate::scalar::round_f64((x + libm::fabs(first)) / self.step) as i64;
         let last = self.values.len().saturating_sub(1) as i64;
         let w = w.clamp(0, last) as usize;
         Ok(self.values.get(w).copied().unwrap_or(first))
