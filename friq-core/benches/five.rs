@@ -40,7 +40,7 @@ fn space<S: Scalar>() -> Space<S, 3, P> {
 /// `n` rules on even universe indices (so odd indices are never exact hits), random Q.
 fn rules<S: Scalar>(space: &Space<S, 3, P>, n: usize) -> Box<RuleBase<S, 3, N>> {
     let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(7);
-    let mut rb = Box::new(RuleBase::new());
+    let mut rb: Box<RuleBase<S, 3, N>> = Box::default();
     let pick = |rng: &mut rand_pcg::Pcg64Mcg, k: usize| -> S {
         let u = space.universe(k).unwrap();
         let i = (rng.next_u32() as usize % (u.len() / 2)) * 2;
@@ -91,10 +91,20 @@ fn bench_type<S: Scalar>(c: &mut Criterion, name: &str) {
             })
         });
         g.finish();
+        // An exact greedy step needs a rule for every action at the state: add the other two
+        // actions at `hit` (n + 2 rules, all three evaluations exact hits).
+        let mut every_action = rb.clone();
+        for &a in space.actions() {
+            if a != hit[2] {
+                let mut r = rb.rule(n / 2).unwrap();
+                r.antecedents[2] = a;
+                every_action.push(&space, r).unwrap();
+            }
+        }
         let mut g = c.benchmark_group(format!("{name}/best_action"));
         g.throughput(Throughput::Elements(3 * n as u64));
         g.bench_with_input(BenchmarkId::new("exact", n), &n, |b, _| {
-            b.iter(|| five::best_action(&space, &rb, black_box(&hit[..2])).unwrap())
+            b.iter(|| five::best_action(&space, &every_action, black_box(&hit[..2])).unwrap())
         });
         g.bench_with_input(BenchmarkId::new("interpolated", n), &n, |b, _| {
             b.iter(|| five::best_action(&space, &rb, black_box(&off)).unwrap())

@@ -37,6 +37,8 @@ mod scalar {
     pub const NAME: &str = "i32f32";
     pub static MODEL: &[u8] = include_bytes!("../../../fixtures/models/reference-i32f32.friq");
 }
+// Only the f32 build uses it; the other scalars would warn about an unused type.
+#[cfg(not(any(feature = "f64", feature = "i16f16", feature = "i32f32")))]
 mod hw_f32;
 
 #[cfg(not(any(feature = "f64", feature = "i16f16", feature = "i32f32")))]
