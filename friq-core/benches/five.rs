@@ -91,20 +91,22 @@ fn bench_type<S: Scalar>(c: &mut Criterion, name: &str) {
             })
         });
         g.finish();
-        // An exact greedy step needs a rule for every action at the state: add the other two
-        // actions at `hit` (n + 2 rules, all three evaluations exact hits).
-        let mut every_action = rb.clone();
+        // An exact greedy step needs a rule for every action at the state: the other two
+        // actions are added at one rule's state (n rules in all, every evaluation an exact hit).
+        let mut every_action = rules(&space, n - 2);
+        let base = every_action.rule((n - 2) / 2).unwrap();
         for &a in space.actions() {
-            if a != hit[2] {
-                let mut r = rb.rule(n / 2).unwrap();
+            if a != base.antecedents[2] {
+                let mut r = base;
                 r.antecedents[2] = a;
                 every_action.push(&space, r).unwrap();
             }
         }
+        let all_hit = [base.antecedents[0], base.antecedents[1]];
         let mut g = c.benchmark_group(format!("{name}/best_action"));
         g.throughput(Throughput::Elements(3 * n as u64));
         g.bench_with_input(BenchmarkId::new("exact", n), &n, |b, _| {
-            b.iter(|| five::best_action(&space, &every_action, black_box(&hit[..2])).unwrap())
+            b.iter(|| five::best_action(&space, &every_action, black_box(&all_hit)).unwrap())
         });
         g.bench_with_input(BenchmarkId::new("interpolated", n), &n, |b, _| {
             b.iter(|| five::best_action(&space, &rb, black_box(&off)).unwrap())
