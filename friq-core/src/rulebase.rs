@@ -155,7 +155,7 @@ impl<const N: usize> CellTable<N> {
 ///
 /// `D` is the number of antecedents (states plus action, at most 8), `N` the capacity: a power of
 /// two, at least 2 (the exact-hit table doubles up to `2 · N` slots). The type never allocates;
-/// with a large `N` it is big (about `N · (17·D + 17)` bytes for f64), so hosts keep it on the
+/// with a large `N` it is big (about `N · (18·D + 20)` bytes for f64), so hosts keep it on the
 /// heap or in a static. Building one writes only its length fields: the capacity is touched as
 /// rules arrive.
 #[derive(Clone)]
