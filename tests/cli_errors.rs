@@ -89,6 +89,11 @@ fn cases() -> Vec<Case> {
     );
     let wrong_type = profile_with("wrong-type.toml", "max_steps = ", "max_steps = \"many\" #");
     let out_of_range = profile_with("alpha.toml", "alpha = ", "alpha = 1.5 #");
+    let subnormal_step = profile_with(
+        "subnormal-step.toml",
+        "universe_step = 0.1",
+        "universe_step = 5e-324 #",
+    );
     let bad_enum = profile_with(
         "enum.toml",
         "environment = \"mountain_car\"",
@@ -150,6 +155,16 @@ fn cases() -> Vec<Case> {
             name: "out-of-range value",
             args: args(&["train", "--config", &path_arg(&out_of_range)]),
             expect: Expect::At(out_of_range.clone(), 0, 0, "learning.alpha"),
+        },
+        Case {
+            name: "subnormal universe step",
+            args: args(&["train", "--config", &path_arg(&subnormal_step)]),
+            expect: Expect::At(
+                subnormal_step.clone(),
+                0,
+                0,
+                "universe_step`: 5e-324 is subnormal",
+            ),
         },
         Case {
             name: "unknown variant",
