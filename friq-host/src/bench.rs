@@ -9,7 +9,7 @@ use crate::error::HostError;
 use crate::setup;
 use crate::train::{train_here, TrainOptions};
 use crate::StdTrig;
-use friq_core::env::mountain_car::{MountainCar, MountainCarParams};
+use friq_core::env::mountain_car::MountainCar;
 use friq_core::env::{Environment, LibmTrig, Quantizer, Trig};
 use friq_core::learner::Grid;
 use friq_core::Scalar;
@@ -213,17 +213,7 @@ fn baseline_with<T: Trig>(profile: &Profile) -> Result<(Vec<EpisodeLine>, Work),
         let ve = naive.ve_of(&r.antecedents);
         naive.rules.push((r.antecedents.to_vec(), ve, 0.0));
     }
-    let mut env = MountainCar::<T>::new(MountainCarParams {
-        force: mc.force,
-        gravity: mc.gravity,
-        hill_frequency: mc.hill_frequency,
-        friction: mc.friction,
-        max_speed: mc.max_speed,
-        min_position: mc.min_position,
-        goal_position: mc.goal_position,
-        goal_reward: mc.goal_reward,
-        step_reward: mc.step_reward,
-    });
+    let mut env = MountainCar::<T>::new(mc.params());
     let start = profile.run.start.clone();
     let mut log = Vec::new();
     let mut prev_ep: Option<(u32, f64)> = None;

@@ -7,6 +7,7 @@
 use crate::error::{locate_key, HostError};
 use friq_core::env::acrobot::AcrobotParams;
 use friq_core::env::cartpole::{CartPoleParams, CartPoleQuantizer};
+use friq_core::env::mountain_car::MountainCarParams;
 use serde::Deserialize;
 use std::path::Path;
 
@@ -243,6 +244,23 @@ pub struct MountainCarSettings {
     pub goal_reward: f64,
     /// Reward of every other step.
     pub step_reward: f64,
+}
+
+impl MountainCarSettings {
+    /// The core's parameter struct.
+    pub fn params(&self) -> MountainCarParams {
+        MountainCarParams {
+            force: self.force,
+            gravity: self.gravity,
+            hill_frequency: self.hill_frequency,
+            friction: self.friction,
+            max_speed: self.max_speed,
+            min_position: self.min_position,
+            goal_position: self.goal_position,
+            goal_reward: self.goal_reward,
+            step_reward: self.step_reward,
+        }
+    }
 }
 
 /// `[cartpole]`: the plant's constants (spec §B.6–B.7).

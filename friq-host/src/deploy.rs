@@ -478,21 +478,11 @@ pub fn mountain_car_params(profile: &Profile) -> Result<MountainCarParams, HostE
             ),
         ));
     }
-    let mc = profile
+    Ok(profile
         .mountain_car
         .as_ref()
-        .ok_or_else(|| profile.invalid("environment", "missing [mountain_car]"))?;
-    Ok(MountainCarParams {
-        force: mc.force,
-        gravity: mc.gravity,
-        hill_frequency: mc.hill_frequency,
-        friction: mc.friction,
-        max_speed: mc.max_speed,
-        min_position: mc.min_position,
-        goal_position: mc.goal_position,
-        goal_reward: mc.goal_reward,
-        step_reward: mc.step_reward,
-    })
+        .ok_or_else(|| profile.invalid("environment", "missing [mountain_car]"))?
+        .params())
 }
 
 fn run_with<S: ModelScalar, T: Trig>(

@@ -8,7 +8,7 @@ use crate::error::HostError;
 use crate::{HostAgent, StdTrig, UNIVERSE_CAPACITY};
 use friq_core::env::acrobot::Acrobot;
 use friq_core::env::cartpole::{CartPole, CartPoleQuantizer};
-use friq_core::env::mountain_car::{MountainCar, MountainCarParams};
+use friq_core::env::mountain_car::MountainCar;
 use friq_core::env::{
     Environment, GridQuantizer, LibmTrig, ObservationGrid, Quantizer, Transition,
 };
@@ -309,21 +309,11 @@ pub fn plant(p: &Profile) -> Result<Plant, HostError> {
     let std = p.trig == TrigSource::Std;
     Ok(match p.environment {
         EnvironmentKind::MountainCar => {
-            let mc = p
+            let params = p
                 .mountain_car
                 .as_ref()
-                .ok_or_else(|| missing("mountain_car"))?;
-            let params = MountainCarParams {
-                force: mc.force,
-                gravity: mc.gravity,
-                hill_frequency: mc.hill_frequency,
-                friction: mc.friction,
-                max_speed: mc.max_speed,
-                min_position: mc.min_position,
-                goal_position: mc.goal_position,
-                goal_reward: mc.goal_reward,
-                step_reward: mc.step_reward,
-            };
+                .ok_or_else(|| missing("mountain_car"))?
+                .params();
             if std {
                 Plant::MountainCarStd(MountainCar::new(params))
             } else {
