@@ -8,15 +8,8 @@ use crate::space::Space;
 use core::hash::Hasher;
 use heapless::Vec;
 
-/// The hash of a packed cell key ([`cell_key`]): one multiply of the folded 128-bit key. The
+/// [`Hasher`] for hash maps keyed by [`cell_key`]: one multiply of the folded 128-bit key. The
 /// keys are small integers packed 16 bits apart; the multiply spreads them into the high bits.
-#[inline]
-pub fn cell_hash(key: u128) -> u64 {
-    let folded = (key as u64) ^ ((key >> 64) as u64).rotate_left(29);
-    folded.wrapping_mul(0x9e37_79b9_7f4a_7c15)
-}
-
-/// [`Hasher`] for packed cell keys ([`cell_hash`]), for hash maps keyed by [`cell_key`].
 #[derive(Default)]
 pub struct CellHasher(u64);
 
@@ -33,8 +26,9 @@ impl Hasher for CellHasher {
     }
     #[inline]
     fn write_u128(&mut self, key: u128) {
+        let folded = (key as u64) ^ ((key >> 64) as u64).rotate_left(29);
         // std's hash maps take their bucket from the low bits: swap the well-mixed high half in.
-        self.0 = cell_hash(key).rotate_left(32);
+        self.0 = folded.wrapping_mul(0x9e37_79b9_7f4a_7c15).rotate_left(32);
     }
 }
 
@@ -186,7 +180,7 @@ impl<S: Scalar, const D: usize, const N: usize> Default for RuleBase<S, D, N> {
     /// capacity: only the length fields are written, so a large rule base on the heap costs no
     /// page faults until rules arrive. Prefer it over `new` outside `const` contexts.
     fn default() -> Self {
-        let _ = const { Self::new() }; // the same compile-time checks of `D` and `N`
+        let () = Self::VALID;
         Self {
             antecedents: empty(),
             q: empty(),
@@ -200,17 +194,20 @@ impl<S: Scalar, const D: usize, const N: usize> Default for RuleBase<S, D, N> {
 }
 
 impl<S: Scalar, const D: usize, const N: usize> RuleBase<S, D, N> {
+    /// The compile-time checks of `D` and `N`, evaluated by both constructors.
+    const VALID: () = {
+        assert!(D >= 1 && D <= 8, "a rule has 1 to 8 antecedents");
+        assert!(
+            N >= 2 && N.is_power_of_two(),
+            "the capacity is a power of two, at least 2"
+        );
+    };
+
     /// An empty rule base, `const` so that it can live in a static (which then costs nothing
     /// until used). At run time prefer [`RuleBase::default`]: the compiler writes `new()`'s
     /// result with one `memset` over the whole capacity.
     pub const fn new() -> Self {
-        const {
-            assert!(D >= 1 && D <= 8, "a rule has 1 to 8 antecedents");
-            assert!(
-                N >= 2 && N.is_power_of_two(),
-                "the capacity is a power of two, at least 2"
-            );
-        }
+        let () = Self::VALID;
         Self {
             antecedents: Vec::new(),
             q: Vec::new(),
