@@ -15,6 +15,111 @@ use heapless::Vec;
 /// Rules per block of the two-phase loops.
 const BLOCK: usize = 64;
 
+/// Pending actions per pass over the rules of the direct greedy step.
+const PENDING_GROUP: usize = 4;
+
+/// Most partial sums of a [`LaneSum`].
+const MAX_LANES: usize = 8;
+
+/// A Shepard sum (`Σ w` or `Σ w·q` over the rules) in [`Scalar::SUM_LANES`] partial sums: rule
+/// `r` goes into partial sum `r mod SUM_LANES`, and [`LaneSum::total`] adds the partial sums
+/// pairwise. With one lane (`f64`, fixed point) it is the plain sum in rule order, the
+/// reference's. Every FIVE path and every [`WeightCache`] sums through it, so cached and direct
+/// results are the same bits for every type.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LaneSum<S> {
+    lanes: [S; MAX_LANES],
+}
+
+impl<S: Scalar> Default for LaneSum<S> {
+    fn default() -> Self {
+        Self {
+            lanes: [S::ZERO; MAX_LANES],
+        }
+    }
+}
+
+impl<S: Scalar> LaneSum<S> {
+    /// The number of partial sums in use (checked at compile time: 1, 2, 4 or 8).
+    const LANES: usize = {
+        assert!(
+            matches!(S::SUM_LANES, 1 | 2 | 4 | 8),
+            "Scalar::SUM_LANES is 1, 2, 4 or 8"
+        );
+        S::SUM_LANES
+    };
+
+    /// Adds rule `rule`'s term.
+    #[inline(always)]
+    pub fn add(&mut self, rule: usize, x: S) {
+        if let Some(l) = self.lanes.get_mut(rule & (Self::LANES - 1)) {
+            *l = *l + x;
+        }
+    }
+
+    /// Adds the terms of rules `start ..`, in rule order.
+    #[inline(always)]
+    pub fn add_all(&mut self, start: usize, xs: &[S]) {
+        if Self::LANES == 1 || !start.is_multiple_of(Self::LANES) {
+            for (i, &x) in xs.iter().enumerate() {
+                self.add(start + i, x);
+            }
+            return;
+        }
+        let Some(lanes) = self.lanes.get_mut(..Self::LANES) else {
+            return;
+        };
+        let mut chunks = xs.chunks_exact(Self::LANES);
+        for block in &mut chunks {
+            for (l, &x) in lanes.iter_mut().zip(block) {
+                *l = *l + x;
+            }
+        }
+        for (l, &x) in lanes.iter_mut().zip(chunks.remainder()) {
+            *l = *l + x;
+        }
+    }
+
+    /// Adds the products `w[i]·q[i]` of rules `start + i`, in rule order.
+    #[inline(always)]
+    pub fn add_products(&mut self, start: usize, w: &[S], q: &[S]) {
+        if Self::LANES == 1 || !start.is_multiple_of(Self::LANES) {
+            for (i, (&wi, &qi)) in w.iter().zip(q).enumerate() {
+                self.add(start + i, wi * qi);
+            }
+            return;
+        }
+        let n = w.len().min(q.len());
+        let (Some(lanes), Some(w), Some(q)) =
+            (self.lanes.get_mut(..Self::LANES), w.get(..n), q.get(..n))
+        else {
+            return;
+        };
+        let (mut wc, mut qc) = (w.chunks_exact(Self::LANES), q.chunks_exact(Self::LANES));
+        for (wb, qb) in (&mut wc).zip(&mut qc) {
+            for ((l, &wi), &qi) in lanes.iter_mut().zip(wb).zip(qb) {
+                *l = *l + wi * qi;
+            }
+        }
+        for ((l, &wi), &qi) in lanes.iter_mut().zip(wc.remainder()).zip(qc.remainder()) {
+            *l = *l + wi * qi;
+        }
+    }
+
+    /// The sum: the partial sums added pairwise, neighbours first
+    /// (`((s0 + s1) + (s2 + s3)) + ((s4 + s5) + (s6 + s7))` for eight).
+    #[inline(always)]
+    pub fn total(&self) -> S {
+        let [l0, l1, l2, l3, l4, l5, l6, l7] = self.lanes;
+        match Self::LANES {
+            1 => l0,
+            2 => l0 + l1,
+            4 => (l0 + l1) + (l2 + l3),
+            _ => ((l0 + l1) + (l2 + l3)) + ((l4 + l5) + (l6 + l7)),
+        }
+    }
+}
+
 /// The result of a FIVE conclusion.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Conclusion<S> {
@@ -150,8 +255,8 @@ fn shepard<S: Scalar, const D: usize, const N: usize, const P: usize>(
     let columns = rules.ve_columns();
     let q = rules.q();
     let n = rules.len();
-    let mut num = S::ZERO;
-    let mut den = S::ZERO;
+    let mut num = LaneSum::default();
+    let mut den = LaneSum::default();
     let mut block = [S::ZERO; BLOCK];
     let mut start = 0;
     while start < n {
@@ -166,14 +271,12 @@ fn shepard<S: Scalar, const D: usize, const N: usize, const P: usize>(
                 hit: Some(r),
             };
         }
-        for (&wi, &qi) in w.iter().zip(qs) {
-            num = num + wi * qi;
-            den = den + wi;
-        }
+        num.add_products(start, w, qs);
+        den.add_all(start, w);
         start += len;
     }
     Conclusion {
-        value: num / den,
+        value: num.total() / den.total(),
         hit: None,
     }
 }
@@ -247,18 +350,17 @@ pub fn weights<S: Scalar, const D: usize, const N: usize, const P: usize>(
     let n = rules.len();
     let out = out.get_mut(..n).unwrap_or(&mut []);
     let columns = rules.ve_columns();
-    let mut den = S::ZERO;
+    let mut sum = LaneSum::default();
     let mut start = 0;
     for w in out.chunks_mut(BLOCK) {
         if let Some(r) = block_weights(space, &columns, &located.ve, start, w) {
             // See `shepard`: a non-finite weight (zero or underflowed distance) is a hit.
             return Ok(Weighting::Hit(r));
         }
-        for &wi in w.iter() {
-            den = den + wi;
-        }
+        sum.add_all(start, w);
         start += w.len();
     }
+    let den = sum.total();
     for slot in out.iter_mut() {
         *slot = *slot / den;
     }
@@ -274,7 +376,9 @@ pub trait WeightCache<S> {
     /// Makes the entry of state cell `key` cover rules `0..n` for all `actions`, computing the
     /// missing rules with `fill(r, out)` (rule `r`'s weight for every action into `out`, of length
     /// `actions`). Returns a handle for [`WeightCache::column`], or `None` when nothing is cached
-    /// (the caller then computes directly).
+    /// (the caller then computes directly). A handle stays valid, and its entry unchanged, until
+    /// `prepare` is called with its key again, or with another epoch or action count: callers
+    /// that have not seen the rule base grow may keep using it.
     fn prepare(
         &mut self,
         key: u128,
@@ -284,8 +388,8 @@ pub trait WeightCache<S> {
         fill: &mut dyn FnMut(usize, &mut [S]),
     ) -> Option<usize>;
 
-    /// The weights of action `action` for rules `0..n` in rule order, and their sequential sum
-    /// (from zero, in rule order), of a prepared entry.
+    /// The weights of action `action` for rules `0..n` in rule order, and their sum (the
+    /// [`LaneSum::total`] of the weights added in rule order), of a prepared entry.
     fn column(&self, handle: usize, action: usize) -> Option<(&[S], S)>;
 }
 
@@ -312,11 +416,19 @@ impl<S> WeightCache<S> for NoCache {
     }
 }
 
-/// `Σ_r w_j[r]·q[r]` for up to four weight columns at once, each sum sequential in rule order;
-/// the four independent chains keep the adder busy.
+/// `Σ_r w_j[r]·q[r]` for each weight column `j` (a [`LaneSum`]). With one lane, up to three
+/// columns at once: their independent chains keep the adder busy.
 #[inline(always)]
 fn weighted_sums<S: Scalar>(columns: &[&[S]], q: &[S], out: &mut [S]) {
     let n = q.len();
+    if S::SUM_LANES > 1 {
+        for (column, o) in columns.iter().zip(out.iter_mut()) {
+            let mut acc = LaneSum::default();
+            acc.add_products(0, column.get(..n).unwrap_or(&[]), q);
+            *o = acc.total();
+        }
+        return;
+    }
     match columns {
         [a] => {
             let (a, mut s0) = (a.get(..n).unwrap_or(&[]), S::ZERO);
@@ -431,6 +543,27 @@ pub fn action_values_located<
     out: &mut [S],
     cache: &mut C,
 ) -> Result<()> {
+    action_values_hits(space, rules, state, out, cache, &mut [], &mut None)
+}
+
+/// [`action_values_located`], also writing each action's exact hit (the rule on its cell, plus
+/// one; 0 for none) to `hits`, in action order, for as many actions as `hits` holds, and the
+/// weight-cache handle of the state, if one was prepared, to `handle`.
+fn action_values_hits<
+    S: Scalar,
+    C: WeightCache<S>,
+    const D: usize,
+    const N: usize,
+    const P: usize,
+>(
+    space: &Space<S, D, P>,
+    rules: &RuleBase<S, D, N>,
+    state: &Located<S, D>,
+    out: &mut [S],
+    cache: &mut C,
+    hits: &mut [u32],
+    handle: &mut Option<usize>,
+) -> Result<()> {
     let n_actions = space.actions().len();
     if out.len() < n_actions {
         return Err(Error::CapacityExceeded {
@@ -452,12 +585,16 @@ pub fn action_values_located<
         if let Some(i) = located.index.get_mut(action_slot) {
             *i = ai;
         }
-        match rules.exact(&located.index) {
+        let hit = rules.exact(&located.index);
+        match hit {
             Some(h) => *slot = rules.q().get(h).copied().unwrap_or(S::ZERO),
             None => {
                 // `pending` has the capacity of the action set, so this cannot fail.
                 let _ = pending.push(a as u16);
             }
+        }
+        if let Some(slot) = hits.get_mut(a) {
+            *slot = hit.map_or(0, |h| h as u32 + 1);
         }
     }
     if pending.is_empty() {
@@ -470,8 +607,9 @@ pub fn action_values_located<
     if let Some(i) = located.index.get_mut(action_slot) {
         *i = 0;
     }
-    if let Some(handle) = prepare_state(space, rules, &located, cache) {
-        if cached_pending(cache, handle, rules.q(), &pending, out) {
+    *handle = prepare_state(space, rules, &located, cache);
+    if let Some(h) = *handle {
+        if cached_pending(cache, h, rules.q(), &pending, out) {
             return Ok(());
         }
     }
@@ -562,10 +700,33 @@ pub fn conclusion_cached<
     located: &Located<S, D>,
     cache: &mut C,
 ) -> Result<Conclusion<S>> {
+    conclusion_cached_hit(space, rules, located, rules.exact(&located.index), cache)
+}
+
+/// [`conclusion_cached`] with the exact hit of `located`'s cell perhaps known: `Some(h)` from an
+/// earlier [`RuleBase::exact`] of this cell (rules are only appended, so it stays the cell's first
+/// rule; it is checked against the rule's cell all the same), `None` to look it up.
+pub(crate) fn conclusion_cached_hit<
+    S: Scalar,
+    C: WeightCache<S>,
+    const D: usize,
+    const N: usize,
+    const P: usize,
+>(
+    space: &Space<S, D, P>,
+    rules: &RuleBase<S, D, N>,
+    located: &Located<S, D>,
+    exact: Option<usize>,
+    cache: &mut C,
+) -> Result<Conclusion<S>> {
     if rules.is_empty() {
         return Err(Error::EmptyRuleBase);
     }
-    if let Some(h) = rules.exact(&located.index) {
+    let exact = match exact {
+        Some(h) if rules.indices().get(h) == Some(&located.index) => Some(h),
+        _ => rules.exact(&located.index),
+    };
+    if let Some(h) = exact {
         let value = rules.q().get(h).copied().unwrap_or(S::ZERO);
         return Ok(Conclusion {
             value,
@@ -629,48 +790,50 @@ fn uncached_pending<S: Scalar, const D: usize, const N: usize, const P: usize>(
     let action_ve = space.action_ves();
     let q = rules.q();
     let n = rules.len();
-    // heapless vectors sized to the pending actions: no zeroing of the whole capacity.
-    let mut num: Vec<S, P> = Vec::new();
-    let mut den: Vec<S, P> = Vec::new();
-    for _ in 0..pending.len() {
-        let _ = num.push(S::ZERO);
-        let _ = den.push(S::ZERO);
-    }
     let mut ss = [S::ZERO; BLOCK];
     let mut w = [S::ZERO; BLOCK];
     let mut zero = false;
-    let mut start = 0;
-    'blocks: while start < n {
-        let len = (n - start).min(BLOCK);
-        let (ss, w, qs, ra) = match (
-            ss.get_mut(..len),
-            w.get_mut(..len),
-            q.get(start..start + len),
-            action_column.get(start..start + len),
-        ) {
-            (Some(ss), Some(w), Some(qs), Some(ra)) => (ss, w, qs, ra),
-            _ => break,
-        };
-        block_sum_of_squares(&columns, &located.ve, action_slot, start, ss);
-        for ((acc_n, acc_d), &a) in num.iter_mut().zip(den.iter_mut()).zip(pending.iter()) {
-            let va = action_ve.get(usize::from(a)).copied().unwrap_or(S::ZERO);
-            with_weight!(space.shepard(), |weight| {
-                for ((x, &s), &r) in w.iter_mut().zip(ss.iter()).zip(ra.iter()) {
-                    let da = va - r;
-                    let d = (s + da * da).sqrt();
-                    *x = weight(d);
-                    zero |= !x.is_finite();
+    // Groups of a few actions, each one pass over the rules, keep the sums on the stack small
+    // whatever the size of the action set.
+    'groups: for group in pending.chunks(PENDING_GROUP) {
+        let mut num = [LaneSum::default(); PENDING_GROUP];
+        let mut den = [LaneSum::default(); PENDING_GROUP];
+        let mut start = 0;
+        while start < n {
+            let len = (n - start).min(BLOCK);
+            let (ss, w, qs, ra) = match (
+                ss.get_mut(..len),
+                w.get_mut(..len),
+                q.get(start..start + len),
+                action_column.get(start..start + len),
+            ) {
+                (Some(ss), Some(w), Some(qs), Some(ra)) => (ss, w, qs, ra),
+                _ => break,
+            };
+            block_sum_of_squares(&columns, &located.ve, action_slot, start, ss);
+            for ((acc_n, acc_d), &a) in num.iter_mut().zip(den.iter_mut()).zip(group) {
+                let va = action_ve.get(usize::from(a)).copied().unwrap_or(S::ZERO);
+                with_weight!(space.shepard(), |weight| {
+                    for ((x, &s), &r) in w.iter_mut().zip(ss.iter()).zip(ra.iter()) {
+                        let da = va - r;
+                        let d = (s + da * da).sqrt();
+                        *x = weight(d);
+                        zero |= !x.is_finite();
+                    }
+                });
+                if zero {
+                    break 'groups;
                 }
-            });
-            if zero {
-                break 'blocks;
+                acc_n.add_products(start, w, qs);
+                acc_d.add_all(start, w);
             }
-            for (&wi, &qi) in w.iter().zip(qs.iter()) {
-                *acc_n = *acc_n + wi * qi;
-                *acc_d = *acc_d + wi;
+            start += len;
+        }
+        for ((acc_n, acc_d), &a) in num.iter().zip(den.iter()).zip(group) {
+            if let Some(o) = out.get_mut(usize::from(a)) {
+                *o = acc_n.total() / acc_d.total();
             }
         }
-        start += len;
     }
     if zero {
         // A non-finite weight (see `shepard`): one conclusion per pending action handles it.
@@ -682,12 +845,6 @@ fn uncached_pending<S: Scalar, const D: usize, const N: usize, const P: usize>(
             if let Some(slot) = out.get_mut(usize::from(a)) {
                 *slot = shepard(space, rules, &full.ve).value;
             }
-        }
-        return;
-    }
-    for ((&acc_n, &acc_d), &a) in num.iter().zip(den.iter()).zip(pending.iter()) {
-        if let Some(o) = out.get_mut(usize::from(a)) {
-            *o = acc_n / acc_d;
         }
     }
 }
@@ -741,12 +898,141 @@ pub fn best_action_located<
     state: &Located<S, D>,
     cache: &mut C,
 ) -> Result<Greedy<S>> {
+    Ok(best_action_hit(space, rules, state, cache, &mut GreedyMemo::default())?.0)
+}
+
+/// Most actions a [`GreedyMemo`] remembers; larger action sets are not memoised.
+const MEMO_ACTIONS: usize = 8;
+
+/// What the greedy step found at the state it last evaluated: each action's exact hit and the
+/// state's weight-cache handle. A run's consecutive states often share their cell, and between
+/// epochs the rule base only grows, so the hits stay valid, and the misses and the cache entry
+/// stay valid while no rule is appended; the next evaluation at the same cell then skips the
+/// lookups (and the cache's own lookup). The values are always computed from the current
+/// consequents: the same bits as without the memo.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct GreedyMemo<const D: usize> {
+    valid: bool,
+    cell: [u16; D],
+    epoch: u64,
+    rules: usize,
+    actions: usize,
+    hits: [u32; MEMO_ACTIONS],
+    handle: Option<usize>,
+}
+
+impl<const D: usize> Default for GreedyMemo<D> {
+    fn default() -> Self {
+        Self {
+            valid: false,
+            cell: [0; D],
+            epoch: 0,
+            rules: 0,
+            actions: 0,
+            hits: [0; MEMO_ACTIONS],
+            handle: None,
+        }
+    }
+}
+
+/// [`best_action_located`] and the rule the chosen action's value was read from, if that
+/// action's cell holds a rule (its exact hit, as [`RuleBase::exact`] gives it); `None` for no
+/// rule, and for an action past the eighth, whose hit is not kept. `memo` is read and updated
+/// (see [`GreedyMemo`]; pass a fresh one to use none).
+pub(crate) fn best_action_hit<
+    S: Scalar,
+    C: WeightCache<S>,
+    const D: usize,
+    const N: usize,
+    const P: usize,
+>(
+    space: &Space<S, D, P>,
+    rules: &RuleBase<S, D, N>,
+    state: &Located<S, D>,
+    cache: &mut C,
+    memo: &mut GreedyMemo<D>,
+) -> Result<(Greedy<S>, Option<usize>)> {
+    let n_actions = space.actions().len();
     let mut values: Vec<S, P> = Vec::new();
-    for _ in 0..space.actions().len() {
+    for _ in 0..n_actions {
         let _ = values.push(S::ZERO);
     }
-    action_values_located(space, rules, state, &mut values, cache)?;
-    Ok(argmax(&values))
+    let mut cell = state.index;
+    if let Some(i) = cell.last_mut() {
+        *i = 0;
+    }
+    let hits = memo.hits.get(..n_actions).unwrap_or(&[]);
+    let same_cell = memo.valid
+        && memo.cell == cell
+        && memo.epoch == rules.epoch()
+        && memo.actions == n_actions
+        && !rules.is_empty();
+    let grown = memo.rules != rules.len();
+    if same_cell && (!grown || hits.iter().all(|&h| h != 0)) {
+        if let Some(done) = values_from_memo(rules, memo, grown, &mut values, cache) {
+            return Ok(done);
+        }
+    }
+    let mut hits = [0u32; MEMO_ACTIONS];
+    let mut handle = None;
+    action_values_hits(
+        space,
+        rules,
+        state,
+        &mut values,
+        cache,
+        &mut hits,
+        &mut handle,
+    )?;
+    *memo = GreedyMemo {
+        valid: n_actions <= MEMO_ACTIONS,
+        cell,
+        epoch: rules.epoch(),
+        rules: rules.len(),
+        actions: n_actions,
+        hits,
+        handle,
+    };
+    let g = argmax(&values);
+    Ok((g, hit_of(&hits, g.action)))
+}
+
+/// The greedy choice from a memo of the same cell: exact hits read from the current consequents,
+/// the other actions from the remembered cache entry (only while no rule was appended, `grown`
+/// false). `None` if the entry is missing or unusable.
+fn values_from_memo<S: Scalar, C: WeightCache<S>, const D: usize, const N: usize>(
+    rules: &RuleBase<S, D, N>,
+    memo: &GreedyMemo<D>,
+    grown: bool,
+    values: &mut [S],
+    cache: &mut C,
+) -> Option<(Greedy<S>, Option<usize>)> {
+    let q = rules.q();
+    let mut pending: Vec<u16, MEMO_ACTIONS> = Vec::new();
+    for (a, (&h, v)) in memo.hits.iter().zip(values.iter_mut()).enumerate() {
+        match h.checked_sub(1) {
+            Some(r) => *v = q.get(r as usize).copied()?,
+            // At most `MEMO_ACTIONS` actions: the push cannot fail.
+            None => {
+                let _ = pending.push(a as u16);
+            }
+        }
+    }
+    if !pending.is_empty() {
+        let handle = memo.handle.filter(|_| !grown)?;
+        if !cached_pending(cache, handle, q, &pending, values) {
+            return None;
+        }
+    }
+    let g = argmax(values);
+    Some((g, hit_of(&memo.hits, g.action)))
+}
+
+/// The rule of action `a` in a hit list (rule plus one, 0 for none).
+fn hit_of(hits: &[u32], a: usize) -> Option<usize> {
+    hits.get(a)
+        .and_then(|&h| h.checked_sub(1))
+        .map(|h| h as usize)
 }
 
 /// Index and value of the first maximum (a strict `<` scan, so ties go to the lowest index).
@@ -764,4 +1050,216 @@ pub fn argmax<S: Scalar>(values: &[S]) -> Greedy<S> {
         }
     }
     best
+}
+
+#[cfg(test)]
+mod tests {
+    extern crate std;
+    use super::*;
+    use crate::rule::{Provenance, Rule};
+    use crate::space::Shepard;
+    use crate::universe::Universe;
+
+    type Columns<S> = std::vec::Vec<std::vec::Vec<S>>;
+
+    /// A weight memo like the host's: entries by key, extended as rules arrive.
+    struct ListCache<S> {
+        entries: std::vec::Vec<(u128, Columns<S>, std::vec::Vec<LaneSum<S>>)>,
+    }
+
+    impl<S> Default for ListCache<S> {
+        fn default() -> Self {
+            Self {
+                entries: std::vec::Vec::new(),
+            }
+        }
+    }
+
+    impl<S: Scalar> WeightCache<S> for ListCache<S> {
+        fn prepare(
+            &mut self,
+            key: u128,
+            _epoch: u64,
+            n: usize,
+            actions: usize,
+            fill: &mut dyn FnMut(usize, &mut [S]),
+        ) -> Option<usize> {
+            let h = match self.entries.iter().position(|e| e.0 == key) {
+                Some(h) => h,
+                None => {
+                    let columns = std::vec![std::vec::Vec::new(); actions];
+                    let sums = std::vec![LaneSum::default(); actions];
+                    self.entries.push((key, columns, sums));
+                    self.entries.len() - 1
+                }
+            };
+            let e = &mut self.entries[h];
+            let mut row = std::vec![S::ZERO; actions];
+            for r in e.1[0].len()..n {
+                fill(r, &mut row);
+                for ((column, sum), &w) in e.1.iter_mut().zip(e.2.iter_mut()).zip(&row) {
+                    column.push(w);
+                    sum.add(r, w);
+                }
+            }
+            Some(h)
+        }
+        fn column(&self, h: usize, a: usize) -> Option<(&[S], S)> {
+            let e = self.entries.get(h)?;
+            Some((&e.1[a], e.2[a].total()))
+        }
+    }
+
+    /// Split sums (f32's eight lanes): the cached conclusions and action values are the direct
+    /// ones bit for bit, across block boundaries and partial last lanes, while rules arrive one
+    /// by one; and the split sum stays within rounding of the f64 one.
+    #[test]
+    fn split_sums_agree_cached_and_direct() {
+        fn space<S: Scalar>() -> Space<S, 3, 64> {
+            let u = || Universe::<S, 64>::generate(33, S::from_f64(0.0625), &[], 0).unwrap();
+            let actions = [S::from_f64(-1.0), S::ZERO, S::ONE];
+            let shepard = Shepard {
+                power: 3,
+                mode: PowerMode::Multiplied,
+            };
+            Space::new([u(), u(), u()], &actions, shepard).unwrap()
+        }
+        let (s32, s64) = (space::<f32>(), space::<f64>());
+        let mut r32: RuleBase<f32, 3, 256> = RuleBase::default();
+        let mut r64: RuleBase<f64, 3, 256> = RuleBase::default();
+        let mut cache = ListCache::<f32>::default();
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        let at = |i: u64| -1.0 + 0.0625 * (i % 33) as f64;
+        assert_eq!(<f32 as Scalar>::SUM_LANES, 8);
+        for n in 1..=150u64 {
+            let (x, y, a) = (
+                at(next()),
+                at(next()),
+                [-1.0, 0.0, 1.0][next() as usize % 3],
+            );
+            let q = (next() % 2000) as f64 - 1000.0;
+            let narrow = Rule {
+                antecedents: [x as f32, y as f32, a as f32],
+                q: q as f32,
+                provenance: Provenance::Learned,
+            };
+            r32.push(&s32, narrow).unwrap();
+            let wide = Rule {
+                antecedents: [x, y, a],
+                q,
+                provenance: Provenance::Learned,
+            };
+            r64.push(&s64, wide).unwrap();
+            // Odd universe points: never a rule.
+            let state = [at(2 * (next() % 16) + 1), at(2 * (next() % 16) + 1)];
+            let s32_state = [state[0] as f32, state[1] as f32];
+            let mut direct = [0.0f32; 3];
+            let mut cached = [0.0f32; 3];
+            action_values(&s32, &r32, &s32_state, &mut direct).unwrap();
+            action_values_cached(&s32, &r32, &s32_state, &mut cached, &mut cache).unwrap();
+            let mut wide = [0.0f64; 3];
+            action_values(&s64, &r64, &state, &mut wide).unwrap();
+            for a in 0..3 {
+                assert_eq!(
+                    direct[a].to_bits(),
+                    cached[a].to_bits(),
+                    "{n} rules, action {a}"
+                );
+                let x = [s32_state[0], s32_state[1], s32.actions()[a]];
+                let c = conclusion(&s32, &r32, &x).unwrap().value;
+                let located = s32.locate(&x).unwrap();
+                let cc = conclusion_cached(&s32, &r32, &located, &mut cache)
+                    .unwrap()
+                    .value;
+                assert_eq!(
+                    (c.to_bits(), cc.to_bits()),
+                    (direct[a].to_bits(), c.to_bits())
+                );
+                let scale = r64.q().iter().fold(1.0f64, |m, q| m.max(q.abs()));
+                assert!(
+                    (f64::from(c) - wide[a]).abs() <= 1e-4 * scale,
+                    "{c} vs {}",
+                    wide[a]
+                );
+            }
+        }
+        assert!(r32.len() > 100);
+    }
+
+    /// The greedy memo, kept across evaluations at a few repeating cells while consequents
+    /// change and rules arrive (misses turning into hits), gives the memo-less choice bit for bit
+    /// and the chosen cell's exact hit.
+    #[test]
+    fn greedy_memo_is_the_memoless_choice() {
+        let u = || Universe::<f64, 64>::generate(9, 0.25, &[], 0).unwrap();
+        let space: Space<f64, 3, 64> = Space::new(
+            [u(), u(), u()],
+            &[-1.0, 0.0, 1.0],
+            Shepard {
+                power: 3,
+                mode: PowerMode::Multiplied,
+            },
+        )
+        .unwrap();
+        let point = |i: u64| -1.0 + 0.25 * (i % 9) as f64;
+        let mut rules: RuleBase<f64, 3, 256> = RuleBase::default();
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        let push = |rules: &mut RuleBase<f64, 3, 256>, x: f64, y: f64, a: f64, q: f64| {
+            let rule = Rule {
+                antecedents: [x, y, a],
+                q,
+                provenance: Provenance::Learned,
+            };
+            rules.push(&space, rule).unwrap();
+        };
+        push(&mut rules, -1.0, -1.0, -1.0, 0.0);
+        push(&mut rules, 1.0, 1.0, 1.0, 5.0);
+        let (mut memo, mut cache) = (GreedyMemo::default(), ListCache::default());
+        let (mut from_memo, mut hits) = (0, 0);
+        for step in 0..4000 {
+            let cell = next() % 3;
+            let state = space.locate_state(&[point(cell), point(cell * 2)]).unwrap();
+            let before = memo;
+            let (g, hit) = best_action_hit(&space, &rules, &state, &mut cache, &mut memo).unwrap();
+            let plain = best_action_located(&space, &rules, &state, &mut NoCache).unwrap();
+            assert_eq!(
+                (g.action, g.value.to_bits()),
+                (plain.action, plain.value.to_bits())
+            );
+            let mut chosen = state;
+            chosen.index[2] = space.action_indices()[g.action];
+            assert_eq!(hit, rules.exact(&chosen.index), "step {step}");
+            from_memo += usize::from(before.valid && before.cell[..2] == state.index[..2]);
+            hits += usize::from(hit.is_some());
+            let r = next();
+            if r % 5 == 0 && rules.len() < 200 {
+                let a = space.actions()[(r >> 8) as usize % 3];
+                push(
+                    &mut rules,
+                    point(r >> 16),
+                    point(r >> 24),
+                    a,
+                    (r >> 32) as f64 / 1e9,
+                );
+            } else if let Some(q) = rules.q_mut().get_mut((r >> 8) as usize % 2) {
+                *q += 0.5;
+            }
+        }
+        assert!(
+            from_memo > 1000 && hits > 100,
+            "{from_memo} from the memo, {hits} hits"
+        );
+    }
 }

@@ -3,7 +3,8 @@
 
 use crate::error::{Error, Result};
 use crate::five::{
-    cached_weights, conclusion_cached, conclusion_located, distance, NoCache, WeightCache,
+    cached_weights, conclusion_cached, conclusion_cached_hit, conclusion_located, distance,
+    LaneSum, NoCache, WeightCache,
 };
 use crate::rule::{Provenance, Rule};
 use crate::rulebase::RuleBase;
@@ -242,6 +243,10 @@ pub struct Learner<S, const D: usize, const P: usize> {
     config: LearnerConfig<S>,
     grids: [Grid<S, P>; D],
     newest_excluded: bool,
+    // The last snap of each dimension, `(observation, position)`, while its grid is unchanged:
+    // large-ΔQ events come in runs at the same few observations, and a grid changes only when
+    // it subdivides.
+    last_snap: [Option<(S, S)>; D],
 }
 
 impl<S: Scalar, const D: usize, const P: usize> Learner<S, D, P> {
@@ -255,6 +260,7 @@ impl<S: Scalar, const D: usize, const P: usize> Learner<S, D, P> {
             config,
             grids,
             newest_excluded: false,
+            last_snap: [None; D],
         })
     }
 
@@ -321,8 +327,10 @@ impl<S: Scalar, const D: usize, const P: usize> Learner<S, D, P> {
     }
 
     /// [`Learner::update_observed`] with `prev` already located (as the greedy choice that
-    /// picked its action located it; `None` locates it here) and memoised Shepard weights (see
-    /// [`WeightCache`]; the results are the same bits).
+    /// picked its action located it; `None` locates it here), together with the rule on its cell
+    /// if an earlier [`RuleBase::exact`] of that cell found one (which saves the lookup; `None`
+    /// looks it up), and memoised Shepard weights (see [`WeightCache`]; the results are the same
+    /// bits).
     ///
     /// # Errors
     /// As [`Learner::update`].
@@ -332,7 +340,7 @@ impl<S: Scalar, const D: usize, const P: usize> Learner<S, D, P> {
         space: &Space<S, D, P>,
         rules: &mut RuleBase<S, D, N>,
         prev: &[S],
-        prev_located: Option<&Located<S, D>>,
+        prev_located: Option<(&Located<S, D>, Option<usize>)>,
         reward: S,
         next: &[S],
         q_next: Option<S>,
@@ -349,23 +357,39 @@ impl<S: Scalar, const D: usize, const P: usize> Learner<S, D, P> {
             Some(q) => q,
             None => conclusion_located(space, rules, &space.locate(next)?)?.value,
         };
+        let now;
         let here = match prev_located {
-            Some(l) => *l,
-            None => space.locate(prev)?,
+            Some((l, hit)) => {
+                now = conclusion_cached_hit(space, rules, l, hit, cache)?;
+                *l
+            }
+            None => {
+                let l = space.locate(prev)?;
+                now = conclusion_cached(space, rules, &l, cache)?;
+                l
+            }
         };
-        let now = conclusion_cached(space, rules, &here, cache)?;
         let cfg = self.config;
         let dq = cfg.alpha * ((reward + cfg.gamma * q_p) - now.value);
         let mut large = None;
         if dq > cfg.insert_above || dq < cfg.insert_below {
             let mut cand = [S::ZERO; D];
-            for (k, ((c, &o), grid)) in cand
+            for (k, (((c, &o), grid), last)) in cand
                 .iter_mut()
                 .zip(prev.iter())
                 .zip(self.grids.iter_mut())
+                .zip(self.last_snap.iter_mut())
                 .enumerate()
             {
-                *c = grid.snap(o, k as u8)?;
+                *c = match *last {
+                    Some((was, snapped)) if was == o => snapped,
+                    _ => {
+                        let before = grid.values().len();
+                        let snapped = grid.snap(o, k as u8)?;
+                        *last = (grid.values().len() == before).then_some((o, snapped));
+                        snapped
+                    }
+                };
             }
             // Observations on the grid snap to themselves: then the candidate is `prev`, already
             // located and concluded.
@@ -472,12 +496,13 @@ impl<S: Scalar, const D: usize, const P: usize> Learner<S, D, P> {
         }
         // Two passes instead of a weight buffer: the normaliser over all rules (the excluded one
         // included), then each rule's weight again, bit-identical, to update in place.
-        let mut den = S::ZERO;
+        let mut sum = LaneSum::default();
         for r in 0..n {
             if let Some(ve) = rules.ve_of(r) {
-                den = den + space.weight(distance(&ve, &here.ve));
+                sum.add(r, space.weight(distance(&ve, &here.ve)));
             }
         }
+        let den = sum.total();
         let mut updated = 0;
         for r in 0..limit {
             let w = match rules.ve_of(r) {

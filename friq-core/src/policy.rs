@@ -3,7 +3,7 @@
 
 use crate::error::{Error, Result};
 use crate::expert::expert_action_located;
-use crate::five::{best_action_located, conclusion_located, NoCache, WeightCache};
+use crate::five::{best_action_hit, conclusion_located, GreedyMemo, NoCache, WeightCache};
 use crate::rulebase::RuleBase;
 use crate::scalar::Scalar;
 use crate::space::Located;
@@ -56,6 +56,10 @@ pub struct Choice<S> {
     pub value: S,
     /// `true` if it was a random exploration step.
     pub explored: bool,
+    /// The rule on the chosen `(state, action)` cell, if known (the value is then its
+    /// consequent): [`crate::rulebase::RuleBase::exact`] of that cell at the time of the choice.
+    /// `None` says nothing: the cell may still hold a rule.
+    pub hit: Option<usize>,
 }
 
 /// A uniform draw in [0, 1) with 53 random bits.
@@ -123,6 +127,35 @@ pub fn choose_located<
     rng: &mut R,
     cache: &mut C,
 ) -> Result<Choice<S>> {
+    choose_remembering(
+        policy,
+        space,
+        rules,
+        state,
+        rng,
+        cache,
+        &mut GreedyMemo::default(),
+    )
+}
+
+/// [`choose_located`] with the greedy step's memo of the last state it evaluated (see
+/// [`GreedyMemo`]), kept by the caller across the steps of one space and rule base.
+pub(crate) fn choose_remembering<
+    S: Scalar,
+    R: RngCore,
+    C: WeightCache<S>,
+    const D: usize,
+    const N: usize,
+    const P: usize,
+>(
+    policy: &Policy,
+    space: &Space<S, D, P>,
+    rules: &RuleBase<S, D, N>,
+    state: &Located<S, D>,
+    rng: &mut R,
+    cache: &mut C,
+    memo: &mut GreedyMemo<D>,
+) -> Result<Choice<S>> {
     if let Policy::EpsilonGreedy { epsilon } = *policy {
         if epsilon > 0.0 && unit_interval(rng) < epsilon {
             let n = space.actions().len() as u64;
@@ -134,6 +167,7 @@ pub fn choose_located<
                 action,
                 value: c.value,
                 explored: true,
+                hit: cell_hit(rules, &full, c.hit),
             });
         }
     }
@@ -145,15 +179,28 @@ pub fn choose_located<
                 action: h.action,
                 value: c.value,
                 explored: false,
+                hit: cell_hit(rules, &full, c.hit),
             });
         }
     }
-    let g = best_action_located(space, rules, state, cache)?;
+    let (g, hit) = best_action_hit(space, rules, state, cache, memo)?;
     Ok(Choice {
         action: g.action,
         value: g.value,
         explored: false,
+        hit,
     })
+}
+
+/// The exact hit of a conclusion's cell. A conclusion's hit can also be a rule elsewhere whose
+/// weight overflowed (see [`crate::five::conclusion`]); that one is no rule of this cell, and
+/// [`RuleBase::exact`] would have found a rule of this cell first.
+fn cell_hit<S: Scalar, const D: usize, const N: usize>(
+    rules: &RuleBase<S, D, N>,
+    located: &Located<S, D>,
+    hit: Option<usize>,
+) -> Option<usize> {
+    hit.filter(|&h| rules.indices().get(h) == Some(&located.index))
 }
 
 /// `state` with its action slot set to action `action`'s universe point.

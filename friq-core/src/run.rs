@@ -4,9 +4,10 @@
 
 use crate::env::{Environment, Quantizer};
 use crate::error::{Error, Result};
+use crate::five::GreedyMemo;
 use crate::five::{NoCache, WeightCache};
 use crate::learner::{Learner, Update};
-use crate::policy::{choose_located, with_action, Policy};
+use crate::policy::{choose_remembering, with_action, Policy};
 use crate::rulebase::RuleBase;
 use crate::scalar::Scalar;
 use crate::space::Space;
@@ -110,43 +111,50 @@ where
         *p = S::from_f64(s);
     }
     let here = agent.space.locate_state(&prev[..k])?;
-    let first = choose_located(
+    let mut memo = GreedyMemo::default();
+    let first = choose_remembering(
         &agent.policy,
         &agent.space,
         &agent.rules,
         &here,
         rng,
         &mut agent.cache,
+        &mut memo,
     )?;
     if let Some(a) = prev.last_mut() {
         *a = agent.space.action(first.action)?;
     }
     let mut prev_located = with_action(&agent.space, &here, first.action)?;
+    // The rule on `prev_located`'s cell, if the choice found one: rules are only appended, so it
+    // is still the cell's first rule when the learner needs it.
+    let mut prev_hit = first.hit;
     let mut total = 0.0;
     let mut steps = 0;
     let mut success = false;
     let mut refusals = 0;
-    let mut quantized: Vec<f64, 8> = Vec::new();
-    for _ in 0..k {
-        let _ = quantized.push(0.0);
-    }
+    // Arrays of the antecedent count, so that every copy below has a length known at compile
+    // time (a heapless vector's runtime length made the f64 copy a `memcpy` call per step).
+    let mut quantized = [0.0f64; D];
     while steps < max_steps {
         let action = prev.last().copied().unwrap_or(S::ZERO).to_f64();
         let t = env.step(action);
         total += t.reward;
-        quantizer.quantize(env.state(), &mut quantized)?;
+        quantizer.quantize(env.state(), quantized.get_mut(..k).unwrap_or(&mut []))?;
         let mut next = [S::ZERO; D];
-        for (n, &q) in next.iter_mut().zip(quantized.iter()) {
+        for (n, &q) in next.iter_mut().zip(quantized.iter()).take(k) {
             *n = S::from_f64(q);
         }
-        let there = agent.space.locate_state(&next[..k])?;
-        let choice = choose_located(
+        let there = agent
+            .space
+            .relocate_state(&next[..k], &prev[..k], &prev_located)?;
+        let choice = choose_remembering(
             &agent.policy,
             &agent.space,
             &agent.rules,
             &there,
             rng,
             &mut agent.cache,
+            &mut memo,
         )?;
         if let Some(a) = next.last_mut() {
             *a = agent.space.action(choice.action)?;
@@ -157,7 +165,7 @@ where
             &agent.space,
             &mut agent.rules,
             &prev,
-            Some(&prev_located),
+            Some((&prev_located, prev_hit)),
             S::from_f64(t.reward),
             &next,
             Some(choice.value),
@@ -180,6 +188,7 @@ where
         });
         prev = next;
         prev_located = next_located;
+        prev_hit = choice.hit;
         if t.done {
             success = t.success;
             break;

@@ -203,4 +203,44 @@ impl<S: Scalar, const D: usize, const P: usize> Space<S, D, P> {
         }
         Ok(Located { index, ve })
     }
+
+    /// [`Space::locate_state`] of `state`, given the location `known` of an earlier state
+    /// `known_state`: dimensions where the two states are equal keep `known`'s index and VE value
+    /// (a run's consecutive quantized states mostly differ in one dimension, if at all). The
+    /// action slot is left at index 0 / VE 0, as `locate_state` leaves it.
+    ///
+    /// # Errors
+    /// As [`Space::locate_state`].
+    #[inline]
+    pub fn relocate_state(
+        &self,
+        state: &[S],
+        known_state: &[S],
+        known: &Located<S, D>,
+    ) -> Result<Located<S, D>> {
+        if state.len() + 1 != D || known_state.len() != state.len() {
+            return self.locate_state(state);
+        }
+        let mut located = Located {
+            index: [0u16; D],
+            ve: [S::ZERO; D],
+        };
+        for (k, (((u, &v), &was), (i, e))) in self
+            .universes
+            .iter()
+            .zip(state)
+            .zip(known_state)
+            .zip(located.index.iter_mut().zip(located.ve.iter_mut()))
+            .enumerate()
+        {
+            if v == was {
+                *i = known.index.get(k).copied().unwrap_or(0);
+                *e = known.ve.get(k).copied().unwrap_or(S::ZERO);
+            } else {
+                *i = u.index(v, k as u8)?;
+                *e = u.ve_at(*i);
+            }
+        }
+        Ok(located)
+    }
 }

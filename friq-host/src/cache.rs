@@ -6,7 +6,7 @@
 //! multiply-add per rule and action instead of a square root, a power and a division. The sums
 //! run in the same order, so the results are the same bits.
 
-use friq_core::five::WeightCache;
+use friq_core::five::{LaneSum, WeightCache};
 use friq_core::rulebase::CellHasher;
 use friq_core::Scalar;
 use std::collections::HashMap;
@@ -20,8 +20,8 @@ pub const MAX_CACHED_WEIGHTS: usize = 1 << 24;
 struct Entry<S> {
     /// One column of weights per action, in rule order.
     columns: Vec<Vec<S>>,
-    /// Sequential sum of each column.
-    sums: Vec<S>,
+    /// Sum of each column, added in rule order.
+    sums: Vec<LaneSum<S>>,
 }
 
 /// Weights per state cell, extended as rules are appended, dropped when the rule base's epoch
@@ -67,7 +67,7 @@ impl<S: Scalar> WeightCache<S> for StateWeightCache<S> {
                 let room = (2 * n).max(64);
                 self.entries.push(Entry {
                     columns: (0..actions).map(|_| Vec::with_capacity(room)).collect(),
-                    sums: vec![S::ZERO; actions],
+                    sums: vec![LaneSum::default(); actions],
                 });
                 let h = self.entries.len() - 1;
                 self.index.insert(key, h);
@@ -81,7 +81,7 @@ impl<S: Scalar> WeightCache<S> for StateWeightCache<S> {
             // than answer from stale weights.
             self.stored -= have * actions;
             entry.columns.iter_mut().for_each(Vec::clear);
-            entry.sums.iter_mut().for_each(|s| *s = S::ZERO);
+            entry.sums.iter_mut().for_each(|s| *s = LaneSum::default());
         }
         let have = entry.columns.first().map_or(0, Vec::len);
         for r in have..n {
@@ -92,8 +92,8 @@ impl<S: Scalar> WeightCache<S> for StateWeightCache<S> {
                 .zip(entry.sums.iter_mut())
                 .zip(&self.row)
             {
+                sum.add(r, w);
                 column.push(w);
-                *sum = *sum + w;
             }
             self.stored += actions;
         }
@@ -104,7 +104,7 @@ impl<S: Scalar> WeightCache<S> for StateWeightCache<S> {
         let entry = self.entries.get(handle)?;
         Some((
             entry.columns.get(action)?.as_slice(),
-            *entry.sums.get(action)?,
+            entry.sums.get(action)?.total(),
         ))
     }
 }

@@ -75,6 +75,8 @@ pub trait Quantizer {
 pub struct ObservationGrid<const P: usize> {
     values: Vec<f64, P>,
     step: f64,
+    // `|G[0]|`, FRIRL's offset of the grid index.
+    offset: f64,
 }
 
 impl<const P: usize> ObservationGrid<P> {
@@ -96,7 +98,12 @@ impl<const P: usize> ObservationGrid<P> {
             dim,
             index: P as u16,
         })?;
-        Ok(Self { values, step })
+        let offset = values.first().map_or(0.0, |&g| libm::fabs(g));
+        Ok(Self {
+            values,
+            step,
+            offset,
+        })
     }
 
     /// The grid values.
@@ -119,11 +126,22 @@ impl<const P: usize> ObservationGrid<P> {
         if !x.is_finite() {
             return Err(Error::NotFinite { dim, value: x });
         }
-        let first = self.values.first().copied().unwrap_or(0.0);
-        let w = crate::scalar::round_f64((x + libm::fabs(first)) / self.step) as i64;
+        let y = (x + self.offset) / self.step;
+        // The grid has at most `P` values, far below 2^53; i64, unlike usize, converts to and
+        // from f64 in one instruction.
         let last = self.values.len().saturating_sub(1) as i64;
-        let w = w.clamp(0, last) as usize;
-        Ok(self.values.get(w).copied().unwrap_or(first))
+        // `round(y)` clamped to `0..=last`: below ½ it rounds to at most 0, from `last` on to at
+        // least `last` (±∞ included), and in between `y` is a small positive number whose
+        // truncation and fraction are exact.
+        let w = if y < 0.5 {
+            0
+        } else if y >= last as f64 {
+            last
+        } else {
+            let t = y as i64;
+            t + i64::from(y - t as f64 >= 0.5)
+        };
+        Ok(self.values.get(w as usize).copied().unwrap_or(0.0))
     }
 }
 
@@ -205,5 +223,50 @@ mod tests {
         assert_eq!(g.quantize(-0.5, 0).unwrap(), -0.475);
         assert_eq!(g.quantize(-9.0, 0).unwrap(), -1.5);
         assert!(g.quantize(f64::NAN, 0).is_err());
+    }
+
+    /// The quantizer's branch-wise rounding against FRIRL's formula written out: C's `round`,
+    /// then the clamp to the grid.
+    #[test]
+    fn quantizer_is_round_then_clamp_bit_for_bit() {
+        let formula = |g: &ObservationGrid<64>, x: f64| {
+            let first = g.values()[0];
+            let w = crate::scalar::round_f64((x + libm::fabs(first)) / g.step()) as i64;
+            let w = w.clamp(0, g.values().len() as i64 - 1) as usize;
+            g.values()[w]
+        };
+        let grids: [ObservationGrid<64>; 3] = [
+            ObservationGrid::new(&[-1.5, -1.295, -1.09, -0.885, -0.68, 0.345], 0.205, 0).unwrap(),
+            ObservationGrid::new(&[-0.07, -0.035, 0.0, 0.035, 0.07], 0.035, 1).unwrap(),
+            ObservationGrid::new(&[2.0], 0.5, 2).unwrap(),
+        ];
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        for g in &grids {
+            let (lo, hi) = (g.values()[0], *g.values().last().unwrap());
+            let check = |x: f64| {
+                assert_eq!(
+                    g.quantize(x, 0).unwrap().to_bits(),
+                    formula(g, x).to_bits(),
+                    "x = {x:e}"
+                );
+            };
+            for x in [0.0, -0.0, f64::MAX, f64::MIN, 1e300, -1e300, lo, hi] {
+                check(x);
+            }
+            // Every half-step boundary and its neighbours, then random points around the grid.
+            for i in -4..(2 * g.values().len() as i64 + 4) {
+                let x = lo + (i as f64) * g.step() / 2.0;
+                for x in [x, x.next_up(), x.next_down()] {
+                    check(x);
+                }
+            }
+            for _ in 0..100_000 {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                let u = (state >> 11) as f64 / (1u64 << 53) as f64;
+                check(lo - 2.0 * g.step() + u * (hi - lo + 4.0 * g.step()));
+            }
+        }
     }
 }
