@@ -3,11 +3,13 @@
 
 use friq_core::env::mountain_car::{MountainCar, MountainCarParams};
 use friq_core::env::{GridQuantizer, LibmTrig, ObservationGrid};
-use friq_core::five::{self, WeightCache, Weighting};
+use friq_core::five::{self, Weighting};
 use friq_core::learner::{Grid, Large, Learner, LearnerConfig, UpdateMode};
 use friq_core::policy::Policy;
 use friq_core::prelude::*;
 use friq_core::run::{construct, Agent, ConstructConfig, StopCriterion};
+// The host's memo: the cache the cached paths run with in training.
+use friq_host::cache::StateWeightCache;
 use proptest::prelude::*;
 use rand_core::SeedableRng;
 
@@ -82,46 +84,6 @@ fn query<S: Scalar>(space: &Space<S, 3, P>, i: usize, j: usize, a: usize) -> [S;
         space.universe(1).unwrap().points()[j],
         space.actions()[a],
     ]
-}
-
-/// A plain memo for the cached-equals-uncached property.
-#[derive(Default)]
-struct VecCache {
-    entries: Vec<(u128, Vec<Vec<f64>>, Vec<f64>)>,
-}
-
-impl WeightCache<f64> for VecCache {
-    fn prepare(
-        &mut self,
-        key: u128,
-        _epoch: u64,
-        n: usize,
-        actions: usize,
-        fill: &mut dyn FnMut(usize, &mut [f64]),
-    ) -> Option<usize> {
-        let h = match self.entries.iter().position(|e| e.0 == key) {
-            Some(h) => h,
-            None => {
-                self.entries
-                    .push((key, vec![Vec::new(); actions], vec![0.0; actions]));
-                self.entries.len() - 1
-            }
-        };
-        let e = &mut self.entries[h];
-        let mut row = vec![0.0; actions];
-        for r in e.1[0].len()..n {
-            fill(r, &mut row);
-            for ((column, sum), &w) in e.1.iter_mut().zip(e.2.iter_mut()).zip(&row) {
-                column.push(w);
-                *sum += w;
-            }
-        }
-        Some(h)
-    }
-    fn column(&self, h: usize, a: usize) -> Option<(&[f64], f64)> {
-        let e = self.entries.get(h)?;
-        Some((&e.1[a], e.2[a]))
-    }
 }
 
 proptest! {
@@ -223,7 +185,7 @@ proptest! {
         let state = &query(&s, i, j, 0)[..2];
         let mut direct = [0.0; 3];
         five::action_values(&s, &rb, state, &mut direct).unwrap();
-        let mut cache = VecCache::default();
+        let mut cache = StateWeightCache::default();
         let mut cached = [0.0; 3];
         five::action_values_cached(&s, &rb, state, &mut cached, &mut cache).unwrap();
         five::action_values_cached(&s, &rb, state, &mut cached, &mut cache).unwrap();
@@ -244,7 +206,7 @@ proptest! {
     ) {
         let s = space::<f64>(3);
         let mut rb = build(&s, &rules);
-        let mut cache = VecCache::default();
+        let mut cache = StateWeightCache::default();
         for stage in 0..2 {
             if stage == 1 {
                 for &(ri, rj, ra, q) in &more {
