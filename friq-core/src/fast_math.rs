@@ -40,6 +40,7 @@ impl Scalar for FastF32 {
     const ONE: Self = FastF32(1.0);
     const KIND: ScalarKind = ScalarKind::F32;
     const MIN_NORMAL: f64 = f32::MIN_POSITIVE as f64;
+    // Speed over reproducibility, like the square root: eight partial sums, two SSE vectors.
     const SUM_LANES: usize = 8;
     type Wide = FastF32;
 

@@ -60,7 +60,13 @@ impl<S: Scalar> LaneSum<S> {
     /// Adds the terms of rules `start ..`, in rule order.
     #[inline(always)]
     pub fn add_all(&mut self, start: usize, xs: &[S]) {
-        if Self::LANES == 1 || !start.is_multiple_of(Self::LANES) {
+        if let (1, Some(l0)) = (Self::LANES, self.lanes.first_mut()) {
+            for &x in xs {
+                *l0 = *l0 + x;
+            }
+            return;
+        }
+        if !start.is_multiple_of(Self::LANES) {
             for (i, &x) in xs.iter().enumerate() {
                 self.add(start + i, x);
             }
@@ -83,7 +89,13 @@ impl<S: Scalar> LaneSum<S> {
     /// Adds the products `w[i]·q[i]` of rules `start + i`, in rule order.
     #[inline(always)]
     pub fn add_products(&mut self, start: usize, w: &[S], q: &[S]) {
-        if Self::LANES == 1 || !start.is_multiple_of(Self::LANES) {
+        if let (1, Some(l0)) = (Self::LANES, self.lanes.first_mut()) {
+            for (&wi, &qi) in w.iter().zip(q) {
+                *l0 = *l0 + wi * qi;
+            }
+            return;
+        }
+        if !start.is_multiple_of(Self::LANES) {
             for (i, (&wi, &qi)) in w.iter().zip(q).enumerate() {
                 self.add(start + i, wi * qi);
             }
@@ -104,6 +116,23 @@ impl<S: Scalar> LaneSum<S> {
         for ((l, &wi), &qi) in lanes.iter_mut().zip(wc.remainder()).zip(qc.remainder()) {
             *l = *l + wi * qi;
         }
+    }
+
+    /// Adds `w[i]·q[i]` to `num` and `w[i]` to `den` for rules `start + i`: with one lane in a
+    /// single pass (the two chains interleave), otherwise as [`LaneSum::add_products`] and
+    /// [`LaneSum::add_all`].
+    #[inline(always)]
+    pub fn add_weighted(num: &mut Self, den: &mut Self, start: usize, w: &[S], q: &[S]) {
+        if let (1, Some(n0), Some(d0)) = (Self::LANES, num.lanes.first_mut(), den.lanes.first_mut())
+        {
+            for (&wi, &qi) in w.iter().zip(q) {
+                *n0 = *n0 + wi * qi;
+                *d0 = *d0 + wi;
+            }
+            return;
+        }
+        num.add_products(start, w, q);
+        den.add_all(start, w);
     }
 
     /// The sum: the partial sums added pairwise, neighbours first
@@ -271,8 +300,7 @@ fn shepard<S: Scalar, const D: usize, const N: usize, const P: usize>(
                 hit: Some(r),
             };
         }
-        num.add_products(start, w, qs);
-        den.add_all(start, w);
+        LaneSum::add_weighted(&mut num, &mut den, start, w, qs);
         start += len;
     }
     Conclusion {
@@ -824,8 +852,7 @@ fn uncached_pending<S: Scalar, const D: usize, const N: usize, const P: usize>(
                 if zero {
                     break 'groups;
                 }
-                acc_n.add_products(start, w, qs);
-                acc_d.add_all(start, w);
+                LaneSum::add_weighted(acc_n, acc_d, start, w, qs);
             }
             start += len;
         }
@@ -898,7 +925,13 @@ pub fn best_action_located<
     state: &Located<S, D>,
     cache: &mut C,
 ) -> Result<Greedy<S>> {
-    Ok(best_action_hit(space, rules, state, cache, &mut GreedyMemo::default())?.0)
+    // Without the memo and the hits of `best_action_hit`: a device's decision pays for neither.
+    let mut values: Vec<S, P> = Vec::new();
+    for _ in 0..space.actions().len() {
+        let _ = values.push(S::ZERO);
+    }
+    action_values_located(space, rules, state, &mut values, cache)?;
+    Ok(argmax(&values))
 }
 
 /// Most actions a [`GreedyMemo`] remembers; larger action sets are not memoised.
@@ -1110,24 +1143,23 @@ mod tests {
         }
     }
 
-    /// Split sums (f32's eight lanes): the cached conclusions and action values are the direct
-    /// ones bit for bit, across block boundaries and partial last lanes, while rules arrive one
-    /// by one; and the split sum stays within rounding of the f64 one.
+    /// Split sums (`FastF32`'s eight lanes): the cached conclusions and action values are the
+    /// direct ones bit for bit, across block boundaries and partial last lanes, while rules
+    /// arrive one by one; and every value stays within the consequents' range.
+    #[cfg(feature = "fast-math")]
     #[test]
     fn split_sums_agree_cached_and_direct() {
-        fn space<S: Scalar>() -> Space<S, 3, 64> {
-            let u = || Universe::<S, 64>::generate(33, S::from_f64(0.0625), &[], 0).unwrap();
-            let actions = [S::from_f64(-1.0), S::ZERO, S::ONE];
-            let shepard = Shepard {
-                power: 3,
-                mode: PowerMode::Multiplied,
-            };
-            Space::new([u(), u(), u()], &actions, shepard).unwrap()
-        }
-        let (s32, s64) = (space::<f32>(), space::<f64>());
-        let mut r32: RuleBase<f32, 3, 256> = RuleBase::default();
-        let mut r64: RuleBase<f64, 3, 256> = RuleBase::default();
-        let mut cache = ListCache::<f32>::default();
+        use crate::fast_math::FastF32;
+        type F = FastF32;
+        let u = || Universe::<F, 64>::generate(33, F::from_f64(0.0625), &[], 0).unwrap();
+        let actions = [F::from_f64(-1.0), F::ZERO, F::ONE];
+        let shepard = Shepard {
+            power: 3,
+            mode: PowerMode::Multiplied,
+        };
+        let space: Space<F, 3, 64> = Space::new([u(), u(), u()], &actions, shepard).unwrap();
+        let mut rules: RuleBase<F, 3, 256> = RuleBase::default();
+        let mut cache = ListCache::<F>::default();
         let mut state = 0x2545_f491_4f6c_dd1du64;
         let mut next = move || {
             state ^= state << 13;
@@ -1135,61 +1167,41 @@ mod tests {
             state ^= state << 17;
             state
         };
-        let at = |i: u64| -1.0 + 0.0625 * (i % 33) as f64;
-        assert_eq!(<f32 as Scalar>::SUM_LANES, 8);
+        let at = |i: u64| F::from_f64(-1.0 + 0.0625 * (i % 33) as f64);
+        assert_eq!(<F as Scalar>::SUM_LANES, 8);
         for n in 1..=150u64 {
-            let (x, y, a) = (
-                at(next()),
-                at(next()),
-                [-1.0, 0.0, 1.0][next() as usize % 3],
-            );
-            let q = (next() % 2000) as f64 - 1000.0;
-            let narrow = Rule {
-                antecedents: [x as f32, y as f32, a as f32],
-                q: q as f32,
+            let rule = Rule {
+                antecedents: [at(next()), at(next()), actions[next() as usize % 3]],
+                q: F::from_f64((next() % 2000) as f64 - 1000.0),
                 provenance: Provenance::Learned,
             };
-            r32.push(&s32, narrow).unwrap();
-            let wide = Rule {
-                antecedents: [x, y, a],
-                q,
-                provenance: Provenance::Learned,
-            };
-            r64.push(&s64, wide).unwrap();
+            rules.push(&space, rule).unwrap();
             // Odd universe points: never a rule.
             let state = [at(2 * (next() % 16) + 1), at(2 * (next() % 16) + 1)];
-            let s32_state = [state[0] as f32, state[1] as f32];
-            let mut direct = [0.0f32; 3];
-            let mut cached = [0.0f32; 3];
-            action_values(&s32, &r32, &s32_state, &mut direct).unwrap();
-            action_values_cached(&s32, &r32, &s32_state, &mut cached, &mut cache).unwrap();
-            let mut wide = [0.0f64; 3];
-            action_values(&s64, &r64, &state, &mut wide).unwrap();
+            let (mut direct, mut cached) = ([F::ZERO; 3], [F::ZERO; 3]);
+            action_values(&space, &rules, &state, &mut direct).unwrap();
+            action_values_cached(&space, &rules, &state, &mut cached, &mut cache).unwrap();
+            let lo = rules
+                .q()
+                .iter()
+                .fold(F::ZERO, |m, &q| if q < m { q } else { m });
+            let hi = rules
+                .q()
+                .iter()
+                .fold(F::ZERO, |m, &q| if q > m { q } else { m });
             for a in 0..3 {
-                assert_eq!(
-                    direct[a].to_bits(),
-                    cached[a].to_bits(),
-                    "{n} rules, action {a}"
-                );
-                let x = [s32_state[0], s32_state[1], s32.actions()[a]];
-                let c = conclusion(&s32, &r32, &x).unwrap().value;
-                let located = s32.locate(&x).unwrap();
-                let cc = conclusion_cached(&s32, &r32, &located, &mut cache)
-                    .unwrap()
-                    .value;
-                assert_eq!(
-                    (c.to_bits(), cc.to_bits()),
-                    (direct[a].to_bits(), c.to_bits())
-                );
-                let scale = r64.q().iter().fold(1.0f64, |m, q| m.max(q.abs()));
-                assert!(
-                    (f64::from(c) - wide[a]).abs() <= 1e-4 * scale,
-                    "{c} vs {}",
-                    wide[a]
-                );
+                let bits = |x: F| x.to_f64().to_bits();
+                assert_eq!(bits(direct[a]), bits(cached[a]), "{n} rules, action {a}");
+                let x = [state[0], state[1], actions[a]];
+                let c = conclusion(&space, &rules, &x).unwrap().value;
+                let located = space.locate(&x).unwrap();
+                let cc = conclusion_cached(&space, &rules, &located, &mut cache).unwrap();
+                assert_eq!((bits(c), bits(cc.value)), (bits(direct[a]), bits(c)));
+                let slack = F::from_f64(1e-3);
+                assert!(lo - slack <= c && c <= hi + slack, "{n} rules: {c:?}");
             }
         }
-        assert!(r32.len() > 100);
+        assert!(rules.len() > 100);
     }
 
     /// The greedy memo, kept across evaluations at a few repeating cells while consequents

@@ -63,8 +63,11 @@ pub trait Scalar:
     /// Partial sums a Shepard sum is split into (1, 2, 4 or 8): rule `r` goes into partial sum
     /// `r mod SUM_LANES`, and the partial sums are added pairwise at the end (see
     /// [`crate::five::LaneSum`]). 1, the default, is the reference's order, rule after rule, which
-    /// the `f64` results' bits depend on. A type whose bits no reference fixes may split, so that
-    /// the sums vectorize instead of waiting on one chain of additions.
+    /// the `f64` results' bits depend on; `f32` keeps it too, so that a device without SIMD
+    /// (where eight partial sums cost a Cortex-M4F 40 % more per interpolated decision) makes the
+    /// host's decisions bit for bit. A type that trades reproducibility for speed
+    /// ([`crate::fast_math`]'s) splits, so that on a SIMD host the sums vectorize instead of
+    /// waiting on one chain of additions.
     const SUM_LANES: usize = 1;
     /// Converts to the wide type (exact where the type allows it).
     #[inline]
@@ -170,8 +173,6 @@ impl Scalar for f32 {
     const ONE: Self = 1.0;
     const KIND: ScalarKind = ScalarKind::F32;
     const MIN_NORMAL: f64 = f32::MIN_POSITIVE as f64;
-    // No reference fixes f32's bits: eight partial sums, two SSE vectors.
-    const SUM_LANES: usize = 8;
     type Wide = f32;
 
     #[inline]

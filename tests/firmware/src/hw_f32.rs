@@ -39,6 +39,8 @@ impl Scalar for HwF32 {
     const ZERO: Self = HwF32(0.0);
     const ONE: Self = HwF32(1.0);
     const KIND: ScalarKind = ScalarKind::F32;
+    // f32's summation order, so that the device's bits are the host's f32 bits.
+    const SUM_LANES: usize = <f32 as Scalar>::SUM_LANES;
     type Wide = HwF32;
 
     #[inline(always)]
