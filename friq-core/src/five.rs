@@ -23,7 +23,7 @@ const MAX_LANES: usize = 8;
 
 /// A Shepard sum (`Σ w` or `Σ w·q` over the rules) in [`Scalar::SUM_LANES`] partial sums: rule
 /// `r` goes into partial sum `r mod SUM_LANES`, and [`LaneSum::total`] adds the partial sums
-/// pairwise. With one lane (`f64`, fixed point) it is the plain sum in rule order, the
+/// pairwise. With one lane (`f64`, `f32`, fixed point) it is the plain sum in rule order, the
 /// reference's. Every FIVE path and every [`WeightCache`] sums through it, so cached and direct
 /// results are the same bits for every type.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -65,8 +65,8 @@ pub trait Scalar:
     /// [`crate::five::LaneSum`]). 1, the default, is the reference's order, rule after rule, which
     /// the `f64` results' bits depend on; `f32` keeps it too, so that a device without SIMD
     /// (where eight partial sums cost a Cortex-M4F 40 % more per interpolated decision) makes the
-    /// host's decisions bit for bit. A type that trades reproducibility for speed
-    /// ([`crate::fast_math`]'s) splits, so that on a SIMD host the sums vectorize instead of
+    /// host's decisions bit for bit. A type that trades reproducibility for speed (`FastF32` of
+    /// the `fast-math` feature) splits, so that on a SIMD host the sums vectorize instead of
     /// waiting on one chain of additions.
     const SUM_LANES: usize = 1;
     /// Converts to the wide type (exact where the type allows it).

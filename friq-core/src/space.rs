@@ -206,7 +206,7 @@ impl<S: Scalar, const D: usize, const P: usize> Space<S, D, P> {
 
     /// [`Space::locate_state`] of `state`, given the location `known` of an earlier state
     /// `known_state`: dimensions where the two states are equal keep `known`'s index and VE value
-    /// (a run's consecutive quantized states mostly differ in one dimension, if at all). The
+    /// (consecutive quantized states of a run often share some), the others are located. The
     /// action slot is left at index 0 / VE 0, as `locate_state` leaves it.
     ///
     /// # Errors
