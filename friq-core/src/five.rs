@@ -728,7 +728,7 @@ pub fn conclusion_cached<
     located: &Located<S, D>,
     cache: &mut C,
 ) -> Result<Conclusion<S>> {
-    conclusion_cached_hit(space, rules, located, rules.exact(&located.index), cache)
+    conclusion_cached_hit(space, rules, located, None, cache)
 }
 
 /// [`conclusion_cached`] with the exact hit of `located`'s cell perhaps known: `Some(h)` from an

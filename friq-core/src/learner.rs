@@ -3,8 +3,8 @@
 
 use crate::error::{Error, Result};
 use crate::five::{
-    cached_weights, conclusion_cached, conclusion_cached_hit, conclusion_located, distance,
-    LaneSum, NoCache, WeightCache,
+    cached_weights, conclusion_cached_hit, conclusion_located, distance, LaneSum, NoCache,
+    WeightCache,
 };
 use crate::rule::{Provenance, Rule};
 use crate::rulebase::RuleBase;
@@ -357,18 +357,11 @@ impl<S: Scalar, const D: usize, const P: usize> Learner<S, D, P> {
             Some(q) => q,
             None => conclusion_located(space, rules, &space.locate(next)?)?.value,
         };
-        let now;
-        let here = match prev_located {
-            Some((l, hit)) => {
-                now = conclusion_cached_hit(space, rules, l, hit, cache)?;
-                *l
-            }
-            None => {
-                let l = space.locate(prev)?;
-                now = conclusion_cached(space, rules, &l, cache)?;
-                l
-            }
+        let (here, hit) = match prev_located {
+            Some((l, hit)) => (*l, hit),
+            None => (space.locate(prev)?, None),
         };
+        let now = conclusion_cached_hit(space, rules, &here, hit, cache)?;
         let cfg = self.config;
         let dq = cfg.alpha * ((reward + cfg.gamma * q_p) - now.value);
         let mut large = None;
