@@ -909,11 +909,12 @@ fn check_universe(
     if !(step.is_finite() && step > 0.0) {
         return Err(p.invalid(step_key, format!("{step} is not a positive finite number")));
     }
-    if step < f64::MIN_POSITIVE {
+    let min_normal = <f64 as friq_core::Scalar>::MIN_NORMAL;
+    if step < min_normal {
         // The core refuses it too (`Error::SubnormalStep`); naming the step here points at the key.
         return Err(p.invalid(
             step_key,
-            format!("{step:e} is subnormal (below {:e})", f64::MIN_POSITIVE),
+            format!("{step:e} is subnormal (below {min_normal:e})"),
         ));
     }
     Ok(())
