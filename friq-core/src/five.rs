@@ -926,19 +926,16 @@ pub fn best_action_located<
     cache: &mut C,
 ) -> Result<Greedy<S>> {
     // Without the memo and the hits of `best_action_hit`: a device's decision pays for neither.
-    let mut values = zero_per_action(space);
-    action_values_located(space, rules, state, &mut values, cache)?;
-    Ok(argmax(&values))
-}
-
-/// A zero for every action, in a vector of the action set's capacity (only its length written).
-fn zero_per_action<S: Scalar, const D: usize, const P: usize>(space: &Space<S, D, P>) -> Vec<S, P> {
-    let mut values = Vec::new();
+    // The zeros are pushed here, not by a shared helper: a helper returning the vector moved all
+    // `P` slots (an 8 KiB `memcpy` per greedy step on the host), and `clear` plus `resize` on a
+    // borrowed one led the optimiser to `memset` them all. Pushes write only the used slots.
+    let mut values: Vec<S, P> = Vec::new();
     for _ in 0..space.actions().len() {
         // At most `P` actions (checked by `Space::new`): the push cannot fail.
         let _ = values.push(S::ZERO);
     }
-    values
+    action_values_located(space, rules, state, &mut values, cache)?;
+    Ok(argmax(&values))
 }
 
 /// Most actions a [`GreedyMemo`] remembers; larger action sets are not memoised.
@@ -993,7 +990,11 @@ pub(crate) fn best_action_hit<
     memo: &mut GreedyMemo<D>,
 ) -> Result<(Greedy<S>, Option<usize>)> {
     let n_actions = space.actions().len();
-    let mut values = zero_per_action(space);
+    // Pushed here rather than by a helper: see `best_action_located`.
+    let mut values: Vec<S, P> = Vec::new();
+    for _ in 0..n_actions {
+        let _ = values.push(S::ZERO);
+    }
     let mut cell = state.index;
     if let Some(i) = cell.last_mut() {
         *i = 0;
