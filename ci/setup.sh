@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Installs what the project's builds and tests need beyond a Rust toolchain: the Cortex-M4F target
-# and QEMU for the firmware test. Idempotent: does nothing when everything is present.
+# Installs what the project's builds and tests need beyond a Rust toolchain: the Cortex-M4F target,
+# QEMU for the firmware test and valgrind for the instruction budgets. Idempotent: does nothing
+# when everything is present.
 set -euo pipefail
 
 if ! rustup target list --installed 2>/dev/null | grep -qx thumbv7em-none-eabihf; then
@@ -8,10 +9,13 @@ if ! rustup target list --installed 2>/dev/null | grep -qx thumbv7em-none-eabihf
     rustup target add thumbv7em-none-eabihf
 fi
 
-if ! command -v qemu-system-arm >/dev/null 2>&1; then
-    echo "ci/setup.sh: installing qemu-system-arm" >&2
+missing=()
+command -v qemu-system-arm >/dev/null 2>&1 || missing+=(qemu-system-arm)
+command -v valgrind >/dev/null 2>&1 || missing+=(valgrind)
+if [ ${#missing[@]} -gt 0 ]; then
+    echo "ci/setup.sh: installing ${missing[*]}" >&2
     SUDO=""
     if [ "$(id -u)" != 0 ]; then SUDO="sudo"; fi
     $SUDO apt-get update -qq
-    DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq qemu-system-arm >/dev/null
+    DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq "${missing[@]}" >/dev/null
 fi
