@@ -35,6 +35,34 @@ fn no_arguments_trains_the_reference_and_ends_with_the_summary() {
     assert_eq!(String::from_utf8_lossy(&out.stdout).lines().count(), 30);
 }
 
+/// `friq train` runs on the main thread only when the stack limit leaves room; below that it
+/// must fall back to a thread of its own rather than overflow (cart-pole needs more than 1 MiB).
+#[test]
+#[cfg(target_os = "linux")]
+fn small_stack_limits_fall_back_to_a_thread_of_their_own() {
+    for (limit_kib, profile, summary) in [
+        (1024, "cartpole", "summary: episodes=58 steps=33002 rules=182 last_steps=1000"),
+        (8192, "cartpole", "summary: episodes=58 steps=33002 rules=182 last_steps=1000"),
+        (512, "reference", "summary: episodes=29 steps=15548 rules=110 last_steps=472"),
+    ] {
+        let out = Command::new("sh")
+            .arg("-c")
+            .arg(format!(
+                "ulimit -s {limit_kib} && exec \"$0\" train --profile {profile} --quiet"
+            ))
+            .arg(env!("CARGO_BIN_EXE_friq"))
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "stack limit {limit_kib} KiB, {profile}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let last = last_line(&out.stdout);
+        assert!(last.starts_with(summary), "{limit_kib} KiB, {profile}: {last}");
+    }
+}
+
 #[test]
 fn quiet_train_writes_the_reference_log_and_round_tripping_rules() {
     let dir = std::env::temp_dir().join(format!("friq-cli-{}", std::process::id()));

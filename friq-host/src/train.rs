@@ -145,6 +145,60 @@ pub fn train(
 /// Stack of the thread a run executes on.
 pub const RUN_STACK: usize = 64 << 20;
 
+/// Stack a run needs, with a margin of two: measured on release builds, the five-antecedent
+/// profiles (cart-pole, acrobot) overflow 1 MiB and run in 2 MiB, and the mountain car runs in
+/// 1 MiB. The rule base itself is on the heap, so the need does not grow with the rules. Debug
+/// builds give every temporary a stack slot of its own (cart-pole overflowed 8 MiB), so there
+/// the need is the whole [`RUN_STACK`].
+pub const RUN_STACK_NEED: u64 = if cfg!(debug_assertions) {
+    RUN_STACK as u64
+} else {
+    4 << 20
+};
+
+/// [`train`] for a program's main thread: the run happens right there when the process's stack
+/// limit leaves room for [`RUN_STACK_NEED`], else on a thread of its own, as [`train`] does.
+///
+/// A thread of its own costs a short run more than its start: glibc gives the new thread its
+/// own malloc arena, which grows a page at a time with a system call each. Running the
+/// reference profile on the main thread takes 0.93 of the process time it takes on a thread.
+///
+/// The limit is read from Linux's `/proc/self/limits`; where it cannot be read, or when the
+/// caller is not the main thread (whose stack the limit is), the run gets its thread.
+///
+/// # Errors
+/// As [`train`].
+pub fn train_on_main(
+    profile: &Profile,
+    options: &TrainOptions,
+    on_episode: &mut (dyn FnMut(&EpisodeRow) + Send),
+    observer: Option<&mut (dyn FnMut(&StepInfo<'_>) + Send)>,
+) -> Result<TrainOutcome, HostError> {
+    let on_main = std::thread::current().name() == Some("main");
+    if on_main && main_stack_limit().is_some_and(|limit| limit >= RUN_STACK_NEED) {
+        train_here(profile, options, on_episode, observer)
+    } else {
+        train(profile, options, on_episode, observer)
+    }
+}
+
+/// The soft stack limit of the process in bytes (`u64::MAX` for unlimited), if it can be read.
+fn main_stack_limit() -> Option<u64> {
+    let limits = std::fs::read_to_string("/proc/self/limits").ok()?;
+    parse_stack_limit(&limits)
+}
+
+/// The soft limit of the `Max stack size` row of a `/proc/PID/limits` text.
+fn parse_stack_limit(limits: &str) -> Option<u64> {
+    let row = limits
+        .lines()
+        .find_map(|l| l.strip_prefix("Max stack size"))?;
+    match row.split_whitespace().next()? {
+        "unlimited" => Some(u64::MAX),
+        soft => soft.parse().ok(),
+    }
+}
+
 /// [`train`] on the calling thread, which needs a stack of several MiB.
 ///
 /// # Errors
@@ -301,4 +355,36 @@ pub fn drive<E: Environment, Q: Quantizer, const D: usize>(
         outcome,
         wall,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::parse_stack_limit;
+
+    #[test]
+    fn stack_limit_is_the_soft_column_of_its_row() {
+        let limits = "Limit                     Soft Limit           Hard Limit           Units     \n\
+                      Max cpu time              unlimited            unlimited            seconds   \n\
+                      Max stack size            8388608              unlimited            bytes     \n\
+                      Max core file size        0                    unlimited            bytes     \n";
+        assert_eq!(parse_stack_limit(limits), Some(8 << 20));
+        let unlimited = limits.replace("8388608 ", "unlimited");
+        assert_eq!(parse_stack_limit(&unlimited), Some(u64::MAX));
+        assert_eq!(
+            parse_stack_limit("Max cpu time unlimited unlimited seconds\n"),
+            None
+        );
+        assert_eq!(
+            parse_stack_limit("Max stack size  lots  unlimited  bytes\n"),
+            None
+        );
+    }
+
+    #[test]
+    #[cfg(target_os = "linux")]
+    fn this_machine_reports_a_stack_limit() {
+        // The test runs on Linux, where the row exists; a format change would silently send
+        // every CLI run back to its own thread.
+        assert!(super::main_stack_limit().is_some());
+    }
 }
