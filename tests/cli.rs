@@ -41,9 +41,21 @@ fn no_arguments_trains_the_reference_and_ends_with_the_summary() {
 #[cfg(target_os = "linux")]
 fn small_stack_limits_fall_back_to_a_thread_of_their_own() {
     for (limit_kib, profile, summary) in [
-        (1024, "cartpole", "summary: episodes=58 steps=33002 rules=182 last_steps=1000"),
-        (8192, "cartpole", "summary: episodes=58 steps=33002 rules=182 last_steps=1000"),
-        (512, "reference", "summary: episodes=29 steps=15548 rules=110 last_steps=472"),
+        (
+            1024,
+            "cartpole",
+            "summary: episodes=58 steps=33002 rules=182 last_steps=1000",
+        ),
+        (
+            8192,
+            "cartpole",
+            "summary: episodes=58 steps=33002 rules=182 last_steps=1000",
+        ),
+        (
+            512,
+            "reference",
+            "summary: episodes=29 steps=15548 rules=110 last_steps=472",
+        ),
     ] {
         let out = Command::new("sh")
             .arg("-c")
@@ -59,7 +71,10 @@ fn small_stack_limits_fall_back_to_a_thread_of_their_own() {
             String::from_utf8_lossy(&out.stderr)
         );
         let last = last_line(&out.stdout);
-        assert!(last.starts_with(summary), "{limit_kib} KiB, {profile}: {last}");
+        assert!(
+            last.starts_with(summary),
+            "{limit_kib} KiB, {profile}: {last}"
+        );
     }
 }
 

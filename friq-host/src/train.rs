@@ -264,6 +264,24 @@ fn train_d<const D: usize>(
     let mut agent = initial_agent::<D>(profile, options)?;
     let quantizer = setup::quantizer(profile)?;
     let mut plant = setup::plant(profile)?;
+    if observer.is_none() {
+        // The three benchmarks' own pairs of plant and quantizer get a loop of their own, which
+        // calls them directly instead of matching on both enums at every step.
+        use setup::{HostQuantizer as Q, Plant};
+        let none = None;
+        match (&mut plant, &quantizer) {
+            (Plant::MountainCarStd(env), Q::Grid(q)) => {
+                return drive(profile, options, &mut agent, env, &**q, on_episode, none)
+            }
+            (Plant::AcrobotStd(env), Q::Grid(q)) => {
+                return drive(profile, options, &mut agent, env, &**q, on_episode, none)
+            }
+            (Plant::CartPoleStd(env), Q::CartPole(q)) => {
+                return drive(profile, options, &mut agent, env, q, on_episode, none)
+            }
+            _ => {}
+        }
+    }
     drive(
         profile, options, &mut agent, &mut plant, &quantizer, on_episode, observer,
     )
