@@ -57,34 +57,98 @@ impl<S: Scalar, const D: usize, const P: usize> Space<S, D, P> {
     /// [`Error::InvalidActions`] for an empty action set or `D < 1`; an action value outside the
     /// action universe gives [`Error::OutsideUniverse`] or [`Error::NotFinite`].
     pub fn new(universes: [Universe<S, P>; D], actions: &[S], shepard: Shepard) -> Result<Self> {
+        let mut space = Self {
+            universes,
+            actions: Vec::new(),
+            action_index: Vec::new(),
+            action_ve: Vec::new(),
+            shepard,
+        };
+        space.set_actions(actions)?;
+        Ok(space)
+    }
+
+    /// The smallest valid space, to be [rebuilt](Space::rebuild) in place: every universe the
+    /// two points ±½ of `Universe::generate(2, 1, &[], k)`, the one action −½, Shepard power `D`.
+    ///
+    /// Building it writes two points per universe and the vectors' lengths, nothing of their
+    /// capacity, so it can be built right where it is to stay (in a heap allocation, say) and
+    /// rebuilt there, where [`Space::new`] builds its universes elsewhere and moves them in.
+    pub fn placeholder() -> Self {
+        let mut action_index = Vec::new();
+        let mut action_ve = Vec::new();
+        let mut actions = Vec::new();
+        // One element each: any `P` that can hold a universe (two points) holds them.
+        let _ = action_index.push(0);
+        let _ = action_ve.push(S::ZERO);
+        let _ = actions.push(S::from_f64(-0.5));
+        Self {
+            universes: core::array::from_fn(|_| Universe::two_points()),
+            actions,
+            action_index,
+            action_ve,
+            shepard: Shepard {
+                power: D as u32,
+                mode: PowerMode::Multiplied,
+            },
+        }
+    }
+
+    /// Rebuilds the space in place with the universes that `universe(k, u)` builds into each
+    /// `u` (states first, the action last; [`Universe::regenerate`] does it without moving one),
+    /// then the actions and the Shepard weighting as [`Space::new`] takes them.
+    ///
+    /// # Errors
+    /// The first error of `universe`, or as [`Space::new`]. On error the space is the
+    /// [placeholder](Space::placeholder), never a mixture of the old and the new.
+    pub fn rebuild(
+        &mut self,
+        mut universe: impl FnMut(usize, &mut Universe<S, P>) -> Result<()>,
+        actions: &[S],
+        shepard: Shepard,
+    ) -> Result<()> {
+        let built = self
+            .universes
+            .iter_mut()
+            .enumerate()
+            .try_for_each(|(k, u)| universe(k, u))
+            .and_then(|()| self.set_actions(actions));
+        match built {
+            Ok(()) => {
+                self.shepard = shepard;
+                Ok(())
+            }
+            Err(e) => {
+                *self = Self::placeholder();
+                Err(e)
+            }
+        }
+    }
+
+    /// Sets the action values, each a point of the action universe (the last one). On error the
+    /// action set is partly written: callers discard or reset the space.
+    fn set_actions(&mut self, actions: &[S]) -> Result<()> {
         if actions.is_empty() || actions.len() > P || D == 0 {
             return Err(Error::InvalidActions {
                 count: actions.len() as u32,
             });
         }
         let action_dim = (D - 1) as u8;
-        let mut action_index = Vec::new();
-        let mut action_ve = Vec::new();
-        let mut values = Vec::new();
-        let action_universe = universes.last().ok_or(Error::InvalidActions { count: 0 })?;
+        self.actions.clear();
+        self.action_index.clear();
+        self.action_ve.clear();
+        let action_universe = self
+            .universes
+            .last()
+            .ok_or(Error::InvalidActions { count: 0 })?;
         for &a in actions {
             let i = action_universe.index(a, action_dim)?;
-            let overflow = Error::InvalidActions {
-                count: actions.len() as u32,
-            };
-            action_index.push(i).map_err(|_| overflow)?;
-            action_ve
-                .push(action_universe.ve_at(i))
-                .map_err(|_| overflow)?;
-            values.push(a).map_err(|_| overflow)?;
+            // At most `P` actions (checked above): the pushes cannot fail.
+            let _ = self.action_index.push(i);
+            let _ = self.action_ve.push(action_universe.ve_at(i));
+            let _ = self.actions.push(a);
         }
-        Ok(Self {
-            universes,
-            actions: values,
-            action_index,
-            action_ve,
-            shepard,
-        })
+        Ok(())
     }
 
     /// Number of antecedents (state dimensions plus the action).
@@ -242,5 +306,122 @@ impl<S: Scalar, const D: usize, const P: usize> Space<S, D, P> {
             }
         }
         Ok(located)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::universe::ScalingPoint;
+
+    type S3 = Space<f64, 3, 64>;
+
+    /// Everything a space holds, as bits.
+    fn bits(s: &S3) -> Vec<u64, 512> {
+        let mut out = Vec::new();
+        for u in s.universes() {
+            for &x in u.points().iter().chain(u.ve()) {
+                let _ = out.push(x.to_bits());
+            }
+            let _ = out.push(u.resolution().to_bits());
+        }
+        for &a in s.actions().iter().chain(s.action_ves()) {
+            let _ = out.push(a.to_bits());
+        }
+        for &i in s.action_indices() {
+            let _ = out.push(u64::from(i));
+        }
+        let _ = out.push(u64::from(s.shepard().power));
+        let _ = out.push(u64::from(s.shepard().mode == PowerMode::Exact));
+        out
+    }
+
+    fn specs(k: usize) -> (usize, f64, Vec<ScalingPoint<f64>, 4>) {
+        let mut sp = Vec::new();
+        let _ = sp.push(ScalingPoint {
+            point: 0.0,
+            left: 1.0 + k as f64,
+            right: 2.0,
+        });
+        (11 + 2 * k, 0.25, sp)
+    }
+
+    const SHEPARD: Shepard = Shepard {
+        power: 4,
+        mode: PowerMode::Exact,
+    };
+
+    #[test]
+    fn rebuild_builds_what_new_builds() {
+        let universes = core::array::from_fn(|k| {
+            let (n, step, sp) = specs(k);
+            Universe::generate(n, step, &sp, k as u8).unwrap()
+        });
+        let new = S3::new(universes, &[-1.0, 0.0, 1.0], SHEPARD).unwrap();
+        let mut rebuilt = S3::placeholder();
+        rebuilt
+            .rebuild(
+                |k, u| {
+                    let (n, step, sp) = specs(k);
+                    u.regenerate(n, step, &sp, k as u8)
+                },
+                &[-1.0, 0.0, 1.0],
+                SHEPARD,
+            )
+            .unwrap();
+        assert_eq!(bits(&rebuilt), bits(&new));
+    }
+
+    #[test]
+    fn placeholder_is_a_valid_space_built_by_new() {
+        let two = core::array::from_fn(|k| Universe::generate(2, 1.0, &[], k as u8).unwrap());
+        let shepard = Shepard {
+            power: 3,
+            mode: PowerMode::Multiplied,
+        };
+        let new = S3::new(two, &[-0.5], shepard).unwrap();
+        assert_eq!(bits(&S3::placeholder()), bits(&new));
+    }
+
+    #[test]
+    fn a_failed_rebuild_leaves_the_placeholder() {
+        let build = |k: usize, u: &mut Universe<f64, 64>| {
+            let (n, step, sp) = specs(k);
+            u.regenerate(n, step, &sp, k as u8)
+        };
+        let placeholder = bits(&S3::placeholder());
+        // A universe fails half-way (the first was already rebuilt).
+        let mut space = S3::placeholder();
+        space.rebuild(build, &[0.0], SHEPARD).unwrap();
+        let e = space.rebuild(
+            |k, u| {
+                if k == 1 {
+                    u.regenerate(1, 0.25, &[], 1)
+                } else {
+                    build(k, u)
+                }
+            },
+            &[0.0],
+            SHEPARD,
+        );
+        assert!(
+            matches!(e, Err(Error::InvalidUniverse { dim: 1, .. })),
+            "{e:?}"
+        );
+        assert_eq!(bits(&space), placeholder);
+        // The actions fail after every universe was rebuilt.
+        let mut space = S3::placeholder();
+        let e = space.rebuild(build, &[0.0, 99.0], SHEPARD);
+        assert!(
+            matches!(e, Err(Error::OutsideUniverse { dim: 2, .. })),
+            "{e:?}"
+        );
+        assert_eq!(bits(&space), placeholder);
+        let e = space.rebuild(build, &[], SHEPARD);
+        assert!(
+            matches!(e, Err(Error::InvalidActions { count: 0 })),
+            "{e:?}"
+        );
+        assert_eq!(bits(&space), placeholder);
     }
 }

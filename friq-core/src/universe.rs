@@ -28,13 +28,44 @@ pub struct ScalingPoint<S> {
 /// [`Error::InvalidUniverse`] if `n` exceeds `P` or `step` is not finite and positive;
 /// [`Error::SubnormalStep`] for a positive step below [`Scalar::MIN_NORMAL`].
 pub fn generate_points<S: Scalar, const P: usize>(n: usize, step: S, dim: u8) -> Result<Vec<S, P>> {
-    let invalid = Error::InvalidUniverse {
-        dim,
-        points: n as u32,
-        capacity: P as u32,
-    };
+    let mut out = Vec::new();
+    fill_points(&mut out, n, step, dim)?;
+    Ok(out)
+}
+
+/// [`generate_points`] into `out`, which is cleared first; on error `out` is unchanged.
+fn fill_points<S: Scalar, const P: usize>(
+    out: &mut Vec<S, P>,
+    n: usize,
+    step: S,
+    dim: u8,
+) -> Result<()> {
+    check_points::<S, P>(n, step, dim)?;
+    out.clear();
+    let from = -(S::from_f64((n - 1) as f64) * step) / S::from_f64(2.0);
+    let half = n / 2;
+    for i in 0..n {
+        let value = if i <= half {
+            from + step * S::from_f64(i as f64)
+        } else {
+            // Exact mirror of an already generated point: `u[i] = −u[n−1−i]`, which exists
+            // because `n−1−i < i` here.
+            -out.get(n - 1 - i).copied().unwrap_or(S::ZERO)
+        };
+        // At most `P` points (checked above): the push cannot fail.
+        let _ = out.push(value);
+    }
+    Ok(())
+}
+
+/// The errors of [`generate_points`].
+fn check_points<S: Scalar, const P: usize>(n: usize, step: S, dim: u8) -> Result<()> {
     if n == 0 || n > P || !step.is_finite() || step <= S::ZERO {
-        return Err(invalid);
+        return Err(Error::InvalidUniverse {
+            dim,
+            points: n as u32,
+            capacity: P as u32,
+        });
     }
     if step.to_f64() < S::MIN_NORMAL {
         return Err(Error::SubnormalStep {
@@ -42,22 +73,39 @@ pub fn generate_points<S: Scalar, const P: usize>(n: usize, step: S, dim: u8) ->
             value: step.to_f64(),
         });
     }
-    let mut out: Vec<S, P> = Vec::new();
-    let from = -(S::from_f64((n - 1) as f64) * step) / S::from_f64(2.0);
-    let half = n / 2;
-    for i in 0..n {
-        let value = if i <= half {
-            from + step * S::from_f64(i as f64)
-        } else {
-            // Exact mirror of an already generated point: `u[i] = −u[n−1−i]`.
-            match out.get(n - 1 - i) {
-                Some(&mirrored) => -mirrored,
-                None => return Err(invalid),
+    Ok(())
+}
+
+/// Checks scaling points: finite positions in strictly increasing order, positive finite slopes.
+fn check_scaling<S: Scalar>(scaling: &[ScalingPoint<S>], dim: u8) -> Result<()> {
+    for (i, sp) in scaling.iter().enumerate() {
+        for slope in [sp.left, sp.right] {
+            if !slope.is_finite() || slope <= S::ZERO {
+                return Err(Error::InvalidSlope {
+                    dim,
+                    index: i as u16,
+                    value: slope.to_f64(),
+                });
             }
-        };
-        out.push(value).map_err(|_| invalid)?;
+        }
+        if !sp.point.is_finite() {
+            return Err(Error::NotFinite {
+                dim,
+                value: sp.point.to_f64(),
+            });
+        }
     }
-    Ok(out)
+    for (i, pair) in scaling.windows(2).enumerate() {
+        if let [a, b] = pair {
+            if a.point >= b.point {
+                return Err(Error::UnsortedScalingPoints {
+                    dim,
+                    index: (i + 1) as u16,
+                });
+            }
+        }
+    }
+    Ok(())
 }
 
 /// Value of the (linear) scaling function at `x`, as FIVEGScFunc defines it for sorted points.
@@ -109,6 +157,44 @@ impl<S: Scalar, const P: usize> Universe<S, P> {
     /// [`Error::InvalidUniverse`] for fewer than two or more than `P` points (or more than `u16`
     /// can index), [`Error::UnsortedScalingPoints`] or [`Error::InvalidSlope`] for bad scaling points.
     pub fn generate(n: usize, step: S, scaling: &[ScalingPoint<S>], dim: u8) -> Result<Self> {
+        let mut universe = Self {
+            points: Vec::new(),
+            ve: Vec::new(),
+            resolution: S::ZERO,
+        };
+        universe.regenerate(n, step, scaling, dim)?;
+        Ok(universe)
+    }
+
+    /// `Universe::generate(2, 1, &[], k)`, written without the arithmetic: the points ±½, the
+    /// vague environment 0 and 1. (With `P < 2` no universe fits; this one then has fewer points.)
+    pub(crate) fn two_points() -> Self {
+        let mut points = Vec::new();
+        let mut ve = Vec::new();
+        for (x, v) in [(-0.5, 0.0), (0.5, 1.0)] {
+            let _ = points.push(S::from_f64(x));
+            let _ = ve.push(S::from_f64(v));
+        }
+        Self {
+            points,
+            ve,
+            resolution: S::ONE,
+        }
+    }
+
+    /// The universe of [`Universe::generate`], built into `self`: a universe is two vectors of
+    /// capacity `P` (16 KiB at the host's 1024 points), and every move of a new one copies all of
+    /// it, however few points it has. On error, `self` is unchanged.
+    ///
+    /// # Errors
+    /// As [`Universe::generate`].
+    pub fn regenerate(
+        &mut self,
+        n: usize,
+        step: S,
+        scaling: &[ScalingPoint<S>],
+        dim: u8,
+    ) -> Result<()> {
         if n < 2 || n > usize::from(u16::MAX) {
             return Err(Error::InvalidUniverse {
                 dim,
@@ -116,50 +202,15 @@ impl<S: Scalar, const P: usize> Universe<S, P> {
                 capacity: P as u32,
             });
         }
-        let points: Vec<S, P> = generate_points(n, step, dim)?;
-        Self::from_points(points, scaling, dim)
-    }
-
-    fn from_points(points: Vec<S, P>, scaling: &[ScalingPoint<S>], dim: u8) -> Result<Self> {
-        for (i, sp) in scaling.iter().enumerate() {
-            for slope in [sp.left, sp.right] {
-                if !slope.is_finite() || slope <= S::ZERO {
-                    return Err(Error::InvalidSlope {
-                        dim,
-                        index: i as u16,
-                        value: slope.to_f64(),
-                    });
-                }
-            }
-            if !sp.point.is_finite() {
-                return Err(Error::NotFinite {
-                    dim,
-                    value: sp.point.to_f64(),
-                });
-            }
-        }
-        for (i, pair) in scaling.windows(2).enumerate() {
-            if let [a, b] = pair {
-                if a.point >= b.point {
-                    return Err(Error::UnsortedScalingPoints {
-                        dim,
-                        index: (i + 1) as u16,
-                    });
-                }
-            }
-        }
-        let n = points.len();
-        let (first, last) = match (points.first(), points.last()) {
+        check_points::<S, P>(n, step, dim)?;
+        check_scaling(scaling, dim)?;
+        // Nothing fails from here on, so `self` is only rewritten once all is checked.
+        let _ = fill_points(&mut self.points, n, step, dim);
+        let (first, last) = match (self.points.first(), self.points.last()) {
             (Some(&f), Some(&l)) => (f, l),
-            _ => {
-                return Err(Error::InvalidUniverse {
-                    dim,
-                    points: 0,
-                    capacity: P as u32,
-                })
-            }
+            _ => (S::ZERO, S::ZERO),
         };
-        let resolution = (last - first) / S::from_f64((n - 1) as f64);
+        self.resolution = (last - first) / S::from_f64((n - 1) as f64);
         let scale = |j: usize, x: S| {
             if scaling.is_empty() {
                 S::ONE
@@ -167,29 +218,21 @@ impl<S: Scalar, const P: usize> Universe<S, P> {
                 scaling_at(scaling, x, j + 1 == n)
             }
         };
-        let mut ve: Vec<S, P> = Vec::new();
+        self.ve.clear();
         let mut acc = S::ZERO;
         let half = S::from_f64(0.5);
         let mut prev_x = first;
         let mut prev_scale = scale(0, first);
-        let overflow = Error::InvalidUniverse {
-            dim,
-            points: n as u32,
-            capacity: P as u32,
-        };
-        ve.push(acc).map_err(|_| overflow)?;
-        for (j, &x) in points.iter().enumerate().skip(1) {
+        // As many values as points, at most `P`: the pushes cannot fail.
+        let _ = self.ve.push(acc);
+        for (j, &x) in self.points.iter().enumerate().skip(1) {
             let s = scale(j, x);
             acc = acc + ((x - prev_x) * (prev_scale + s)) * half;
-            ve.push(acc).map_err(|_| overflow)?;
+            let _ = self.ve.push(acc);
             prev_x = x;
             prev_scale = s;
         }
-        Ok(Self {
-            points,
-            ve,
-            resolution,
-        })
+        Ok(())
     }
 
     /// Number of points.
@@ -325,6 +368,60 @@ pub fn frirl_action_scaling<S: Scalar, const P: usize>(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The bits of a universe: points, vague environment, resolution.
+    fn bits<const P: usize>(u: &Universe<f64, P>) -> (Vec<u64, P>, Vec<u64, P>, u64) {
+        (
+            u.points().iter().map(|x| x.to_bits()).collect(),
+            u.ve().iter().map(|x| x.to_bits()).collect(),
+            u.resolution().to_bits(),
+        )
+    }
+
+    #[test]
+    fn regenerate_builds_what_generate_builds_and_errors_change_nothing() {
+        let scaling = flat(&[-1.0, 0.0, 1.5], 2.5);
+        let mut u = Universe::<f64, 64>::generate(5, 1.0, &[], 0).unwrap();
+        u.regenerate(41, 0.1, &scaling, 0).unwrap();
+        let fresh = Universe::<f64, 64>::generate(41, 0.1, &scaling, 0).unwrap();
+        assert_eq!(bits(&u), bits(&fresh));
+        // Fewer points than before: nothing of the longer universe is left over.
+        u.regenerate(3, 0.5, &[], 0).unwrap();
+        assert_eq!(
+            bits(&u),
+            bits(&Universe::<f64, 64>::generate(3, 0.5, &[], 0).unwrap())
+        );
+        let before = bits(&u);
+        let unsorted = flat(&[1.0, 0.0], 1.0);
+        let bad_slope = flat(&[0.0], -1.0);
+        for (n, step, sp) in [
+            (1, 0.1, &[][..]),
+            (65, 0.1, &[][..]),
+            (41, 0.0, &[][..]),
+            (41, f64::NAN, &[][..]),
+            (41, 1e-310, &[][..]),
+            (41, 0.1, &unsorted[..]),
+            (41, 0.1, &bad_slope[..]),
+        ] {
+            let e = u.regenerate(n, step, sp, 2);
+            let direct = Universe::<f64, 64>::generate(n, step, sp, 2);
+            assert!(e.is_err(), "{n} {step}");
+            assert_eq!(
+                e.err(),
+                direct.err(),
+                "{n} {step}: the same error as generate"
+            );
+            assert_eq!(bits(&u), before, "{n} {step}: unchanged");
+        }
+    }
+
+    #[test]
+    fn two_points_is_the_two_point_generated_universe() {
+        assert_eq!(
+            bits(&Universe::<f64, 8>::two_points()),
+            bits(&Universe::<f64, 8>::generate(2, 1.0, &[], 0).unwrap())
+        );
+    }
 
     fn flat(points: &[f64], slope: f64) -> heapless::Vec<ScalingPoint<f64>, 64> {
         points

@@ -39,40 +39,30 @@ fn scaling_points(
 /// # Errors
 /// [`HostError::Config`] naming the key whose value the core refused.
 pub fn space<const D: usize>(p: &Profile) -> Result<Space<f64, D, UNIVERSE_CAPACITY>, HostError> {
-    let mut universes: Vec<U> = Vec::with_capacity(D);
-    for (k, dim) in p.state.iter().enumerate() {
-        let grid = p.grid(k);
-        let sp = scaling_points(&dim.scaling, || {
-            grid.iter()
-                .map(|&g| ScalingPoint {
-                    point: g,
-                    left: dim.steepness,
-                    right: dim.steepness,
-                })
-                .collect()
-        });
-        let u = U::generate(dim.universe_points, dim.universe_step, &sp, k as u8)
-            .map_err(|e| p.invalid(&format!("state[{k}].universe_points"), e.to_string()))?;
-        universes.push(u);
-    }
+    let mut space = Space::placeholder();
+    build_space(p, &mut space)?;
+    Ok(space)
+}
+
+/// [`space`], built into `space` where it is: a host space holds `D + 2` vectors of the universe
+/// capacity (67 KiB for the mountain car), and each move of a new one copies all of it.
+///
+/// # Errors
+/// As [`space`]; `space` is then the placeholder.
+pub fn build_space<const D: usize>(
+    p: &Profile,
+    space: &mut Space<f64, D, UNIVERSE_CAPACITY>,
+) -> Result<(), HostError> {
     let actions = p.actions();
-    let sp = match &p.action.scaling {
+    let action_scaling = match &p.action.scaling {
         Some(_) => scaling_points(&p.action.scaling, Vec::new),
         None => frirl_action_scaling::<f64, UNIVERSE_CAPACITY>(actions.len())
             .map_err(|e| p.invalid("action.values", e.to_string()))?
             .to_vec(),
     };
-    let au = U::generate(
-        p.action.universe_points,
-        p.action.universe_step,
-        &sp,
-        (D - 1) as u8,
-    )
-    .map_err(|e| p.invalid("action.universe_points", e.to_string()))?;
-    universes.push(au);
-    let universes: [U; D] = universes
-        .try_into()
-        .map_err(|_| p.invalid("state", format!("the host was asked for {D} antecedents")))?;
+    if p.state.len() + 1 != D {
+        return Err(p.invalid("state", format!("the host was asked for {D} antecedents")));
+    }
     let shepard = Shepard {
         power: p.learning.shepard_power.unwrap_or(D as u32),
         mode: match p.learning.power {
@@ -80,7 +70,57 @@ pub fn space<const D: usize>(p: &Profile) -> Result<Space<f64, D, UNIVERSE_CAPAC
             PowerKind::Exact => PowerMode::Exact,
         },
     };
-    Space::new(universes, &actions, shepard).map_err(|e| p.invalid("action.values", e.to_string()))
+    // The universe whose building failed, to name its key in the error.
+    let mut failed = None;
+    let built = space.rebuild(
+        |k, u| {
+            let r = build_universe(p, k, u, &action_scaling);
+            if r.is_err() {
+                failed = Some(k);
+            }
+            r
+        },
+        &actions,
+        shepard,
+    );
+    built.map_err(|e| {
+        let key = match failed {
+            Some(k) if k < p.state.len() => format!("state[{k}].universe_points"),
+            Some(_) => "action.universe_points".into(),
+            None => "action.values".into(),
+        };
+        p.invalid(&key, e.to_string())
+    })
+}
+
+/// Builds universe `k` of a profile (the state dimensions, then the action) into `u`.
+fn build_universe(
+    p: &Profile,
+    k: usize,
+    u: &mut U,
+    action_scaling: &[ScalingPoint<f64>],
+) -> friq_core::Result<()> {
+    match p.state.get(k) {
+        Some(dim) => {
+            let grid = p.grid(k);
+            let sp = scaling_points(&dim.scaling, || {
+                grid.iter()
+                    .map(|&g| ScalingPoint {
+                        point: g,
+                        left: dim.steepness,
+                        right: dim.steepness,
+                    })
+                    .collect()
+            });
+            u.regenerate(dim.universe_points, dim.universe_step, &sp, k as u8)
+        }
+        None => u.regenerate(
+            p.action.universe_points,
+            p.action.universe_step,
+            action_scaling,
+            k as u8,
+        ),
+    }
 }
 
 /// The learner of a profile.
@@ -177,20 +217,21 @@ pub fn agent<const D: usize>(
             ),
         ));
     }
-    let space = space::<D>(p)?;
     let learner = learner::<D>(p)?;
     // Written straight into the heap allocation: the rule base's unused capacity (about 2 MiB)
-    // is then never copied, zeroed or even touched, so it costs no page faults.
+    // is then never copied, zeroed or even touched, so it costs no page faults. The space too
+    // is built there, from a placeholder, rather than moved in.
     let mut agent = Box::write(
         Box::new_uninit(),
         HostAgent::<D> {
-            space,
+            space: Space::placeholder(),
             rules: RuleBase::default(),
             learner,
             policy: policy(p),
             cache: Default::default(),
         },
     );
+    build_space(p, &mut agent.space)?;
     for r in initial {
         agent
             .rules
