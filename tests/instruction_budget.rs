@@ -68,7 +68,7 @@ fn check(profile: &str, measured_millions: f64, budget_millions: f64) {
     ignore = "budgets are for release builds: run ci/test.sh"
 )]
 fn mountain_car_reference_run() {
-    check("reference", 18.96, 23.0);
+    check("reference", 17.31, 21.0);
 }
 
 #[test]
@@ -77,7 +77,7 @@ fn mountain_car_reference_run() {
     ignore = "budgets are for release builds: run ci/test.sh"
 )]
 fn acrobot_run() {
-    check("acrobot", 121.0, 145.0);
+    check("acrobot", 118.5, 142.0);
 }
 
 #[test]
@@ -86,5 +86,5 @@ fn acrobot_run() {
     ignore = "budgets are for release builds: run ci/test.sh"
 )]
 fn cart_pole_run() {
-    check("cartpole", 517.5, 620.0);
+    check("cartpole", 515.2, 618.0);
 }
