@@ -4,7 +4,7 @@
 //! An instruction count is not a time: for one binary it is the same on every run and every
 //! machine load, so it can guard in CI against gross regressions that no functional test sees.
 //! One such regression landed once: a helper that returned the greedy step's value vector by
-//! value made every step copy its 8 KiB of capacity, 7.7 times the instructions of the whole
+//! value made every step copy its 8 KiB of capacity, 7.8 times the instructions of the whole
 //! reference run, with every log and rule unchanged.
 //!
 //! Each budget is about 20 % above what was measured when it was set (release build, Rust 1.95,
