@@ -28,19 +28,15 @@ pub struct ScalingPoint<S> {
 /// [`Error::InvalidUniverse`] if `n` exceeds `P` or `step` is not finite and positive;
 /// [`Error::SubnormalStep`] for a positive step below [`Scalar::MIN_NORMAL`].
 pub fn generate_points<S: Scalar, const P: usize>(n: usize, step: S, dim: u8) -> Result<Vec<S, P>> {
+    check_points::<S, P>(n, step, dim)?;
     let mut out = Vec::new();
-    fill_points(&mut out, n, step, dim)?;
+    write_points(&mut out, n, step);
     Ok(out)
 }
 
-/// [`generate_points`] into `out`, which is cleared first; on error `out` is unchanged.
-fn fill_points<S: Scalar, const P: usize>(
-    out: &mut Vec<S, P>,
-    n: usize,
-    step: S,
-    dim: u8,
-) -> Result<()> {
-    check_points::<S, P>(n, step, dim)?;
+/// The points of [`generate_points`] into `out`, which is cleared first, for `n` and `step` that
+/// [`check_points`] accepted (a larger `n` than `P` is cut at `P`).
+fn write_points<S: Scalar, const P: usize>(out: &mut Vec<S, P>, n: usize, step: S) {
     out.clear();
     let from = -(S::from_f64((n - 1) as f64) * step) / S::from_f64(2.0);
     let half = n / 2;
@@ -52,10 +48,9 @@ fn fill_points<S: Scalar, const P: usize>(
             // because `n−1−i < i` here.
             -out.get(n - 1 - i).copied().unwrap_or(S::ZERO)
         };
-        // At most `P` points (checked above): the push cannot fail.
+        // At most `P` points (`check_points`): the push cannot fail.
         let _ = out.push(value);
     }
-    Ok(())
 }
 
 /// The errors of [`generate_points`].
@@ -205,7 +200,7 @@ impl<S: Scalar, const P: usize> Universe<S, P> {
         check_points::<S, P>(n, step, dim)?;
         check_scaling(scaling, dim)?;
         // Nothing fails from here on, so `self` is only rewritten once all is checked.
-        let _ = fill_points(&mut self.points, n, step, dim);
+        write_points(&mut self.points, n, step);
         let (first, last) = match (self.points.first(), self.points.last()) {
             (Some(&f), Some(&l)) => (f, l),
             _ => (S::ZERO, S::ZERO),
