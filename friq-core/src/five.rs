@@ -750,10 +750,9 @@ pub(crate) fn conclusion_cached_hit<
     if rules.is_empty() {
         return Err(Error::EmptyRuleBase);
     }
-    let exact = match exact {
-        Some(h) if rules.indices().get(h) == Some(&located.index) => Some(h),
-        _ => rules.exact(&located.index),
-    };
+    let exact = rules
+        .on_cell(exact, &located.index)
+        .or_else(|| rules.exact(&located.index));
     if let Some(h) = exact {
         let value = rules.q().get(h).copied().unwrap_or(S::ZERO);
         return Ok(Conclusion {

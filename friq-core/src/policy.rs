@@ -167,7 +167,10 @@ pub(crate) fn choose_remembering<
                 action,
                 value: c.value,
                 explored: true,
-                hit: cell_hit(rules, &full, c.hit),
+                // A conclusion's hit can also be a rule elsewhere whose weight overflowed (see
+                // `five::conclusion`); only a rule of this cell is its exact hit, and then its
+                // first, since `RuleBase::exact` would have found it first.
+                hit: rules.on_cell(c.hit, &full.index),
             });
         }
     }
@@ -179,7 +182,8 @@ pub(crate) fn choose_remembering<
                 action: h.action,
                 value: c.value,
                 explored: false,
-                hit: cell_hit(rules, &full, c.hit),
+                // Only a rule of this cell (see the exploration step above).
+                hit: rules.on_cell(c.hit, &full.index),
             });
         }
     }
@@ -190,17 +194,6 @@ pub(crate) fn choose_remembering<
         explored: false,
         hit,
     })
-}
-
-/// The exact hit of a conclusion's cell. A conclusion's hit can also be a rule elsewhere whose
-/// weight overflowed (see [`crate::five::conclusion`]); that one is no rule of this cell, and
-/// [`RuleBase::exact`] would have found a rule of this cell first.
-fn cell_hit<S: Scalar, const D: usize, const N: usize>(
-    rules: &RuleBase<S, D, N>,
-    located: &Located<S, D>,
-    hit: Option<usize>,
-) -> Option<usize> {
-    hit.filter(|&h| rules.indices().get(h) == Some(&located.index))
 }
 
 /// `state` with its action slot set to action `action`'s universe point.

@@ -305,6 +305,13 @@ impl<S: Scalar, const D: usize, const N: usize> RuleBase<S, D, N> {
         self.cells.find(&self.index, index)
     }
 
+    /// `rule`, if it is a rule on exactly these universe indices: a hit found earlier, checked
+    /// against its cell before it is trusted.
+    #[inline]
+    pub(crate) fn on_cell(&self, rule: Option<usize>, index: &[u16; D]) -> Option<usize> {
+        rule.filter(|&r| self.index.get(r) == Some(index))
+    }
+
     /// Rule `i`, if it exists.
     pub fn rule(&self, i: usize) -> Option<Rule<S, D>> {
         Some(Rule {

@@ -4,8 +4,7 @@
 
 use crate::env::{Environment, Quantizer};
 use crate::error::{Error, Result};
-use crate::five::GreedyMemo;
-use crate::five::{NoCache, WeightCache};
+use crate::five::{GreedyMemo, NoCache, WeightCache};
 use crate::learner::{Learner, Update};
 use crate::policy::{choose_remembering, with_action, Policy};
 use crate::rulebase::RuleBase;
