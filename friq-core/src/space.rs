@@ -233,8 +233,7 @@ impl<S: Scalar, const D: usize, const P: usize> Space<S, D, P> {
             .zip(index.iter_mut().zip(ve.iter_mut()))
             .enumerate()
         {
-            *i = u.index(v, k as u8)?;
-            *e = u.ve_at(*i);
+            (*i, *e) = u.locate(v, k as u8)?;
         }
         Ok(Located { index, ve })
     }
@@ -262,8 +261,7 @@ impl<S: Scalar, const D: usize, const P: usize> Space<S, D, P> {
             .zip(index.iter_mut().zip(ve.iter_mut()))
             .enumerate()
         {
-            *i = u.index(v, k as u8)?;
-            *e = u.ve_at(*i);
+            (*i, *e) = u.locate(v, k as u8)?;
         }
         Ok(Located { index, ve })
     }
@@ -301,8 +299,7 @@ impl<S: Scalar, const D: usize, const P: usize> Space<S, D, P> {
                 *i = known.index.get(k).copied().unwrap_or(0);
                 *e = known.ve.get(k).copied().unwrap_or(S::ZERO);
             } else {
-                *i = u.index(v, k as u8)?;
-                *e = u.ve_at(*i);
+                (*i, *e) = u.locate(v, k as u8)?;
             }
         }
         Ok(located)

@@ -313,6 +313,17 @@ impl<S: Scalar, const P: usize> Universe<S, P> {
         Ok(chosen as u16)
     }
 
+    /// [`Universe::index`] of `x` and the VE value there: where a value sits in the vague
+    /// environment.
+    ///
+    /// # Errors
+    /// As [`Universe::index`].
+    #[inline]
+    pub(crate) fn locate(&self, x: S, dim: u8) -> Result<(u16, S)> {
+        let i = self.index(x, dim)?;
+        Ok((i, self.ve_at(i)))
+    }
+
     /// Scaled distance `|VE(idx(p)) − VE(idx(q))|` of two values of this dimension.
     ///
     /// # Errors
