@@ -2,9 +2,11 @@
 //! exact hits and the greedy action (paper eq. (2), (3), (7); spec §4.6–4.9).
 //!
 //! Every sum runs in the reference's order (dimensions in order from zero; rules in rule order),
-//! so the `f64` results are bit-identical to FRIRL-C's. The loops are split in two phases per
-//! block of rules: the weights (squares, square roots, powers and divisions, independent per
-//! rule, so the compiler vectorizes them), then the sequential sums.
+//! so the `f64` results are bit-identical to FRIRL-C's. Each loop separates the work that is
+//! independent per rule (squares, square roots, powers and divisions, which the compiler
+//! vectorizes) from the sequential sums: on hosts in chunks of eight rules, so that the processor
+//! overlaps one chunk's chain of additions with the next chunk's divisions; on 32-bit Arm in two
+//! phases per block of 64 rules, which suits an in-order core without SIMD.
 
 use crate::error::{Error, Result};
 use crate::rulebase::{cell_key, RuleBase};
@@ -12,8 +14,25 @@ use crate::scalar::Scalar;
 use crate::space::{Located, PowerMode, Space};
 use heapless::Vec;
 
-/// Rules per block of the two-phase loops.
+/// Rules per block of the two-phase loops: the Shepard loops where [`FUSED_CHUNKS`] is off,
+/// [`weights`], and the search for the first non-finite weight.
 const BLOCK: usize = 64;
+
+/// Rules per chunk of the Shepard loops. The weights of a chunk are independent and vectorize;
+/// the sums after them are a chain of dependent additions in rule order. In one loop the
+/// processor overlaps the chain of one chunk with the square roots and divisions of the next,
+/// which two phases per block of 64 rules kept apart: conclusions at 4096 rules ran at 1.5 to
+/// 1.8 times the throughput in f64 and 1.2 times in f32 (criterion, side by side). Eight is a
+/// multiple of every [`Scalar::SUM_LANES`], so a chunk's terms go to the partial sums in the
+/// same order as rule by rule.
+const CHUNK: usize = 8;
+
+/// Whether the Shepard loops run in chunks of [`CHUNK`] (fused) rather than in two phases per
+/// block of [`BLOCK`]. The fused loops pay off where the compiler has vector registers and the
+/// processor runs out of order; on a Cortex-M4F (no SIMD, in order) they made an interpolated
+/// f32 decision cost 20,233 instructions instead of 14,145, so 32-bit Arm keeps the blocks. Both
+/// give the same bits (a unit test compares them).
+const FUSED_CHUNKS: bool = !cfg!(target_arch = "arm");
 
 /// Pending actions per pass over the rules of the direct greedy step.
 const PENDING_GROUP: usize = 4;
@@ -264,6 +283,63 @@ fn block_weights<S: Scalar, const D: usize, const P: usize>(
     }
 }
 
+/// The squared distance of rule `r` to `query` over the first `dims` antecedents, summed in
+/// dimension order from zero (as [`block_sum_of_squares`] and [`chunk_sum_of_squares`]).
+#[inline(always)]
+fn rule_sum_of_squares<S: Scalar, const D: usize>(
+    columns: &[&[S]; D],
+    query: &[S; D],
+    dims: usize,
+    r: usize,
+) -> S {
+    let mut s = S::ZERO;
+    for (column, &q) in columns.iter().zip(query.iter()).take(dims) {
+        let d = column.get(r).copied().unwrap_or(S::ZERO) - q;
+        s = s + d * d;
+    }
+    s
+}
+
+/// The squared distances of rules `start .. start + CHUNK` to `query` over the first `dims`
+/// antecedents, summed in dimension order from zero; `None` past the last whole chunk.
+#[inline(always)]
+fn chunk_sum_of_squares<S: Scalar, const D: usize>(
+    columns: &[&[S]; D],
+    query: &[S; D],
+    dims: usize,
+    start: usize,
+) -> Option<[S; CHUNK]> {
+    let mut s = [S::ZERO; CHUNK];
+    for (column, &q) in columns.iter().zip(query.iter()).take(dims) {
+        let column = column.get(start..start + CHUNK)?;
+        for (x, &v) in s.iter_mut().zip(column) {
+            let d = v - q;
+            *x = *x + d * d;
+        }
+    }
+    Some(s)
+}
+
+/// The first of rules `0..n` whose weight at `query` is not finite (see [`shepard`]).
+fn first_non_finite<S: Scalar, const D: usize, const P: usize>(
+    space: &Space<S, D, P>,
+    columns: &[&[S]; D],
+    query: &[S; D],
+    n: usize,
+) -> Option<usize> {
+    let mut block = [S::ZERO; BLOCK];
+    let mut start = 0;
+    while start < n {
+        let len = (n - start).min(BLOCK);
+        let w = block.get_mut(..len)?;
+        if let Some(r) = block_weights(space, columns, query, start, w) {
+            return Some(r);
+        }
+        start += len;
+    }
+    None
+}
+
 /// Shepard interpolation over all rules: `Σ w_r q_r / Σ w_r` with `w_r = 1 / d_r^λ`.
 ///
 /// Callers have ruled out an exact hit via the cell index; a weight can still be infinite (or
@@ -281,6 +357,66 @@ fn shepard<S: Scalar, const D: usize, const N: usize, const P: usize>(
     if S::RELATIVE_WEIGHTS {
         return crate::relative::shepard(space, rules, query_ve);
     }
+    if FUSED_CHUNKS {
+        shepard_fused(space, rules, query_ve)
+    } else {
+        shepard_blocked(space, rules, query_ve)
+    }
+}
+
+/// [`shepard`] in chunks of [`CHUNK`] rules, each chunk's weights then its terms.
+#[inline(always)]
+fn shepard_fused<S: Scalar, const D: usize, const N: usize, const P: usize>(
+    space: &Space<S, D, P>,
+    rules: &RuleBase<S, D, N>,
+    query_ve: &[S; D],
+) -> Conclusion<S> {
+    let columns = rules.ve_columns();
+    let q = rules.q();
+    let n = rules.len();
+    let mut num = LaneSum::default();
+    let mut den = LaneSum::default();
+    let mut zero = false;
+    with_weight!(space.shepard(), |weight| {
+        let mut start = 0;
+        while let (Some(ss), Some(qs)) = (
+            chunk_sum_of_squares(&columns, query_ve, D, start),
+            q.get(start..start + CHUNK),
+        ) {
+            let w = ss.map(|x| weight(x.sqrt()));
+            zero |= w.iter().any(|x| !x.is_finite());
+            LaneSum::add_weighted(&mut num, &mut den, start, &w, qs);
+            start += CHUNK;
+        }
+        for (r, &qr) in q.iter().enumerate().take(n).skip(start) {
+            let w = weight(rule_sum_of_squares(&columns, query_ve, D, r).sqrt());
+            zero |= !w.is_finite();
+            num.add(r, w * qr);
+            den.add(r, w);
+        }
+    });
+    if zero {
+        if let Some(r) = first_non_finite(space, &columns, query_ve, n) {
+            return Conclusion {
+                value: q.get(r).copied().unwrap_or(S::ZERO),
+                hit: Some(r),
+            };
+        }
+    }
+    Conclusion {
+        value: num.total() / den.total(),
+        hit: None,
+    }
+}
+
+/// [`shepard`] in two phases per block of [`BLOCK`] rules: all the block's weights, then all its
+/// terms.
+#[inline(always)]
+fn shepard_blocked<S: Scalar, const D: usize, const N: usize, const P: usize>(
+    space: &Space<S, D, P>,
+    rules: &RuleBase<S, D, N>,
+    query_ve: &[S; D],
+) -> Conclusion<S> {
     let columns = rules.ve_columns();
     let q = rules.q();
     let n = rules.len();
@@ -380,6 +516,8 @@ pub fn weights<S: Scalar, const D: usize, const N: usize, const P: usize>(
     let columns = rules.ve_columns();
     let mut sum = LaneSum::default();
     let mut start = 0;
+    // Two phases per block here: the one chain (`Σ w`) is short, and a fused loop measured
+    // slower in f32 (0.9 of the throughput at 4096 rules, criterion, side by side).
     for w in out.chunks_mut(BLOCK) {
         if let Some(r) = block_weights(space, &columns, &located.ve, start, w) {
             // See `shepard`: a non-finite weight (zero or underflowed distance) is a hit.
@@ -811,6 +949,103 @@ fn uncached_pending<S: Scalar, const D: usize, const N: usize, const P: usize>(
     pending: &[u16],
     out: &mut [S],
 ) {
+    let zero = if FUSED_CHUNKS {
+        pending_fused(space, rules, located, pending, out)
+    } else {
+        pending_blocked(space, rules, located, pending, out)
+    };
+    let action_slot = D - 1;
+    let action_ve = space.action_ves();
+    if zero {
+        // A non-finite weight (see `shepard`): one conclusion per pending action handles it.
+        for &a in pending {
+            let mut full = *located;
+            if let Some(v) = full.ve.get_mut(action_slot) {
+                *v = action_ve.get(usize::from(a)).copied().unwrap_or(S::ZERO);
+            }
+            if let Some(slot) = out.get_mut(usize::from(a)) {
+                *slot = shepard(space, rules, &full.ve).value;
+            }
+        }
+    }
+}
+
+/// [`uncached_pending`]'s sums in chunks of [`CHUNK`] rules; `true` if a weight was not finite
+/// (the values written are then meaningless).
+#[inline(always)]
+fn pending_fused<S: Scalar, const D: usize, const N: usize, const P: usize>(
+    space: &Space<S, D, P>,
+    rules: &RuleBase<S, D, N>,
+    located: &Located<S, D>,
+    pending: &[u16],
+    out: &mut [S],
+) -> bool {
+    let action_slot = D - 1;
+    let columns = rules.ve_columns();
+    let action_column = columns.get(action_slot).copied().unwrap_or(&[]);
+    let action_ve = space.action_ves();
+    let q = rules.q();
+    let n = rules.len();
+    let mut zero = false;
+    // Groups of a few actions, each one pass over the rules, keep the sums on the stack small
+    // whatever the size of the action set.
+    for group in pending.chunks(PENDING_GROUP) {
+        let mut num = [LaneSum::default(); PENDING_GROUP];
+        let mut den = [LaneSum::default(); PENDING_GROUP];
+        let mut va = [S::ZERO; PENDING_GROUP];
+        for (v, &a) in va.iter_mut().zip(group) {
+            *v = action_ve.get(usize::from(a)).copied().unwrap_or(S::ZERO);
+        }
+        let k = group.len();
+        with_weight!(space.shepard(), |weight| {
+            let mut start = 0;
+            while let (Some(ss), Some(qs), Some(ra)) = (
+                chunk_sum_of_squares(&columns, &located.ve, action_slot, start),
+                q.get(start..start + CHUNK),
+                action_column.get(start..start + CHUNK),
+            ) {
+                for ((acc_n, acc_d), &va) in num.iter_mut().zip(den.iter_mut()).zip(&va).take(k) {
+                    let mut w = [S::ZERO; CHUNK];
+                    for ((x, &s), &r) in w.iter_mut().zip(ss.iter()).zip(ra) {
+                        let da = va - r;
+                        *x = weight((s + da * da).sqrt());
+                    }
+                    zero |= w.iter().any(|x| !x.is_finite());
+                    LaneSum::add_weighted(acc_n, acc_d, start, &w, qs);
+                }
+                start += CHUNK;
+            }
+            for r in start..n {
+                let s = rule_sum_of_squares(&columns, &located.ve, action_slot, r);
+                let rule_action = action_column.get(r).copied().unwrap_or(S::ZERO);
+                let qr = q.get(r).copied().unwrap_or(S::ZERO);
+                for ((acc_n, acc_d), &va) in num.iter_mut().zip(den.iter_mut()).zip(&va).take(k) {
+                    let da = va - rule_action;
+                    let w = weight((s + da * da).sqrt());
+                    zero |= !w.is_finite();
+                    acc_n.add(r, w * qr);
+                    acc_d.add(r, w);
+                }
+            }
+        });
+        if zero {
+            break;
+        }
+        write_quotients(&num, &den, group, out);
+    }
+    zero
+}
+
+/// [`uncached_pending`]'s sums in two phases per block of [`BLOCK`] rules; `true` if a weight was
+/// not finite (the values written are then meaningless).
+#[inline(always)]
+fn pending_blocked<S: Scalar, const D: usize, const N: usize, const P: usize>(
+    space: &Space<S, D, P>,
+    rules: &RuleBase<S, D, N>,
+    located: &Located<S, D>,
+    pending: &[u16],
+    out: &mut [S],
+) -> bool {
     let action_slot = D - 1;
     let columns = rules.ve_columns();
     let action_column = columns.get(action_slot).copied().unwrap_or(&[]);
@@ -855,22 +1090,22 @@ fn uncached_pending<S: Scalar, const D: usize, const N: usize, const P: usize>(
             }
             start += len;
         }
-        for ((acc_n, acc_d), &a) in num.iter().zip(den.iter()).zip(group) {
-            if let Some(o) = out.get_mut(usize::from(a)) {
-                *o = acc_n.total() / acc_d.total();
-            }
-        }
+        write_quotients(&num, &den, group, out);
     }
-    if zero {
-        // A non-finite weight (see `shepard`): one conclusion per pending action handles it.
-        for &a in pending {
-            let mut full = *located;
-            if let Some(v) = full.ve.get_mut(action_slot) {
-                *v = action_ve.get(usize::from(a)).copied().unwrap_or(S::ZERO);
-            }
-            if let Some(slot) = out.get_mut(usize::from(a)) {
-                *slot = shepard(space, rules, &full.ve).value;
-            }
+    zero
+}
+
+/// `out[a] = num[i] / den[i]` for the `i`-th action `a` of `group`.
+#[inline(always)]
+fn write_quotients<S: Scalar>(
+    num: &[LaneSum<S>],
+    den: &[LaneSum<S>],
+    group: &[u16],
+    out: &mut [S],
+) {
+    for ((acc_n, acc_d), &a) in num.iter().zip(den.iter()).zip(group) {
+        if let Some(o) = out.get_mut(usize::from(a)) {
+            *o = acc_n.total() / acc_d.total();
         }
     }
 }
@@ -1206,6 +1441,85 @@ mod tests {
             }
         }
         assert!(rules.len() > 100);
+    }
+
+    /// The fused loops (chunks of `CHUNK` rules, the host's) and the blocked ones (blocks of
+    /// `BLOCK`, the Cortex-M4F's) give the same bits for every rule count, in whole and partial
+    /// chunks and blocks, for every power, and find the same first non-finite weight when the
+    /// query sits on a rule's point.
+    fn fused_and_blocked_agree<S: Scalar>() {
+        let u = || Universe::<S, 64>::generate(33, S::from_f64(0.0625), &[], 0).unwrap();
+        let actions = [S::from_f64(-1.0), S::ZERO, S::ONE];
+        let shepards = [(3, PowerMode::Multiplied), (2, PowerMode::Multiplied)]
+            .into_iter()
+            .chain([(5, PowerMode::Multiplied), (4, PowerMode::Multiplied)])
+            .chain([(3, PowerMode::Exact)]);
+        for (power, mode) in shepards {
+            let space: Space<S, 3, 64> =
+                Space::new([u(), u(), u()], &actions, Shepard { power, mode }).unwrap();
+            let mut rules: RuleBase<S, 3, 256> = RuleBase::default();
+            let mut state = 0x2545_f491_4f6c_dd1du64;
+            let mut next = move || {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                state
+            };
+            let at = |i: u64| S::from_f64(-1.0 + 0.0625 * (i % 33) as f64);
+            let bits = |x: S| x.to_f64().to_bits();
+            for n in 1..=140u64 {
+                let rule = Rule {
+                    antecedents: [at(next()), at(next()), actions[next() as usize % 3]],
+                    q: S::from_f64((next() % 2000) as f64 - 1000.0),
+                    provenance: Provenance::Learned,
+                };
+                rules.push(&space, rule).unwrap();
+                // Odd points are never a rule's; every seventh query sits on the last rule.
+                let last = rules.rule(rules.len() - 1).unwrap().antecedents;
+                let x = if n % 7 == 0 {
+                    last
+                } else {
+                    let odd = |v: u64| at(2 * (v % 16) + 1);
+                    [odd(next()), odd(next()), actions[next() as usize % 3]]
+                };
+                let located = space.locate(&x).unwrap();
+                let fused = shepard_fused(&space, &rules, &located.ve);
+                let blocked = shepard_blocked(&space, &rules, &located.ve);
+                let what = (power, n, x.map(|v| v.to_f64()));
+                assert_eq!(fused.hit, blocked.hit, "{what:?}");
+                assert_eq!(bits(fused.value), bits(blocked.value), "{what:?}");
+                let (mut vf, mut vb) = ([S::ZERO; 3], [S::ZERO; 3]);
+                let pending = [0u16, 1, 2];
+                let zf = pending_fused(&space, &rules, &located, &pending, &mut vf);
+                let zb = pending_blocked(&space, &rules, &located, &pending, &mut vb);
+                assert_eq!(zf, zb, "{what:?}");
+                if !zf {
+                    assert_eq!(vf.map(bits), vb.map(bits), "{what:?}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn fused_and_blocked_loops_agree_f64() {
+        fused_and_blocked_agree::<f64>();
+    }
+
+    #[test]
+    fn fused_and_blocked_loops_agree_f32() {
+        fused_and_blocked_agree::<f32>();
+    }
+
+    #[cfg(feature = "fixed")]
+    #[test]
+    fn fused_and_blocked_loops_agree_fixed_point() {
+        fused_and_blocked_agree::<crate::fixed_point::Fx32>();
+    }
+
+    #[cfg(feature = "fast-math")]
+    #[test]
+    fn fused_and_blocked_loops_agree_split_sums() {
+        fused_and_blocked_agree::<crate::fast_math::FastF32>();
     }
 
     /// The greedy memo, kept across evaluations at a few repeating cells while consequents
