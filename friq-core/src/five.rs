@@ -1224,11 +1224,19 @@ pub(crate) fn best_action_hit<
     memo: &mut GreedyMemo<D>,
 ) -> Result<(Greedy<S>, Option<usize>)> {
     let n_actions = space.actions().len();
-    // Pushed here rather than by a helper: see `best_action_located`.
-    let mut values: Vec<S, P> = Vec::new();
-    for _ in 0..n_actions {
-        let _ = values.push(S::ZERO);
-    }
+    // Up to `MEMO_ACTIONS` actions the values live in a small array; more are pushed here
+    // rather than by a helper (see `best_action_located`).
+    let mut small = [S::ZERO; MEMO_ACTIONS];
+    let mut large: Vec<S, P> = Vec::new();
+    let values: &mut [S] = match small.get_mut(..n_actions) {
+        Some(v) => v,
+        None => {
+            for _ in 0..n_actions {
+                let _ = large.push(S::ZERO);
+            }
+            &mut large
+        }
+    };
     let mut cell = state.index;
     if let Some(i) = cell.last_mut() {
         *i = 0;
@@ -1241,21 +1249,13 @@ pub(crate) fn best_action_hit<
         && !rules.is_empty();
     let grown = memo.rules != rules.len();
     if same_cell && (!grown || hits.iter().all(|&h| h != 0)) {
-        if let Some(done) = values_from_memo(rules, memo, grown, &mut values, cache) {
+        if let Some(done) = values_from_memo(rules, memo, grown, values, cache) {
             return Ok(done);
         }
     }
     let mut hits = [0u32; MEMO_ACTIONS];
     let mut handle = None;
-    action_values_hits(
-        space,
-        rules,
-        state,
-        &mut values,
-        cache,
-        &mut hits,
-        &mut handle,
-    )?;
+    action_values_hits(space, rules, state, values, cache, &mut hits, &mut handle)?;
     *memo = GreedyMemo {
         valid: n_actions <= MEMO_ACTIONS,
         cell,
@@ -1265,7 +1265,7 @@ pub(crate) fn best_action_hit<
         hits,
         handle,
     };
-    let g = argmax(&values);
+    let g = argmax(values);
     Ok((g, hit_of(&hits, g.action)))
 }
 
