@@ -48,6 +48,20 @@ pub struct LearnerConfig<S> {
 }
 
 impl<S: Scalar> LearnerConfig<S> {
+    /// The configuration of [`Learner::placeholder`].
+    fn placeholder() -> Self {
+        Self {
+            alpha: S::ONE,
+            gamma: S::ZERO,
+            insert_above: S::ZERO,
+            insert_below: S::ZERO,
+            weight_threshold: S::ZERO,
+            exclude_newest: false,
+            mode: UpdateMode::Reference,
+            capacity: 0,
+        }
+    }
+
     /// Checks every parameter's range.
     ///
     /// # Errors
@@ -102,35 +116,51 @@ impl<S: Scalar, const P: usize> Grid<S, P> {
     /// [`Error::InvalidGrid`] for an empty, unsorted or duplicated grid or more than `P` values,
     /// [`Error::InvalidParameter`] for an epsilon that is not finite and positive.
     pub fn new(values: &[S], epsilon: S, dim: u8) -> Result<Self> {
+        let mut grid = Self::single_point();
+        grid.assign(values, epsilon, dim)?;
+        Ok(grid)
+    }
+
+    /// The grid `{0}` with epsilon 1 (empty if `P` is 0), for [`Grid::assign`] to overwrite.
+    fn single_point() -> Self {
+        let mut values = crate::rulebase::empty();
+        let _ = values.push(S::ZERO);
+        Self {
+            values,
+            epsilon: S::ONE,
+        }
+    }
+
+    /// Makes this grid the one [`Grid::new`] builds from the same arguments, in place: only
+    /// `values` and the lengths are written, nothing of the unused capacity.
+    ///
+    /// # Errors
+    /// As [`Grid::new`]; the grid is then unchanged.
+    pub fn assign(&mut self, values: &[S], epsilon: S, dim: u8) -> Result<()> {
         if !epsilon.is_finite() || epsilon <= S::ZERO {
             return Err(Error::InvalidParameter {
                 name: "grid step",
                 value: epsilon.to_f64(),
             });
         }
-        let mut out = Vec::new();
         if values.is_empty() {
             return Err(Error::InvalidGrid { dim, index: 0 });
         }
+        let mut prev: Option<S> = None;
         for (i, &v) in values.iter().enumerate() {
-            let bad = Error::InvalidGrid {
-                dim,
-                index: i as u16,
-            };
-            if !v.is_finite() {
-                return Err(bad);
+            if !v.is_finite() || prev.is_some_and(|p| p >= v) || i >= P {
+                return Err(Error::InvalidGrid {
+                    dim,
+                    index: i as u16,
+                });
             }
-            if let Some(&prev) = out.last() {
-                if prev >= v {
-                    return Err(bad);
-                }
-            }
-            out.push(v).map_err(|_| bad)?;
+            prev = Some(v);
         }
-        Ok(Self {
-            values: out,
-            epsilon,
-        })
+        self.values.clear();
+        // At most `P` values, checked above: this cannot fail.
+        let _ = self.values.extend_from_slice(values);
+        self.epsilon = epsilon;
+        Ok(())
     }
 
     /// The possible positions, ascending.
@@ -262,6 +292,60 @@ impl<S: Scalar, const D: usize, const P: usize> Learner<S, D, P> {
             newest_excluded: false,
             last_snap: [None; D],
         })
+    }
+
+    /// The smallest valid learner, to be [rebuilt](Learner::rebuild) in place: every grid `{0}`
+    /// with epsilon 1, α = 1, γ = 0, thresholds 0, [`UpdateMode::Reference`], capacity 0.
+    ///
+    /// Building it writes one value per grid and the lengths, nothing of their capacity, so it
+    /// can be built right where it is to stay (in a heap allocation, say) and rebuilt there,
+    /// where [`Learner::new`] takes grids built elsewhere and moves them in.
+    pub fn placeholder() -> Self {
+        Self {
+            config: LearnerConfig::placeholder(),
+            grids: core::array::from_fn(|_| Grid::single_point()),
+            newest_excluded: false,
+            last_snap: [None; D],
+        }
+    }
+
+    /// Rebuilds the learner in place with the grids that `grid(k, g)` builds into each `g`
+    /// (states first, the action last; [`Grid::assign`] does it without moving one), then
+    /// `config` as [`Learner::new`] takes it, and the state of a new learner.
+    ///
+    /// # Errors
+    /// The first error of `grid`, or as [`LearnerConfig::validate`]. On error the learner is the
+    /// [placeholder](Learner::placeholder), never a mixture of the old and the new.
+    pub fn rebuild(
+        &mut self,
+        config: LearnerConfig<S>,
+        mut grid: impl FnMut(usize, &mut Grid<S, P>) -> Result<()>,
+    ) -> Result<()> {
+        let built = self
+            .grids
+            .iter_mut()
+            .enumerate()
+            .try_for_each(|(k, g)| grid(k, g))
+            .and_then(|()| config.validate());
+        self.newest_excluded = false;
+        self.last_snap = [None; D];
+        match built {
+            Ok(()) => {
+                self.config = config;
+                Ok(())
+            }
+            Err(e) => {
+                // In place, not `*self = Self::placeholder()`: that temporary would put all the
+                // grids' capacity in this function's stack frame.
+                self.config = LearnerConfig::placeholder();
+                for g in &mut self.grids {
+                    g.values.clear();
+                    let _ = g.values.push(S::ZERO);
+                    g.epsilon = S::ONE;
+                }
+                Err(e)
+            }
+        }
     }
 
     /// The parameters.
@@ -514,5 +598,103 @@ impl<S: Scalar, const D: usize, const P: usize> Learner<S, D, P> {
             }
         }
         UpdateKind::Weighted { limit, updated }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    extern crate std;
+    use super::*;
+    use std::format;
+
+    type L = Learner<f64, 3, 16>;
+
+    fn config(alpha: f64) -> LearnerConfig<f64> {
+        LearnerConfig {
+            alpha,
+            gamma: 0.99,
+            insert_above: 1.0,
+            insert_below: -4.0,
+            weight_threshold: 0.0001,
+            exclude_newest: true,
+            mode: UpdateMode::Reference,
+            capacity: 64,
+        }
+    }
+
+    const GRIDS: [(&[f64], f64); 3] = [
+        (&[-1.5, -0.475, 0.345], 0.205),
+        (&[-0.07, 0.0, 0.07], 0.035),
+        (&[-1.0, 0.0, 1.0], 1.0),
+    ];
+
+    fn new_learner() -> L {
+        let grids = core::array::from_fn(|k| {
+            let (v, e) = GRIDS[k];
+            Grid::new(v, e, k as u8).unwrap()
+        });
+        L::new(config(0.5), grids).unwrap()
+    }
+
+    #[test]
+    fn rebuild_builds_what_new_builds() {
+        let mut l = L::placeholder();
+        l.rebuild(config(0.5), |k, g| {
+            let (v, e) = GRIDS[k];
+            g.assign(v, e, k as u8)
+        })
+        .unwrap();
+        assert_eq!(format!("{l:?}"), format!("{:?}", new_learner()));
+    }
+
+    #[test]
+    fn a_failed_rebuild_leaves_the_placeholder() {
+        let placeholder = format!("{:?}", L::placeholder());
+        // A grid fails after the first was rebuilt.
+        let mut l = new_learner();
+        let e = l.rebuild(config(0.5), |k, g| match k {
+            1 => g.assign(&[0.0, 0.0], 1.0, 1),
+            _ => g.assign(&[0.0, 1.0], 1.0, k as u8),
+        });
+        assert_eq!(e, Err(Error::InvalidGrid { dim: 1, index: 1 }));
+        assert_eq!(format!("{l:?}"), placeholder);
+        // The grids are fine, the configuration is not.
+        let mut l = new_learner();
+        let e = l.rebuild(config(1.5), |k, g| {
+            let (v, e) = GRIDS[k];
+            g.assign(v, e, k as u8)
+        });
+        assert_eq!(
+            e,
+            Err(Error::InvalidParameter {
+                name: "alpha",
+                value: 1.5
+            })
+        );
+        assert_eq!(format!("{l:?}"), placeholder);
+    }
+
+    #[test]
+    fn assign_refuses_what_new_refuses_and_keeps_the_grid() {
+        let too_many: [f64; 17] = core::array::from_fn(|i| i as f64);
+        let bad: [(&[f64], f64); 6] = [
+            (&[], 1.0),
+            (&[0.0, f64::NAN], 1.0),
+            (&[1.0, 0.0], 1.0),
+            (&[0.0, 1.0], 0.0),
+            (&[0.0, 1.0], f64::INFINITY),
+            (&too_many, 1.0),
+        ];
+        for (values, epsilon) in bad {
+            let mut g: Grid<f64, 16> = Grid::new(&[-1.0, 1.0], 0.5, 2).unwrap();
+            let before = g.clone();
+            let e = Grid::<f64, 16>::new(values, epsilon, 2).unwrap_err();
+            assert_eq!(g.assign(values, epsilon, 2), Err(e), "{values:?} {epsilon}");
+            assert_eq!(g, before);
+        }
+        assert_eq!(
+            Grid::<f64, 16>::new(&too_many, 1.0, 2),
+            Err(Error::InvalidGrid { dim: 2, index: 16 })
+        );
     }
 }

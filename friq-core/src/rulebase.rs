@@ -170,7 +170,7 @@ pub struct RuleBase<S, const D: usize, const N: usize> {
 /// writes with a `memset` over every buffer (about 1.2 MB for a host-sized rule base, each page a
 /// page fault). Building it through `array::from_fn` keeps the stores apart.
 #[inline(always)]
-fn empty<T, const N: usize>() -> Vec<T, N> {
+pub(crate) fn empty<T, const N: usize>() -> Vec<T, N> {
     let [v] = core::array::from_fn(|_| Vec::new());
     v
 }

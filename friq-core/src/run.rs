@@ -27,6 +27,29 @@ pub struct Agent<S, const D: usize, const N: usize, const P: usize, C = NoCache>
     pub policy: Policy,
     /// Memoised weights of the greedy action ([`NoCache`] keeps none).
     pub cache: C,
+    /// Working memory of [`construct`]; start with `Scratch::default()`.
+    pub scratch: Scratch<S, N>,
+}
+
+/// [`construct`]'s working memory: the consequents at the start of the current episode, which
+/// its convergence test compares with those at the end.
+///
+/// It lives in the agent, not in `construct`'s stack frame, because it has the rule base's
+/// capacity (128 KiB for 16384 f64 rules): a frame that large is probed page by page on every
+/// call, which costs a page fault per 4 KiB however few rules there are. In an agent on the heap,
+/// only the part in use is ever touched.
+#[derive(Clone, Debug)]
+pub struct Scratch<S, const N: usize> {
+    q: Vec<S, N>,
+}
+
+impl<S, const N: usize> Default for Scratch<S, N> {
+    /// Empty; building it writes only a length.
+    fn default() -> Self {
+        Self {
+            q: crate::rulebase::empty(),
+        }
+    }
 }
 
 /// One learning step, as seen by an [`Observer`].
@@ -284,10 +307,10 @@ where
         last: None,
     };
     let mut prev: Option<EpisodeResult> = None;
-    let mut before: Vec<S, N> = Vec::new();
     let tolerance = S::from_f64(config.stop.q_tolerance);
     for episode in 1..=config.max_episodes {
         let n_before = agent.rules.len();
+        let before = &mut agent.scratch.q;
         before.clear();
         // `before` has the rule base's capacity, so this cannot fail.
         let _ = before.extend_from_slice(agent.rules.q());
@@ -316,7 +339,7 @@ where
                 .rules
                 .q()
                 .iter()
-                .zip(before.iter())
+                .zip(agent.scratch.q.iter())
                 .all(|(&q, &b)| (q - b).abs() < tolerance);
         on_episode(&EpisodeReport {
             episode,

@@ -75,23 +75,31 @@ impl<S: Scalar, const D: usize, const P: usize> Space<S, D, P> {
     /// capacity, so it can be built right where it is to stay (in a heap allocation, say) and
     /// rebuilt there, where [`Space::new`] builds its universes elsewhere and moves them in.
     pub fn placeholder() -> Self {
-        let mut action_index = Vec::new();
-        let mut action_ve = Vec::new();
-        let mut actions = Vec::new();
-        // One element each: any `P` that can hold a universe (two points) holds them.
-        let _ = action_index.push(0);
-        let _ = action_ve.push(S::ZERO);
-        let _ = actions.push(S::from_f64(-0.5));
-        Self {
+        let mut space = Self {
             universes: core::array::from_fn(|_| Universe::two_points()),
-            actions,
-            action_index,
-            action_ve,
-            shepard: Shepard {
-                power: D as u32,
-                mode: PowerMode::Multiplied,
-            },
-        }
+            actions: Vec::new(),
+            action_index: Vec::new(),
+            action_ve: Vec::new(),
+            shepard: Self::PLACEHOLDER_SHEPARD,
+        };
+        space.placeholder_actions();
+        space
+    }
+
+    const PLACEHOLDER_SHEPARD: Shepard = Shepard {
+        power: D as u32,
+        mode: PowerMode::Multiplied,
+    };
+
+    /// The placeholder's one action −½, at index 0 of the two-point action universe.
+    fn placeholder_actions(&mut self) {
+        self.actions.clear();
+        self.action_index.clear();
+        self.action_ve.clear();
+        // One element each: any `P` that can hold a universe (two points) holds them.
+        let _ = self.action_index.push(0);
+        let _ = self.action_ve.push(S::ZERO);
+        let _ = self.actions.push(S::from_f64(-0.5));
     }
 
     /// Rebuilds the space in place with the universes that `universe(k, u)` builds into each
@@ -119,7 +127,11 @@ impl<S: Scalar, const D: usize, const P: usize> Space<S, D, P> {
                 Ok(())
             }
             Err(e) => {
-                *self = Self::placeholder();
+                // In place, not `*self = Self::placeholder()`: that temporary would put every
+                // universe's capacity in this function's stack frame.
+                self.universes.iter_mut().for_each(Universe::set_two_points);
+                self.placeholder_actions();
+                self.shepard = Self::PLACEHOLDER_SHEPARD;
                 Err(e)
             }
         }

@@ -164,17 +164,24 @@ impl<S: Scalar, const P: usize> Universe<S, P> {
     /// `Universe::generate(2, 1, &[], k)`, written without the arithmetic: the points ±½, the
     /// vague environment 0 and 1. (With `P < 2` no universe fits; this one then has fewer points.)
     pub(crate) fn two_points() -> Self {
-        let mut points = Vec::new();
-        let mut ve = Vec::new();
-        for (x, v) in [(-0.5, 0.0), (0.5, 1.0)] {
-            let _ = points.push(S::from_f64(x));
-            let _ = ve.push(S::from_f64(v));
-        }
-        Self {
-            points,
-            ve,
+        let mut u = Self {
+            points: Vec::new(),
+            ve: Vec::new(),
             resolution: S::ONE,
+        };
+        u.set_two_points();
+        u
+    }
+
+    /// Makes `self` [`Universe::two_points`] where it is.
+    pub(crate) fn set_two_points(&mut self) {
+        self.points.clear();
+        self.ve.clear();
+        for (x, v) in [(-0.5, 0.0), (0.5, 1.0)] {
+            let _ = self.points.push(S::from_f64(x));
+            let _ = self.ve.push(S::from_f64(v));
         }
+        self.resolution = S::ONE;
     }
 
     /// The universe of [`Universe::generate`], built into `self`: a universe is two vectors of
@@ -343,32 +350,44 @@ impl<S: Scalar, const P: usize> Universe<S, P> {
 pub fn frirl_action_scaling<S: Scalar, const P: usize>(
     n: usize,
 ) -> Result<Vec<ScalingPoint<S>, P>> {
-    let mut out = Vec::new();
-    if n == 0 || n > P {
+    if n > P {
         return Err(Error::InvalidActions { count: n as u32 });
     }
-    if n == 1 {
-        let _ = out.push(ScalingPoint {
-            point: S::ZERO,
-            left: S::ONE,
-            right: S::ONE,
-        });
-        return Ok(out);
+    Ok(frirl_action_scaling_points(n)?.collect())
+}
+
+/// [`frirl_action_scaling`]'s points one by one, for a collection of any size (a vector of
+/// capacity `P` is `P` points long wherever it is moved).
+///
+/// # Errors
+/// [`Error::InvalidActions`] if `n` is zero.
+pub fn frirl_action_scaling_points<S: Scalar>(
+    n: usize,
+) -> Result<impl ExactSizeIterator<Item = ScalingPoint<S>>> {
+    if n == 0 {
+        return Err(Error::InvalidActions { count: 0 });
     }
-    // For two actions this is 0, which `Universe::generate` rejects as a slope: FRIRL-C would
-    // silently make both actions indistinguishable.
-    let slope = S::from_f64(((n - 1) / 2) as f64);
-    let r = (S::ONE / S::from_f64((n - 1) as f64)) * S::from_f64(2.0);
-    for i in 0..n {
-        let point = S::from_f64(i as f64) * r - S::ONE;
-        out.push(ScalingPoint {
-            point,
-            left: slope,
-            right: slope,
-        })
-        .map_err(|_| Error::InvalidActions { count: n as u32 })?;
-    }
-    Ok(out)
+    let (slope, r) = if n == 1 {
+        (S::ONE, S::ZERO)
+    } else {
+        // For two actions this is 0, which `Universe::generate` rejects as a slope: FRIRL-C
+        // would silently make both actions indistinguishable.
+        let slope = S::from_f64(((n - 1) / 2) as f64);
+        (
+            slope,
+            (S::ONE / S::from_f64((n - 1) as f64)) * S::from_f64(2.0),
+        )
+    };
+    Ok((0..n).map(move |i| ScalingPoint {
+        // A single action sits at 0.
+        point: if n == 1 {
+            S::ZERO
+        } else {
+            S::from_f64(i as f64) * r - S::ONE
+        },
+        left: slope,
+        right: slope,
+    }))
 }
 
 #[cfg(test)]
@@ -543,5 +562,26 @@ mod tests {
         );
         let sp4: Vec<ScalingPoint<f64>, 32> = frirl_action_scaling(4).unwrap();
         assert_eq!(sp4[0].left, 1.0);
+        let one: Vec<ScalingPoint<f64>, 1> = frirl_action_scaling(1).unwrap();
+        assert_eq!(
+            one[..],
+            [ScalingPoint {
+                point: 0.0,
+                left: 1.0,
+                right: 1.0
+            }]
+        );
+    }
+
+    #[test]
+    fn action_scaling_refuses_no_actions_and_more_than_its_capacity() {
+        let none = Err(Error::InvalidActions { count: 0 });
+        assert_eq!(frirl_action_scaling::<f64, 4>(0), none);
+        assert!(frirl_action_scaling_points::<f64>(0).is_err());
+        assert_eq!(
+            frirl_action_scaling::<f64, 4>(5),
+            Err(Error::InvalidActions { count: 5 })
+        );
+        assert_eq!(frirl_action_scaling_points::<f64>(5).unwrap().len(), 5);
     }
 }

@@ -298,6 +298,7 @@ fn mountain_agent(
         learner,
         policy,
         cache: five::NoCache,
+        scratch: Default::default(),
     });
     for j in 0..8usize {
         let pick = |bit: usize, lo: f64, hi: f64| if (j >> bit) & 1 == 1 { hi } else { lo };

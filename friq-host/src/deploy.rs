@@ -16,8 +16,12 @@ use friq_core::model::{
 };
 use friq_core::rule::{Provenance, Rule};
 use friq_core::space::{PowerMode, Shepard};
-use friq_core::universe::{frirl_action_scaling, ScalingPoint};
+use friq_core::universe::ScalingPoint;
 use friq_core::{Scalar, ScalarKind};
+
+/// Re-exported: the export writes the scaling points exactly as [`crate::setup::space`] builds
+/// them.
+pub use crate::setup::{action_scaling, state_scaling};
 
 /// Rules a host-side controller holds. A controller is built on the stack before it is boxed
 /// (no `unsafe` to build it in place), so this stays well below the training capacity: about
@@ -76,45 +80,6 @@ impl ScalarType {
             ScalarType::I16f16 => "i16f16",
             ScalarType::I32f32 => "i32f32",
         }
-    }
-}
-
-/// The scaling points of state dimension `k` of a profile, exactly as [`crate::setup::space`]
-/// builds them (explicit `scaling`, or the grid points with the dimension's steepness).
-pub fn state_scaling(p: &Profile, k: usize) -> Vec<ScalingPoint<f64>> {
-    let dim = &p.state[k];
-    match &dim.scaling {
-        Some(list) => list
-            .iter()
-            .map(|&[point, left, right]| ScalingPoint { point, left, right })
-            .collect(),
-        None => p
-            .grid(k)
-            .iter()
-            .map(|&g| ScalingPoint {
-                point: g,
-                left: dim.steepness,
-                right: dim.steepness,
-            })
-            .collect(),
-    }
-}
-
-/// The action scaling points of a profile, as [`crate::setup::space`] builds them.
-///
-/// # Errors
-/// [`HostError::Config`] if the core refuses the action count.
-pub fn action_scaling(p: &Profile) -> Result<Vec<ScalingPoint<f64>>, HostError> {
-    match &p.action.scaling {
-        Some(list) => Ok(list
-            .iter()
-            .map(|&[point, left, right]| ScalingPoint { point, left, right })
-            .collect()),
-        None => Ok(
-            frirl_action_scaling::<f64, UNIVERSE_CAPACITY>(p.actions().len())
-                .map_err(|e| p.invalid("action.values", e.to_string()))?
-                .to_vec(),
-        ),
     }
 }
 

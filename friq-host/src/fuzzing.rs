@@ -563,6 +563,7 @@ pub fn learn(data: &[u8]) {
             _ => Policy::Heuristic,
         },
         cache: StateWeightCache::default(),
+        scratch: Default::default(),
     });
     for k in 0..input.range(0, 8) {
         let antecedents = fuzz_point(&mut input, &agent.space, tame);

@@ -9,29 +9,52 @@ use crate::{HostAgent, StdTrig, UNIVERSE_CAPACITY};
 use friq_core::env::acrobot::Acrobot;
 use friq_core::env::cartpole::{CartPole, CartPoleQuantizer};
 use friq_core::env::mountain_car::MountainCar;
-use friq_core::env::{
-    Environment, GridQuantizer, LibmTrig, ObservationGrid, Quantizer, Transition,
-};
-use friq_core::learner::{Grid, Learner, LearnerConfig, UpdateMode};
+use friq_core::env::{Environment, GridQuantizer, LibmTrig, Quantizer, Transition};
+use friq_core::learner::{Learner, LearnerConfig, UpdateMode};
 use friq_core::policy::Policy;
 use friq_core::rule::{Provenance, Rule};
 use friq_core::rulebase::RuleBase;
 use friq_core::space::{PowerMode, Shepard, Space};
-use friq_core::universe::{frirl_action_scaling, ScalingPoint, Universe};
+use friq_core::universe::{frirl_action_scaling_points, ScalingPoint, Universe};
 
 type U = Universe<f64, UNIVERSE_CAPACITY>;
 
-fn scaling_points(
-    explicit: &Option<Vec<[f64; 3]>>,
-    defaults: impl Fn() -> Vec<ScalingPoint<f64>>,
-) -> Vec<ScalingPoint<f64>> {
-    match explicit {
-        Some(list) => list
+/// The scaling points of state dimension `k` of a profile: its explicit `scaling`, or the grid
+/// points with the dimension's steepness.
+pub fn state_scaling(p: &Profile, k: usize) -> Vec<ScalingPoint<f64>> {
+    let dim = &p.state[k];
+    match &dim.scaling {
+        Some(list) => explicit_scaling(list),
+        None => p
+            .grid(k)
             .iter()
-            .map(|&[point, left, right]| ScalingPoint { point, left, right })
+            .map(|&g| ScalingPoint {
+                point: g,
+                left: dim.steepness,
+                right: dim.steepness,
+            })
             .collect(),
-        None => defaults(),
     }
+}
+
+/// The action scaling points of a profile: its explicit `action.scaling`, or FRIRL's
+/// ([`frirl_action_scaling_points`]).
+///
+/// # Errors
+/// [`HostError::Config`] if the core refuses the action count.
+pub fn action_scaling(p: &Profile) -> Result<Vec<ScalingPoint<f64>>, HostError> {
+    match &p.action.scaling {
+        Some(list) => Ok(explicit_scaling(list)),
+        None => Ok(frirl_action_scaling_points(p.actions().len())
+            .map_err(|e| p.invalid("action.values", e.to_string()))?
+            .collect()),
+    }
+}
+
+fn explicit_scaling(list: &[[f64; 3]]) -> Vec<ScalingPoint<f64>> {
+    list.iter()
+        .map(|&[point, left, right]| ScalingPoint { point, left, right })
+        .collect()
 }
 
 /// The space of a profile with `D` antecedents.
@@ -54,12 +77,7 @@ pub fn build_space<const D: usize>(
     space: &mut Space<f64, D, UNIVERSE_CAPACITY>,
 ) -> Result<(), HostError> {
     let actions = p.actions();
-    let action_scaling = match &p.action.scaling {
-        Some(_) => scaling_points(&p.action.scaling, Vec::new),
-        None => frirl_action_scaling::<f64, UNIVERSE_CAPACITY>(actions.len())
-            .map_err(|e| p.invalid("action.values", e.to_string()))?
-            .to_vec(),
-    };
+    let action_scaling = action_scaling(p)?;
     if p.state.len() + 1 != D {
         return Err(p.invalid("state", format!("the host was asked for {D} antecedents")));
     }
@@ -101,19 +119,12 @@ fn build_universe(
     action_scaling: &[ScalingPoint<f64>],
 ) -> friq_core::Result<()> {
     match p.state.get(k) {
-        Some(dim) => {
-            let grid = p.grid(k);
-            let sp = scaling_points(&dim.scaling, || {
-                grid.iter()
-                    .map(|&g| ScalingPoint {
-                        point: g,
-                        left: dim.steepness,
-                        right: dim.steepness,
-                    })
-                    .collect()
-            });
-            u.regenerate(dim.universe_points, dim.universe_step, &sp, k as u8)
-        }
+        Some(dim) => u.regenerate(
+            dim.universe_points,
+            dim.universe_step,
+            &state_scaling(p, k),
+            k as u8,
+        ),
         None => u.regenerate(
             p.action.universe_points,
             p.action.universe_step,
@@ -130,20 +141,23 @@ fn build_universe(
 pub fn learner<const D: usize>(
     p: &Profile,
 ) -> Result<Learner<f64, D, UNIVERSE_CAPACITY>, HostError> {
-    let mut grids = Vec::with_capacity(D);
-    for (k, dim) in p.state.iter().enumerate() {
-        grids.push(
-            Grid::new(&p.grid(k), dim.step, k as u8)
-                .map_err(|e| p.invalid(&format!("state[{k}].grid"), e.to_string()))?,
-        );
+    let mut learner = Learner::placeholder();
+    build_learner(p, &mut learner)?;
+    Ok(learner)
+}
+
+/// [`learner`], built into `learner` where it is: a host learner holds `D` grids of the universe
+/// capacity (24 KiB for the mountain car), and each move of a new one copies all of it.
+///
+/// # Errors
+/// As [`learner`]; `learner` is then the placeholder.
+pub fn build_learner<const D: usize>(
+    p: &Profile,
+    learner: &mut Learner<f64, D, UNIVERSE_CAPACITY>,
+) -> Result<(), HostError> {
+    if p.state.len() + 1 != D {
+        return Err(p.invalid("state", format!("the host was asked for {D} antecedents")));
     }
-    grids.push(
-        Grid::new(&p.actions(), p.action.step, (D - 1) as u8)
-            .map_err(|e| p.invalid("action.values", e.to_string()))?,
-    );
-    let grids: [Grid<f64, UNIVERSE_CAPACITY>; D] = grids
-        .try_into()
-        .map_err(|_| p.invalid("state", format!("the host was asked for {D} antecedents")))?;
     let l = &p.learning;
     let config = LearnerConfig {
         alpha: l.alpha,
@@ -158,7 +172,26 @@ pub fn learner<const D: usize>(
         },
         capacity: p.run.capacity,
     };
-    Learner::new(config, grids).map_err(|e| p.invalid("learning", e.to_string()))
+    // The grid whose building failed, to name its key in the error.
+    let mut failed = None;
+    let built = learner.rebuild(config, |k, g| {
+        let r = match p.state.get(k) {
+            Some(dim) => g.assign(&p.grid(k), dim.step, k as u8),
+            None => g.assign(&p.actions(), p.action.step, k as u8),
+        };
+        if r.is_err() {
+            failed = Some(k);
+        }
+        r
+    });
+    built.map_err(|e| {
+        let key = match failed {
+            Some(k) if k < p.state.len() => format!("state[{k}].grid"),
+            Some(_) => "action.values".into(),
+            None => "learning".into(),
+        };
+        p.invalid(&key, e.to_string())
+    })
 }
 
 /// The policy of a profile.
@@ -217,20 +250,21 @@ pub fn agent<const D: usize>(
             ),
         ));
     }
-    let learner = learner::<D>(p)?;
     // Written straight into the heap allocation: the rule base's unused capacity (about 2 MiB)
-    // is then never copied, zeroed or even touched, so it costs no page faults. The space too
-    // is built there, from a placeholder, rather than moved in.
+    // is then never copied, zeroed or even touched, so it costs no page faults. The space and
+    // the learner too are built there, from placeholders, rather than moved in.
     let mut agent = Box::write(
         Box::new_uninit(),
         HostAgent::<D> {
             space: Space::placeholder(),
             rules: RuleBase::default(),
-            learner,
+            learner: Learner::placeholder(),
             policy: policy(p),
             cache: Default::default(),
+            scratch: Default::default(),
         },
     );
+    build_learner(p, &mut agent.learner)?;
     build_space(p, &mut agent.space)?;
     for r in initial {
         agent
@@ -246,14 +280,35 @@ pub fn agent<const D: usize>(
 /// # Errors
 /// [`HostError::Config`] for a grid the core refuses.
 pub fn grid_quantizer(p: &Profile) -> Result<GridQuantizer<UNIVERSE_CAPACITY>, HostError> {
-    let mut grids = Vec::new();
-    for (k, dim) in p.state.iter().enumerate() {
-        grids.push(
-            ObservationGrid::new(&p.grid(k), dim.step, k as u8)
-                .map_err(|e| p.invalid(&format!("state[{k}].grid"), e.to_string()))?,
-        );
-    }
-    GridQuantizer::new(&grids).map_err(|e| p.invalid("state", e.to_string()))
+    let mut q = GridQuantizer::placeholder();
+    build_grid_quantizer(p, &mut q)?;
+    Ok(q)
+}
+
+/// [`grid_quantizer`], built into `q` where it is (its grids have the universe capacity, 8 KiB
+/// each, and a move copies all of them).
+///
+/// # Errors
+/// As [`grid_quantizer`]; `q` is then the placeholder.
+pub fn build_grid_quantizer(
+    p: &Profile,
+    q: &mut GridQuantizer<UNIVERSE_CAPACITY>,
+) -> Result<(), HostError> {
+    let mut failed = None;
+    let built = q.rebuild(p.state.len(), |k, g| {
+        let r = g.assign(&p.grid(k), p.state[k].step, k as u8);
+        if r.is_err() {
+            failed = Some(k);
+        }
+        r
+    });
+    built.map_err(|e| {
+        let key = match failed {
+            Some(k) => format!("state[{k}].grid"),
+            None => "state".into(),
+        };
+        p.invalid(&key, e.to_string())
+    })
 }
 
 /// The quantizer a profile selects (`quantizer = "grid" | "cartpole"`).
@@ -281,7 +336,11 @@ impl Quantizer for HostQuantizer {
 /// [`HostError::Config`] for a grid or constant the core refuses.
 pub fn quantizer(p: &Profile) -> Result<HostQuantizer, HostError> {
     match (p.quantizer, &p.cartpole_quantizer) {
-        (QuantizerKind::Grid, _) => Ok(HostQuantizer::Grid(Box::new(grid_quantizer(p)?))),
+        (QuantizerKind::Grid, _) => {
+            let mut q = Box::write(Box::new_uninit(), GridQuantizer::placeholder());
+            build_grid_quantizer(p, &mut q)?;
+            Ok(HostQuantizer::Grid(q))
+        }
         (QuantizerKind::CartPole, Some(q)) => {
             let q = q.quantizer();
             q.validate()

@@ -145,9 +145,10 @@ pub fn train(
 /// Stack of the thread a run executes on.
 pub const RUN_STACK: usize = 64 << 20;
 
-/// Stack a run needs, with a margin of two: measured on release builds, the five-antecedent
-/// profiles (cart-pole, acrobot) overflow 1 MiB and run in 2 MiB, and the mountain car runs in
-/// 1 MiB. The rule base itself is on the heap, so the need does not grow with the rules. Debug
+/// Stack a run needs, with a wide margin: on release builds the three benchmarks train in 32 KiB
+/// (`tests/stack_need.rs` checks 64 KiB), since nothing of a capacity's size is built on the
+/// stack; merging an expert rule base takes a few hundred KiB more. The rule base itself is on
+/// the heap, so the need does not grow with the rules. Debug
 /// builds give every temporary a stack slot of its own (cart-pole overflowed 8 MiB), so there
 /// the need is the whole [`RUN_STACK`].
 pub const RUN_STACK_NEED: u64 = if cfg!(debug_assertions) {

@@ -85,6 +85,26 @@ impl<const P: usize> ObservationGrid<P> {
     /// # Errors
     /// [`Error::InvalidGrid`] or [`Error::InvalidParameter`].
     pub fn new(values: &[f64], step: f64, dim: u8) -> Result<Self> {
+        let mut grid = Self::empty();
+        grid.assign(values, step, dim)?;
+        Ok(grid)
+    }
+
+    /// A grid without values (not valid as it is), for [`ObservationGrid::assign`] to fill.
+    fn empty() -> Self {
+        Self {
+            values: crate::rulebase::empty(),
+            step: 1.0,
+            offset: 0.0,
+        }
+    }
+
+    /// Makes this grid the one [`ObservationGrid::new`] builds from the same arguments, in
+    /// place: only `values` and the lengths are written, nothing of the unused capacity.
+    ///
+    /// # Errors
+    /// As [`ObservationGrid::new`]; the grid is then unchanged.
+    pub fn assign(&mut self, values: &[f64], step: f64, dim: u8) -> Result<()> {
         if !(step.is_finite() && step > 0.0) {
             return Err(Error::InvalidParameter {
                 name: "grid step",
@@ -94,16 +114,18 @@ impl<const P: usize> ObservationGrid<P> {
         if values.is_empty() || values.iter().any(|v| !v.is_finite()) {
             return Err(Error::InvalidGrid { dim, index: 0 });
         }
-        let values = Vec::from_slice(values).map_err(|_| Error::InvalidGrid {
-            dim,
-            index: P as u16,
-        })?;
-        let offset = values.first().map_or(0.0, |&g| libm::fabs(g));
-        Ok(Self {
-            values,
-            step,
-            offset,
-        })
+        if values.len() > P {
+            return Err(Error::InvalidGrid {
+                dim,
+                index: P as u16,
+            });
+        }
+        self.values.clear();
+        // At most `P` values, checked above: this cannot fail.
+        let _ = self.values.extend_from_slice(values);
+        self.step = step;
+        self.offset = values.first().map_or(0.0, |&g| libm::fabs(g));
+        Ok(())
     }
 
     /// The grid values.
@@ -168,6 +190,49 @@ impl<const P: usize> GridQuantizer<P> {
         Ok(Self { grids })
     }
 
+    /// A quantizer of no dimensions, to be [rebuilt](GridQuantizer::rebuild) in place. Building
+    /// it writes only a length, so it can be built right where it is to stay (in a heap
+    /// allocation, say), where [`GridQuantizer::new`] takes grids built elsewhere and copies
+    /// them in.
+    pub fn placeholder() -> Self {
+        Self {
+            grids: crate::rulebase::empty(),
+        }
+    }
+
+    /// Rebuilds the quantizer in place with `dims` grids, each built by `grid(k, g)` into its `g`
+    /// ([`ObservationGrid::assign`] does it without moving one).
+    ///
+    /// # Errors
+    /// [`Error::WrongDimensionCount`] for more than [`MAX_STATE_DIMS`] grids, or the first error
+    /// of `grid`. On error the quantizer is the [placeholder](GridQuantizer::placeholder).
+    pub fn rebuild(
+        &mut self,
+        dims: usize,
+        mut grid: impl FnMut(usize, &mut ObservationGrid<P>) -> Result<()>,
+    ) -> Result<()> {
+        self.grids.clear();
+        if dims > MAX_STATE_DIMS {
+            return Err(Error::WrongDimensionCount {
+                expected: MAX_STATE_DIMS as u8,
+                found: dims.min(255) as u8,
+            });
+        }
+        for k in 0..dims {
+            // At most `MAX_STATE_DIMS` grids, checked above: the push cannot fail.
+            let _ = self.grids.push(ObservationGrid::empty());
+            let built = match self.grids.last_mut() {
+                Some(g) => grid(k, g),
+                None => Ok(()),
+            };
+            if let Err(e) = built {
+                self.grids.clear();
+                return Err(e);
+            }
+        }
+        Ok(())
+    }
+
     /// The grids.
     pub fn grids(&self) -> &[ObservationGrid<P>] {
         &self.grids
@@ -212,6 +277,55 @@ pub(crate) fn check_state(state: &[f64], dims: usize) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn rebuild_builds_what_new_builds_and_a_failure_leaves_the_placeholder() {
+        let specs: [(&[f64], f64); 2] = [(&[-1.5, -0.475, 0.345], 0.205), (&[-0.07, 0.07], 0.035)];
+        let grids = specs.map(|(v, s)| ObservationGrid::<16>::new(v, s, 0).unwrap());
+        let new = GridQuantizer::new(&grids).unwrap();
+        let mut q = GridQuantizer::<16>::placeholder();
+        q.rebuild(2, |k, g| g.assign(specs[k].0, specs[k].1, 0))
+            .unwrap();
+        assert_eq!(q, new);
+        let e = q.rebuild(2, |k, g| g.assign(specs[k].0, -specs[k].1, k as u8));
+        assert_eq!(
+            e,
+            Err(Error::InvalidParameter {
+                name: "grid step",
+                value: -0.205
+            })
+        );
+        assert_eq!(q, GridQuantizer::placeholder());
+        assert!(q.grids().is_empty());
+        let e = q.rebuild(MAX_STATE_DIMS + 1, |_, g| g.assign(&[0.0], 1.0, 0));
+        assert_eq!(
+            e,
+            Err(Error::WrongDimensionCount {
+                expected: MAX_STATE_DIMS as u8,
+                found: MAX_STATE_DIMS as u8 + 1
+            })
+        );
+        assert_eq!(q, GridQuantizer::placeholder());
+    }
+
+    #[test]
+    fn assign_refuses_what_new_refuses_and_keeps_the_grid() {
+        let too_many = [0.0; 17];
+        let bad: [(&[f64], f64); 5] = [
+            (&[], 1.0),
+            (&[0.0, f64::INFINITY], 1.0),
+            (&[0.0], 0.0),
+            (&[0.0], f64::NEG_INFINITY),
+            (&too_many, 1.0),
+        ];
+        for (values, step) in bad {
+            let mut g = ObservationGrid::<16>::new(&[-1.0, 1.0], 0.5, 1).unwrap();
+            let before = g.clone();
+            let e = ObservationGrid::<16>::new(values, step, 1).unwrap_err();
+            assert_eq!(g.assign(values, step, 1), Err(e), "{values:?} {step}");
+            assert_eq!(g, before);
+        }
+    }
 
     #[test]
     fn quantizer_rounds_and_clamps_to_the_grid() {

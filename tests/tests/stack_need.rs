@@ -1,0 +1,35 @@
+//! A training run needs little stack in release builds: no capacity-sized value (a rule base's
+//! 16384 consequents, a universe's 1024 points) is built on the stack or moved through it. A stack
+//! frame that large is probed page by page on every call, so it would cost a page fault per
+//! 4 KiB even where almost none of it is used. Each benchmark here trains in full on a thread
+//! whose stack is [`SMALL_STACK`]; a frame beyond it overflows and aborts this test binary.
+
+use friq_host::config::Profile;
+use friq_host::train::{train_here, TrainOptions};
+
+/// The stack each run gets: twice what all three needed when this test was written (32 KiB; a
+/// host universe alone is 16 KiB, a space 67 KiB). The five-antecedent profiles needed 2 MiB
+/// before their learner, quantizer and convergence snapshot were built in place.
+const SMALL_STACK: usize = 64 << 10;
+
+#[test]
+fn every_benchmark_trains_in_a_small_stack() {
+    if cfg!(debug_assertions) {
+        // Unoptimised builds give every temporary its own stack slot: nothing to check.
+        return;
+    }
+    for name in ["reference", "acrobot", "cartpole"] {
+        let profile = Profile::builtin(name).unwrap();
+        let outcome = std::thread::Builder::new()
+            .stack_size(SMALL_STACK)
+            .spawn(move || {
+                train_here(&profile, &TrainOptions::default(), &mut |_| {}, None)
+                    .map(|o| o.episodes.len())
+            })
+            .unwrap()
+            .join()
+            .unwrap();
+        let episodes = outcome.unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert!(episodes > 0, "{name}: no episode");
+    }
+}
