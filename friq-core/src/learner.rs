@@ -123,12 +123,19 @@ impl<S: Scalar, const P: usize> Grid<S, P> {
 
     /// The grid `{0}` with epsilon 1 (empty if `P` is 0), for [`Grid::assign`] to overwrite.
     fn single_point() -> Self {
-        let mut values = crate::rulebase::empty();
-        let _ = values.push(S::ZERO);
-        Self {
-            values,
+        let mut grid = Self {
+            values: crate::rulebase::empty(),
             epsilon: S::ONE,
-        }
+        };
+        grid.set_single_point();
+        grid
+    }
+
+    /// Makes `self` [`Grid::single_point`] where it is.
+    fn set_single_point(&mut self) {
+        self.values.clear();
+        let _ = self.values.push(S::ZERO);
+        self.epsilon = S::ONE;
     }
 
     /// Makes this grid the one [`Grid::new`] builds from the same arguments, in place: only
@@ -338,11 +345,7 @@ impl<S: Scalar, const D: usize, const P: usize> Learner<S, D, P> {
                 // In place, not `*self = Self::placeholder()`: that temporary would put all the
                 // grids' capacity in this function's stack frame.
                 self.config = LearnerConfig::placeholder();
-                for g in &mut self.grids {
-                    g.values.clear();
-                    let _ = g.values.push(S::ZERO);
-                    g.epsilon = S::ONE;
-                }
+                self.grids.iter_mut().for_each(Grid::set_single_point);
                 Err(e)
             }
         }
