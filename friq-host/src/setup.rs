@@ -57,12 +57,16 @@ fn explicit_scaling(list: &[[f64; 3]]) -> Vec<ScalingPoint<f64>> {
         .collect()
 }
 
-/// The space of a profile with `D` antecedents.
+/// The space of a profile with `D` antecedents, boxed: built straight into its heap allocation
+/// (a host space is 67 KiB for the mountain car, and a value that large on the stack costs a
+/// page fault per 4 KiB of frame).
 ///
 /// # Errors
 /// [`HostError::Config`] naming the key whose value the core refused.
-pub fn space<const D: usize>(p: &Profile) -> Result<Space<f64, D, UNIVERSE_CAPACITY>, HostError> {
-    let mut space = Space::placeholder();
+pub fn space<const D: usize>(
+    p: &Profile,
+) -> Result<Box<Space<f64, D, UNIVERSE_CAPACITY>>, HostError> {
+    let mut space = Box::write(Box::new_uninit(), Space::placeholder());
     build_space(p, &mut space)?;
     Ok(space)
 }

@@ -11,7 +11,7 @@ use friq_tests::hexf;
 
 type Space5 = friq_core::space::Space<f64, 5, { friq_host::UNIVERSE_CAPACITY }>;
 
-fn space(name: &str) -> Space5 {
+fn space(name: &str) -> Box<Space5> {
     setup::space::<5>(&Profile::builtin(name).unwrap()).unwrap()
 }
 
