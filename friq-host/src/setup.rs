@@ -9,8 +9,10 @@ use crate::{HostAgent, StdTrig, UNIVERSE_CAPACITY};
 use friq_core::env::acrobot::Acrobot;
 use friq_core::env::cartpole::{CartPole, CartPoleQuantizer};
 use friq_core::env::mountain_car::MountainCar;
-use friq_core::env::{Environment, GridQuantizer, LibmTrig, Quantizer, Transition};
-use friq_core::learner::{Learner, LearnerConfig, UpdateMode};
+use friq_core::env::{
+    Environment, GridQuantizer, LibmTrig, ObservationGrid, Quantizer, Transition,
+};
+use friq_core::learner::{Grid, Learner, LearnerConfig, UpdateMode};
 use friq_core::policy::Policy;
 use friq_core::rule::{Provenance, Rule};
 use friq_core::rulebase::RuleBase;
@@ -82,9 +84,7 @@ pub fn build_space<const D: usize>(
 ) -> Result<(), HostError> {
     let actions = p.actions();
     let action_scaling = action_scaling(p)?;
-    if p.state.len() + 1 != D {
-        return Err(p.invalid("state", format!("the host was asked for {D} antecedents")));
-    }
+    check_antecedents::<D>(p)?;
     let shepard = Shepard {
         power: p.learning.shepard_power.unwrap_or(D as u32),
         mode: match p.learning.power {
@@ -92,27 +92,62 @@ pub fn build_space<const D: usize>(
             PowerKind::Exact => PowerMode::Exact,
         },
     };
-    // The universe whose building failed, to name its key in the error.
     let mut failed = None;
     let built = space.rebuild(
-        |k, u| {
-            let r = build_universe(p, k, u, &action_scaling);
-            if r.is_err() {
-                failed = Some(k);
-            }
-            r
-        },
+        noting_failure(&mut failed, |k, u| build_universe(p, k, u, &action_scaling)),
         &actions,
         shepard,
     );
     built.map_err(|e| {
-        let key = match failed {
-            Some(k) if k < p.state.len() => format!("state[{k}].universe_points"),
-            Some(_) => "action.universe_points".into(),
-            None => "action.values".into(),
-        };
+        let key = dimension_key(
+            p,
+            failed,
+            "universe_points",
+            "action.universe_points",
+            "action.values",
+        );
         p.invalid(&key, e.to_string())
     })
+}
+
+/// `build(k, x)` for the builders' `rebuild` closures, remembering the `k` whose building
+/// failed, so that the error can name that dimension's key.
+fn noting_failure<'a, T>(
+    failed: &'a mut Option<usize>,
+    mut build: impl FnMut(usize, &mut T) -> friq_core::Result<()> + 'a,
+) -> impl FnMut(usize, &mut T) -> friq_core::Result<()> + 'a {
+    move |k, x| {
+        let r = build(k, x);
+        if r.is_err() {
+            *failed = Some(k);
+        }
+        r
+    }
+}
+
+/// The profile key of an error in building dimension `failed` (the states, then the action):
+/// `state[k].{field}` or `action_key`, and `otherwise` when no dimension failed.
+fn dimension_key(
+    p: &Profile,
+    failed: Option<usize>,
+    field: &str,
+    action_key: &str,
+    otherwise: &str,
+) -> String {
+    match failed {
+        Some(k) if k < p.state.len() => format!("state[{k}].{field}"),
+        Some(_) => action_key.into(),
+        None => otherwise.into(),
+    }
+}
+
+/// The profile's state dimensions plus the action must make the `D` antecedents asked for.
+fn check_antecedents<const D: usize>(p: &Profile) -> Result<(), HostError> {
+    if p.state.len() + 1 == D {
+        Ok(())
+    } else {
+        Err(p.invalid("state", format!("the host was asked for {D} antecedents")))
+    }
 }
 
 /// Builds universe `k` of a profile (the state dimensions, then the action) into `u`.
@@ -159,9 +194,7 @@ pub fn build_learner<const D: usize>(
     p: &Profile,
     learner: &mut Learner<f64, D, UNIVERSE_CAPACITY>,
 ) -> Result<(), HostError> {
-    if p.state.len() + 1 != D {
-        return Err(p.invalid("state", format!("the host was asked for {D} antecedents")));
-    }
+    check_antecedents::<D>(p)?;
     let l = &p.learning;
     let config = LearnerConfig {
         alpha: l.alpha,
@@ -176,24 +209,19 @@ pub fn build_learner<const D: usize>(
         },
         capacity: p.run.capacity,
     };
-    // The grid whose building failed, to name its key in the error.
     let mut failed = None;
-    let built = learner.rebuild(config, |k, g| {
-        let r = match p.state.get(k) {
-            Some(dim) => g.assign(&p.grid(k), dim.step, k as u8),
-            None => g.assign(&p.actions(), p.action.step, k as u8),
-        };
-        if r.is_err() {
-            failed = Some(k);
-        }
-        r
-    });
+    let built = learner.rebuild(
+        config,
+        noting_failure(
+            &mut failed,
+            |k, g: &mut Grid<f64, UNIVERSE_CAPACITY>| match p.state.get(k) {
+                Some(dim) => g.assign(&p.grid(k), dim.step, k as u8),
+                None => g.assign(&p.actions(), p.action.step, k as u8),
+            },
+        ),
+    );
     built.map_err(|e| {
-        let key = match failed {
-            Some(k) if k < p.state.len() => format!("state[{k}].grid"),
-            Some(_) => "action.values".into(),
-            None => "learning".into(),
-        };
+        let key = dimension_key(p, failed, "grid", "action.values", "learning");
         p.invalid(&key, e.to_string())
     })
 }
@@ -279,40 +307,29 @@ pub fn agent<const D: usize>(
     Ok(agent)
 }
 
-/// The round-to-grid quantizer of a profile's state grids.
+/// The round-to-grid quantizer of a profile's state grids, boxed: built straight into its heap
+/// allocation (its grids have the universe capacity, 8 KiB each, and a move copies all of them).
 ///
 /// # Errors
 /// [`HostError::Config`] for a grid the core refuses.
-pub fn grid_quantizer(p: &Profile) -> Result<GridQuantizer<UNIVERSE_CAPACITY>, HostError> {
-    let mut q = GridQuantizer::placeholder();
-    build_grid_quantizer(p, &mut q)?;
-    Ok(q)
-}
-
-/// [`grid_quantizer`], built into `q` where it is (its grids have the universe capacity, 8 KiB
-/// each, and a move copies all of them).
-///
-/// # Errors
-/// As [`grid_quantizer`]; `q` is then the placeholder.
-pub fn build_grid_quantizer(
-    p: &Profile,
-    q: &mut GridQuantizer<UNIVERSE_CAPACITY>,
-) -> Result<(), HostError> {
+pub fn grid_quantizer(p: &Profile) -> Result<Box<GridQuantizer<UNIVERSE_CAPACITY>>, HostError> {
+    let mut q = Box::write(Box::new_uninit(), GridQuantizer::placeholder());
     let mut failed = None;
-    let built = q.rebuild(p.state.len(), |k, g| {
-        let r = g.assign(&p.grid(k), p.state[k].step, k as u8);
-        if r.is_err() {
-            failed = Some(k);
-        }
-        r
-    });
+    let built = q.rebuild(
+        p.state.len(),
+        noting_failure(
+            &mut failed,
+            |k, g: &mut ObservationGrid<UNIVERSE_CAPACITY>| {
+                g.assign(&p.grid(k), p.state[k].step, k as u8)
+            },
+        ),
+    );
     built.map_err(|e| {
-        let key = match failed {
-            Some(k) => format!("state[{k}].grid"),
-            None => "state".into(),
-        };
+        // The quantizer has no action dimension: a failed `k` is a state's.
+        let key = dimension_key(p, failed, "grid", "state", "state");
         p.invalid(&key, e.to_string())
-    })
+    })?;
+    Ok(q)
 }
 
 /// The quantizer a profile selects (`quantizer = "grid" | "cartpole"`).
@@ -340,11 +357,7 @@ impl Quantizer for HostQuantizer {
 /// [`HostError::Config`] for a grid or constant the core refuses.
 pub fn quantizer(p: &Profile) -> Result<HostQuantizer, HostError> {
     match (p.quantizer, &p.cartpole_quantizer) {
-        (QuantizerKind::Grid, _) => {
-            let mut q = Box::write(Box::new_uninit(), GridQuantizer::placeholder());
-            build_grid_quantizer(p, &mut q)?;
-            Ok(HostQuantizer::Grid(q))
-        }
+        (QuantizerKind::Grid, _) => Ok(HostQuantizer::Grid(grid_quantizer(p)?)),
         (QuantizerKind::CartPole, Some(q)) => {
             let q = q.quantizer();
             q.validate()
