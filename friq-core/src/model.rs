@@ -14,7 +14,9 @@
 //! The CRC covers every byte before it, the fixed header included, and the length field makes a
 //! truncated file a [`ModelError::Truncated`] rather than a checksum error. Decoding reads the
 //! slice in place, one postcard item at a time, straight into a caller-provided [`Controller`]:
-//! no allocation, and only one universe's worth of temporary values on the stack.
+//! no allocation, and the universes, grids and actions are written where they stay; the one
+//! buffer on the stack holds a universe's scaling points (three scalars per point of the
+//! universe capacity).
 //!
 //! ```
 //! use friq_core::model::{encode, Controller, DimSpec, ModelSpec};
@@ -55,7 +57,7 @@ use crate::rule::{Provenance, Rule};
 use crate::rulebase::RuleBase;
 use crate::scalar::{Scalar, ScalarKind};
 use crate::space::{PowerMode, Shepard, Space};
-use crate::universe::{ScalingPoint, Universe};
+use crate::universe::ScalingPoint;
 use core::fmt;
 use heapless::Vec;
 use serde::de::DeserializeOwned;
@@ -806,7 +808,10 @@ pub struct EpisodeOutcome {
 /// universe, grid and action set). It never allocates; `const fn new` lets it live in a static.
 #[derive(Clone)]
 pub struct Controller<S, const D: usize, const N: usize, const P: usize> {
-    space: Option<Space<S, D, P>>,
+    // The loaded model's space, rebuilt in place by every load (built elsewhere and moved in,
+    // it would put its whole capacity on the stack); meaningful only while `loaded`.
+    space: Space<S, D, P>,
+    loaded: bool,
     rules: RuleBase<S, D, N>,
     grids: Vec<ObservationGrid<P>, D>,
 }
@@ -814,17 +819,28 @@ pub struct Controller<S, const D: usize, const N: usize, const P: usize> {
 impl<S: ModelScalar, const D: usize, const N: usize, const P: usize> Default
     for Controller<S, D, N, P>
 {
+    /// The same empty controller as [`Controller::new`], built at run time writing only the
+    /// lengths, so that `Box::default()` builds it in its allocation and touches none of the
+    /// capacity (`new()`'s value is a constant that the compiler copies whole, through the
+    /// stack). Prefer it over `new` outside `const` contexts.
     fn default() -> Self {
-        Self::new()
+        Self {
+            space: Space::unbuilt_at_run_time(),
+            loaded: false,
+            rules: RuleBase::default(),
+            grids: crate::rulebase::empty(),
+        }
     }
 }
 
 impl<S: ModelScalar, const D: usize, const N: usize, const P: usize> Controller<S, D, N, P> {
     /// An empty controller (every decision fails with [`Error::EmptyRuleBase`] until a model
-    /// is loaded).
+    /// is loaded), `const` so that it can live in a static. At run time prefer
+    /// [`Controller::default`], which writes only the lengths.
     pub const fn new() -> Self {
         Self {
-            space: None,
+            space: Space::unbuilt(),
+            loaded: false,
             rules: RuleBase::new(),
             grids: Vec::new(),
         }
@@ -850,12 +866,12 @@ impl<S: ModelScalar, const D: usize, const N: usize, const P: usize> Controller<
         bytes: &'a [u8],
         text: &mut dyn FnMut(Text<'a>),
     ) -> Result<ModelInfo, ModelError> {
-        self.space = None;
+        self.loaded = false;
         self.rules.clear();
         self.grids.clear();
         let result = self.decode(bytes, text);
+        self.loaded = result.is_ok();
         if result.is_err() {
-            self.space = None;
             self.rules.clear();
             self.grids.clear();
         }
@@ -912,8 +928,12 @@ impl<S: ModelScalar, const D: usize, const N: usize, const P: usize> Controller<
             }
         };
         let shepard = Shepard { power, mode };
-        let mut universes: Vec<Universe<S, P>, D> = Vec::new();
-        for k in 0..D {
+        // The space, the grids and the actions are read straight into the controller: built
+        // elsewhere and moved in, each would put its whole capacity on the stack (a host-sized
+        // space is 67 KiB; the device's load needed 12 KB of stack that way).
+        let space = &mut self.space;
+        let (universes, actions) = space.parts_mut();
+        for (k, universe) in universes.iter_mut().enumerate() {
             let dim = k as u8;
             let name: &'a str = r.take("a dimension name")?;
             text(Text::Name { dim, name });
@@ -934,39 +954,46 @@ impl<S: ModelScalar, const D: usize, const N: usize, const P: usize> Controller<
                 count: u32::from(count),
                 capacity: P as u32,
             };
-            let mut scaling: Vec<ScalingPoint<S>, P> = Vec::new();
-            for _ in 0..n_scaling {
-                let point = r.scalar("a scaling point")?;
-                let left = r.scalar("a scaling slope")?;
-                let right = r.scalar("a scaling slope")?;
-                scaling
-                    .push(ScalingPoint { point, left, right })
-                    .map_err(|_| too_many("scaling points", n_scaling))?;
+            {
+                // The one buffer of the capacity left: `Universe::regenerate` reads its scaling
+                // points as a slice.
+                let mut scaling: Vec<ScalingPoint<S>, P> = Vec::new();
+                for _ in 0..n_scaling {
+                    let point = r.scalar("a scaling point")?;
+                    let left = r.scalar("a scaling slope")?;
+                    let right = r.scalar("a scaling slope")?;
+                    scaling
+                        .push(ScalingPoint { point, left, right })
+                        .map_err(|_| too_many("scaling points", n_scaling))?;
+                }
+                let at = r.offset();
+                universe
+                    .regenerate(usize::from(points), step, &scaling, dim)
+                    .map_err(|error| ModelError::Invalid { offset: at, error })?;
             }
-            let at = r.offset();
-            let universe = Universe::generate(usize::from(points), step, &scaling, dim)
-                .map_err(|error| ModelError::Invalid { offset: at, error })?;
-            universes
-                .push(universe)
-                .map_err(|_| ModelError::Malformed {
-                    offset: at,
-                    what: "a universe",
-                })?;
             let n_terms_expected = if k + 1 < D {
                 let n_grid: u16 = r.take("the number of grid points")?;
-                let mut grid: Vec<f64, P> = Vec::new();
-                for _ in 0..n_grid {
-                    let g: f64 = r.take("a grid point")?;
-                    grid.push(g).map_err(|_| too_many("grid points", n_grid))?;
-                }
-                let grid_step: f64 = r.take("the grid step")?;
                 let at = r.offset();
-                let g = ObservationGrid::new(&grid, grid_step, dim)
-                    .map_err(|error| ModelError::Invalid { offset: at, error })?;
-                self.grids.push(g).map_err(|_| ModelError::Malformed {
+                self.grids
+                    .push(ObservationGrid::empty())
+                    .map_err(|_| ModelError::Malformed {
+                        offset: at,
+                        what: "a grid",
+                    })?;
+                let grid = self.grids.last_mut().ok_or(ModelError::Malformed {
                     offset: at,
                     what: "a grid",
                 })?;
+                for _ in 0..n_grid {
+                    let g: f64 = r.take("a grid point")?;
+                    grid.values_mut()
+                        .push(g)
+                        .map_err(|_| too_many("grid points", n_grid))?;
+                }
+                let grid_step: f64 = r.take("the grid step")?;
+                let at = r.offset();
+                grid.finish(grid_step, dim)
+                    .map_err(|error| ModelError::Invalid { offset: at, error })?;
                 n_grid
             } else {
                 n_actions
@@ -983,18 +1010,15 @@ impl<S: ModelScalar, const D: usize, const N: usize, const P: usize> Controller<
                 text(Text::Term { dim, index, term });
             }
         }
-        let mut actions: Vec<S, P> = Vec::new();
+        actions.clear();
         for _ in 0..n_actions {
             let a = r.scalar("an action value")?;
+            // At most `P` actions, checked with the header.
             let _ = actions.push(a);
         }
         let at = r.offset();
-        let universes: [Universe<S, P>; D] =
-            universes.into_array().map_err(|_| ModelError::Malformed {
-                offset: at,
-                what: "the universes",
-            })?;
-        let space = Space::new(universes, &actions, shepard)
+        space
+            .finish(shepard)
             .map_err(|error| ModelError::Invalid { offset: at, error })?;
         let header_bytes = r.offset();
         let count: u32 = r.take("the number of rules")?;
@@ -1014,7 +1038,7 @@ impl<S: ModelScalar, const D: usize, const N: usize, const P: usize> Controller<
             let provenance: WireProvenance = r.take("a rule provenance")?;
             self.rules
                 .push(
-                    &space,
+                    space,
                     Rule {
                         antecedents,
                         q,
@@ -1030,7 +1054,6 @@ impl<S: ModelScalar, const D: usize, const N: usize, const P: usize> Controller<
             });
         }
         let end = r.offset();
-        self.space = Some(space);
         Ok(ModelInfo {
             version: frame.version,
             kind: frame.kind,
@@ -1046,12 +1069,12 @@ impl<S: ModelScalar, const D: usize, const N: usize, const P: usize> Controller<
 
     /// `true` once a model is loaded.
     pub fn is_loaded(&self) -> bool {
-        self.space.is_some()
+        self.loaded
     }
 
     /// The space of the loaded model.
     pub fn space(&self) -> Option<&Space<S, D, P>> {
-        self.space.as_ref()
+        self.loaded.then_some(&self.space)
     }
 
     /// The rule base of the loaded model.
@@ -1071,7 +1094,7 @@ impl<S: ModelScalar, const D: usize, const N: usize, const P: usize> Controller<
     /// [`Error::EmptyRuleBase`] before a model is loaded, [`Error::WrongDimensionCount`],
     /// [`Error::NotFinite`].
     pub fn quantize(&self, observation: &[f64]) -> Result<[S; D], Error> {
-        if self.space.is_none() {
+        if !self.loaded {
             return Err(Error::EmptyRuleBase);
         }
         if observation.len() + 1 != D || self.grids.len() + 1 != D {
@@ -1109,7 +1132,7 @@ impl<S: ModelScalar, const D: usize, const N: usize, const P: usize> Controller<
     /// # Errors
     /// As [`five::best_action`]; [`Error::EmptyRuleBase`] before a model is loaded.
     pub fn best_action_state(&self, state: &[S]) -> Result<Greedy<S>, Error> {
-        let space = self.space.as_ref().ok_or(Error::EmptyRuleBase)?;
+        let space = self.space().ok_or(Error::EmptyRuleBase)?;
         five::best_action(space, &self.rules, state)
     }
 
@@ -1118,7 +1141,7 @@ impl<S: ModelScalar, const D: usize, const N: usize, const P: usize> Controller<
     /// # Errors
     /// As [`five::action_values`]; [`Error::EmptyRuleBase`] before a model is loaded.
     pub fn action_values_state(&self, state: &[S], out: &mut [S]) -> Result<(), Error> {
-        let space = self.space.as_ref().ok_or(Error::EmptyRuleBase)?;
+        let space = self.space().ok_or(Error::EmptyRuleBase)?;
         five::action_values(space, &self.rules, state, out)
     }
 
@@ -1127,7 +1150,7 @@ impl<S: ModelScalar, const D: usize, const N: usize, const P: usize> Controller<
     /// # Errors
     /// [`Error::NoSuchAction`]; [`Error::EmptyRuleBase`] before a model is loaded.
     pub fn action_value(&self, a: usize) -> Result<f64, Error> {
-        let space = self.space.as_ref().ok_or(Error::EmptyRuleBase)?;
+        let space = self.space().ok_or(Error::EmptyRuleBase)?;
         Ok(space.action(a)?.to_f64())
     }
 

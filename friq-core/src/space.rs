@@ -86,6 +86,34 @@ impl<S: Scalar, const D: usize, const P: usize> Space<S, D, P> {
         space
     }
 
+    /// A space of [unbuilt](Universe::unbuilt) universes and no actions, not valid as it is:
+    /// storage that the model decoder rebuilds in place ([`Space::parts_mut`], then
+    /// [`Space::finish`]). `const`, so that a controller holding one can live in a `static`, and
+    /// a load need not build a placeholder space to rebuild (on a device, that temporary was
+    /// most of the load's stack).
+    pub(crate) const fn unbuilt() -> Self {
+        Self {
+            universes: [const { Universe::unbuilt() }; D],
+            actions: Vec::new(),
+            action_index: Vec::new(),
+            action_ve: Vec::new(),
+            shepard: Self::PLACEHOLDER_SHEPARD,
+        }
+    }
+
+    /// [`Space::unbuilt`] built at run time, writing only the lengths
+    /// ([`crate::rulebase::empty`] says why): `unbuilt`'s value is a constant that the compiler
+    /// copies whole, through the stack.
+    pub(crate) fn unbuilt_at_run_time() -> Self {
+        Self {
+            universes: core::array::from_fn(|_| Universe::unbuilt_at_run_time()),
+            actions: crate::rulebase::empty(),
+            action_index: crate::rulebase::empty(),
+            action_ve: crate::rulebase::empty(),
+            shepard: Self::PLACEHOLDER_SHEPARD,
+        }
+    }
+
     const PLACEHOLDER_SHEPARD: Shepard = Shepard {
         power: D as u32,
         mode: PowerMode::Multiplied,
@@ -140,26 +168,53 @@ impl<S: Scalar, const D: usize, const P: usize> Space<S, D, P> {
     /// Sets the action values, each a point of the action universe (the last one). On error the
     /// action set is partly written: callers discard or reset the space.
     fn set_actions(&mut self, actions: &[S]) -> Result<()> {
-        if actions.is_empty() || actions.len() > P || D == 0 {
+        self.actions.clear();
+        if self.actions.extend_from_slice(actions).is_err() {
             return Err(Error::InvalidActions {
                 count: actions.len() as u32,
             });
         }
+        self.index_actions()
+    }
+
+    /// Locates the action values in the action universe (the last one).
+    fn index_actions(&mut self) -> Result<()> {
+        if self.actions.is_empty() || D == 0 {
+            return Err(Error::InvalidActions {
+                count: self.actions.len() as u32,
+            });
+        }
         let action_dim = (D - 1) as u8;
-        self.actions.clear();
         self.action_index.clear();
         self.action_ve.clear();
         let action_universe = self
             .universes
             .last()
             .ok_or(Error::InvalidActions { count: 0 })?;
-        for &a in actions {
+        for &a in &self.actions {
             let i = action_universe.index(a, action_dim)?;
-            // At most `P` actions (checked above): the pushes cannot fail.
+            // As many as the actions, at most `P`: the pushes cannot fail.
             let _ = self.action_index.push(i);
             let _ = self.action_ve.push(action_universe.ve_at(i));
-            let _ = self.actions.push(a);
         }
+        Ok(())
+    }
+
+    /// The universes and the action values of a space being rebuilt in place by the model
+    /// decoder, which reads each from its stream between other fields (universes first, the
+    /// actions last); [`Space::finish`] must follow. The space is not to be used until then.
+    pub(crate) fn parts_mut(&mut self) -> (&mut [Universe<S, P>; D], &mut Vec<S, P>) {
+        (&mut self.universes, &mut self.actions)
+    }
+
+    /// Completes a space whose parts were written through [`Space::parts_mut`]: the space
+    /// [`Space::new`] builds from those universes and actions and `shepard`.
+    ///
+    /// # Errors
+    /// As [`Space::new`]; the space is then not to be used.
+    pub(crate) fn finish(&mut self, shepard: Shepard) -> Result<()> {
+        self.index_actions()?;
+        self.shepard = shepard;
         Ok(())
     }
 

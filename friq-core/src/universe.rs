@@ -161,6 +161,27 @@ impl<S: Scalar, const P: usize> Universe<S, P> {
         Ok(universe)
     }
 
+    /// A universe of no points, not valid as it is: storage for the model decoder to
+    /// [regenerate](Universe::regenerate) in place. `const`, so that a controller holding one
+    /// can be built in a `static`.
+    pub(crate) const fn unbuilt() -> Self {
+        Self {
+            points: Vec::new(),
+            ve: Vec::new(),
+            resolution: S::ZERO,
+        }
+    }
+
+    /// [`Universe::unbuilt`] built at run time, writing only the lengths
+    /// ([`crate::rulebase::empty`] says why).
+    pub(crate) fn unbuilt_at_run_time() -> Self {
+        Self {
+            points: crate::rulebase::empty(),
+            ve: crate::rulebase::empty(),
+            resolution: S::ZERO,
+        }
+    }
+
     /// `Universe::generate(2, 1, &[], k)`, written without the arithmetic: the points ±½, the
     /// vague environment 0 and 1. (With `P < 2` no universe fits; this one then has fewer points.)
     pub(crate) fn two_points() -> Self {

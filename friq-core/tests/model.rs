@@ -1,6 +1,8 @@
 //! The `.friq` model format: golden bytes, round trips and every typed error.
 
-use friq_core::model::{crc32, encode, frame, Controller, DimSpec, ModelError, ModelSpec, Text};
+use friq_core::model::{
+    crc32, encode, frame, Controller, DimSpec, ModelError, ModelScalar, ModelSpec, Text,
+};
 use friq_core::prelude::*;
 use friq_core::ScalarKind;
 
@@ -297,5 +299,127 @@ fn values_outside_the_scalar_range_are_refused() {
     assert_eq!(
         encode::<f32, 2>(&spec, &huge[..0], &mut buf[..20]),
         Err(ModelError::BufferTooSmall { capacity: 20 })
+    );
+}
+
+/// A fingerprint of everything a load builds: every universe (points, vague environment,
+/// resolution), the actions with their indices and VE values, the Shepard weighting, the grids
+/// and the rules. FNV-1a over the values' bits.
+fn fingerprint<S: ModelScalar, const D: usize, const N: usize, const P: usize>(
+    c: &Controller<S, D, N, P>,
+) -> u64 {
+    let mut h = 0xcbf2_9ce4_8422_2325u64;
+    let mut eat = |x: u64| {
+        for b in x.to_le_bytes() {
+            h = (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3);
+        }
+    };
+    if let Some(space) = c.space() {
+        for u in space.universes() {
+            eat(u.len() as u64);
+            u.points().iter().for_each(|p| eat(p.to_f64().to_bits()));
+            u.ve().iter().for_each(|v| eat(v.to_f64().to_bits()));
+            eat(u.resolution().to_f64().to_bits());
+        }
+        space
+            .actions()
+            .iter()
+            .for_each(|a| eat(a.to_f64().to_bits()));
+        space
+            .action_indices()
+            .iter()
+            .for_each(|&i| eat(u64::from(i)));
+        space
+            .action_ves()
+            .iter()
+            .for_each(|v| eat(v.to_f64().to_bits()));
+        let shepard = space.shepard();
+        eat(u64::from(shepard.power));
+        eat(shepard.mode as u64);
+    }
+    for g in c.grids() {
+        eat(g.values().len() as u64);
+        g.values().iter().for_each(|v| eat(v.to_bits()));
+        eat(g.step().to_bits());
+    }
+    for r in c.rules().iter() {
+        r.antecedents.iter().for_each(|a| eat(a.to_f64().to_bits()));
+        eat(r.q.to_f64().to_bits());
+        eat(match r.provenance {
+            Provenance::Corner => 1 << 32,
+            Provenance::Expert(k) => 2 << 32 | u64::from(k),
+            Provenance::Learned => 3 << 32,
+        });
+    }
+    h
+}
+
+/// What loading `bytes` gives, as one line: the error, or the rule count and the fingerprint.
+fn outcome<S: ModelScalar, const D: usize, const N: usize, const P: usize>(
+    c: &mut Controller<S, D, N, P>,
+    bytes: &[u8],
+) -> String {
+    match c.load(bytes) {
+        Ok(info) => format!("ok rules={} {:016x}", info.rules, fingerprint(c)),
+        Err(e) => {
+            assert!(!c.is_loaded() && c.rules().is_empty() && c.grids().is_empty());
+            format!("{e:?}")
+        }
+    }
+}
+
+/// Every corruption of the first `upto` bytes of `bytes` by the XOR `masks`, its CRC rewritten
+/// so that decoding reaches the edited field; each loaded into a fresh controller and into one
+/// controller reused across all of them, which must give the same.
+fn corruptions<S: ModelScalar, const D: usize, const N: usize, const P: usize>(
+    name: &str,
+    bytes: &[u8],
+    upto: usize,
+    masks: &[u8],
+    out: &mut String,
+) {
+    let mut reused: Box<Controller<S, D, N, P>> = Box::default();
+    for i in 0..upto.min(bytes.len() - 4) {
+        for &mask in masks {
+            let mut b = bytes.to_vec();
+            b[i] ^= mask;
+            recrc(&mut b);
+            let fresh = outcome(&mut Box::<Controller<S, D, N, P>>::default(), &b);
+            let again = outcome(&mut reused, &b);
+            assert_eq!(
+                fresh, again,
+                "{name}: byte {i} ^ {mask:#04x}, reused controller"
+            );
+            out.push_str(&format!("{name} {i} ^{mask:02x} {fresh}\n"));
+        }
+        // Interleave a valid load, so that the reused controller goes from a full model to
+        // whatever the next corruption builds.
+        assert!(reused.load(bytes).is_ok());
+    }
+}
+
+#[test]
+fn every_corruption_of_a_header_decodes_as_recorded() {
+    let mut got = String::new();
+    corruptions::<f32, 2, 8, 8>("small", GOLDEN, GOLDEN.len(), &[0x01, 0x80, 0xff], &mut got);
+    let reference = include_bytes!("../../fixtures/models/reference-f32.friq");
+    let mut c: Box<Controller<f32, 3, 128, 64>> = Box::default();
+    let header = c.load(reference).unwrap().header_bytes as usize;
+    corruptions::<f32, 3, 128, 64>("reference-f32", reference, header, &[0x01, 0x80], &mut got);
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../fixtures/models/corruption-outcomes.txt"
+    );
+    if std::env::var_os("FRIQ_BLESS").is_some() {
+        std::fs::write(path, &got).unwrap();
+    }
+    let want = std::fs::read_to_string(path).unwrap();
+    for (n, (g, w)) in got.lines().zip(want.lines()).enumerate() {
+        assert_eq!(g, w, "{path}:{}", n + 1);
+    }
+    assert_eq!(
+        got.lines().count(),
+        want.lines().count(),
+        "{path}: line count"
     );
 }

@@ -1,6 +1,6 @@
 //! The host-sized rule base (16384 rules, about 1.2 MB) must cost nothing for the capacity it does
-//! not use: building an agent writes only length fields, so the pages of the unused capacity are
-//! never touched. Checked by the page faults the construction takes (Linux's minor-fault count
+//! not use: building an agent, or a deployed controller with a model loaded, writes only length
+//! fields, so the pages of the unused capacity are never touched. Checked by the page faults the construction takes (Linux's minor-fault count
 //! of this process). This file holds a single test so that no other test thread faults meanwhile.
 
 /// This process's minor page faults so far (field 10 of `/proc/self/stat`).
@@ -42,5 +42,29 @@ fn building_an_agent_leaves_the_unused_capacity_untouched() {
     assert!(
         faults < 64,
         "{faults} page faults to build an agent whose rule base spans {pages} pages"
+    );
+
+    // A host controller (space, rule base and grids at the host's capacities) with the
+    // reference model loaded: the model's 110 rules and three 41-point universes.
+    use friq_host::deploy::HostController;
+    let model = std::fs::read(friq_tests::fixture("models/reference-f64.friq")).unwrap();
+    let load = || {
+        let mut c: Box<HostController<f64>> = Box::default();
+        c.load(&model).unwrap();
+        c
+    };
+    // The warm-up controller stays alive, so that the counted one gets fresh pages rather
+    // than the ones the warm-up touched.
+    let warm = load();
+    let before = minor_faults();
+    let controller = load();
+    let faults = minor_faults() - before;
+    drop(warm);
+    let pages = std::mem::size_of_val(&*controller) / 4096;
+    eprintln!("controller built and loaded with {faults} page faults; it spans {pages} pages");
+    assert_eq!(controller.rules().len(), 110);
+    assert!(
+        faults < 64,
+        "{faults} page faults to build and load a controller that spans {pages} pages"
     );
 }

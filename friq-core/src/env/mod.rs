@@ -91,7 +91,7 @@ impl<const P: usize> ObservationGrid<P> {
     }
 
     /// A grid without values (not valid as it is), for [`ObservationGrid::assign`] to fill.
-    fn empty() -> Self {
+    pub(crate) fn empty() -> Self {
         Self {
             values: crate::rulebase::empty(),
             step: 1.0,
@@ -105,6 +105,16 @@ impl<const P: usize> ObservationGrid<P> {
     /// # Errors
     /// As [`ObservationGrid::new`]; the grid is then unchanged.
     pub fn assign(&mut self, values: &[f64], step: f64, dim: u8) -> Result<()> {
+        Self::check(values, step, dim)?;
+        self.values.clear();
+        // At most `P` values, checked above: this cannot fail.
+        let _ = self.values.extend_from_slice(values);
+        self.set_step(step);
+        Ok(())
+    }
+
+    /// The errors of [`ObservationGrid::new`].
+    fn check(values: &[f64], step: f64, dim: u8) -> Result<()> {
         if !(step.is_finite() && step > 0.0) {
             return Err(Error::InvalidParameter {
                 name: "grid step",
@@ -120,11 +130,28 @@ impl<const P: usize> ObservationGrid<P> {
                 index: P as u16,
             });
         }
-        self.values.clear();
-        // At most `P` values, checked above: this cannot fail.
-        let _ = self.values.extend_from_slice(values);
+        Ok(())
+    }
+
+    fn set_step(&mut self, step: f64) {
         self.step = step;
-        self.offset = values.first().map_or(0.0, |&g| libm::fabs(g));
+        self.offset = self.values.first().map_or(0.0, |&g| libm::fabs(g));
+    }
+
+    /// The values of a grid being built in place (the model decoder reads them straight into
+    /// it); [`ObservationGrid::finish`] must follow.
+    pub(crate) fn values_mut(&mut self) -> &mut Vec<f64, P> {
+        &mut self.values
+    }
+
+    /// Completes a grid whose values were written through [`ObservationGrid::values_mut`]: the
+    /// grid [`ObservationGrid::new`] builds from those values and `step`.
+    ///
+    /// # Errors
+    /// As [`ObservationGrid::new`]; the grid is then not to be used.
+    pub(crate) fn finish(&mut self, step: f64, dim: u8) -> Result<()> {
+        Self::check(&self.values, step, dim)?;
+        self.set_step(step);
         Ok(())
     }
 
