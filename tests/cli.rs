@@ -80,8 +80,11 @@ fn small_stack_limits_fall_back_to_a_thread_of_their_own() {
 
 #[test]
 fn quiet_train_writes_the_reference_log_and_round_tripping_rules() {
-    let dir = std::env::temp_dir().join(format!("friq-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let scratch = tempfile::Builder::new()
+        .prefix("friq-cli-")
+        .tempdir()
+        .unwrap();
+    let dir = scratch.path();
     let episodes = dir.join("episodes.tsv");
     let rules = dir.join("rules.tsv");
     let out = friq()
@@ -122,13 +125,15 @@ fn quiet_train_writes_the_reference_log_and_round_tripping_rules() {
         let q: f64 = row[3].parse().unwrap();
         assert_eq!(format!("{q:?}"), row[3], "shortest round-trip form");
     }
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
 fn bad_profiles_exit_2_with_file_line_column() {
-    let dir = std::env::temp_dir().join(format!("friq-cli-bad-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let scratch = tempfile::Builder::new()
+        .prefix("friq-cli-bad-")
+        .tempdir()
+        .unwrap();
+    let dir = scratch.path();
     let good =
         std::fs::read_to_string(workspace().join("fixtures/profiles/reference.toml")).unwrap();
     let cases = [
@@ -187,5 +192,4 @@ fn bad_profiles_exit_2_with_file_line_column() {
         .unwrap();
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).starts_with("error: /nonexistent/profile.toml: "));
-    std::fs::remove_dir_all(&dir).unwrap();
 }

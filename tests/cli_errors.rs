@@ -18,32 +18,33 @@ fn fixture(rel: &str) -> PathBuf {
     workspace().join("fixtures").join(rel)
 }
 
-/// A scratch directory of this test process.
-fn scratch() -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("friq-cli-errors-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+/// A scratch directory of its own, removed when the test ends.
+fn scratch() -> tempfile::TempDir {
+    tempfile::Builder::new()
+        .prefix("friq-cli-errors-")
+        .tempdir()
+        .unwrap()
 }
 
-/// Writes `text` to `name` in the scratch directory.
-fn file(name: &str, text: &str) -> PathBuf {
-    let path = scratch().join(name);
+/// Writes `text` to `name` in `dir`.
+fn file(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let path = dir.join(name);
     std::fs::write(&path, text).unwrap();
     path
 }
 
 /// The reference profile with `from` replaced by `to` (which must occur).
-fn profile_with(name: &str, from: &str, to: &str) -> PathBuf {
+fn profile_with(dir: &Path, name: &str, from: &str, to: &str) -> PathBuf {
     let text = std::fs::read_to_string(fixture("profiles/reference.toml")).unwrap();
     assert!(text.contains(from), "`{from}` not in reference.toml");
-    file(name, &text.replacen(from, to, 1))
+    file(dir, name, &text.replacen(from, to, 1))
 }
 
 /// The paper profile with `from` replaced by `to`.
-fn paper_with(name: &str, from: &str, to: &str) -> PathBuf {
+fn paper_with(dir: &Path, name: &str, from: &str, to: &str) -> PathBuf {
     let text = std::fs::read_to_string(fixture("profiles/paper.toml")).unwrap();
     assert!(text.contains(from), "`{from}` not in paper.toml");
-    file(name, &text.replacen(from, to, 1))
+    file(dir, name, &text.replacen(from, to, 1))
 }
 
 /// How the single error line must start.
@@ -70,66 +71,84 @@ fn path_arg(p: &Path) -> String {
     p.display().to_string()
 }
 
-fn run(case: &Case) -> Output {
+fn run(case: &Case, dir: &Path) -> Output {
     friq()
         .args(&case.args)
-        .current_dir(scratch())
+        .current_dir(dir)
         .stdin(Stdio::null())
         .output()
         .unwrap()
 }
 
-fn cases() -> Vec<Case> {
-    let missing = scratch().join("no-such-profile.toml");
-    let malformed = file("malformed.toml", "name = \"x\"\n[learning\nalpha = 0.5\n");
+fn cases(dir: &Path) -> Vec<Case> {
+    let missing = dir.join("no-such-profile.toml");
+    let malformed = file(
+        dir,
+        "malformed.toml",
+        "name = \"x\"\n[learning\nalpha = 0.5\n",
+    );
     let unknown = profile_with(
+        dir,
         "unknown.toml",
         "[learning]\n",
         "[learning]\nlearning_rate = 0.5\n",
     );
-    let wrong_type = profile_with("wrong-type.toml", "max_steps = ", "max_steps = \"many\" #");
-    let out_of_range = profile_with("alpha.toml", "alpha = ", "alpha = 1.5 #");
+    let wrong_type = profile_with(
+        dir,
+        "wrong-type.toml",
+        "max_steps = ",
+        "max_steps = \"many\" #",
+    );
+    let out_of_range = profile_with(dir, "alpha.toml", "alpha = ", "alpha = 1.5 #");
     let subnormal_step = profile_with(
+        dir,
         "subnormal-step.toml",
         "universe_step = 0.1",
         "universe_step = 5e-324 #",
     );
     let bad_enum = profile_with(
+        dir,
         "enum.toml",
         "environment = \"mountain_car\"",
         "environment = \"pendulum\"",
     );
     let dup = file(
+        dir,
         "duplicate.toml",
         "[[rule]]\nposition = -0.5\nvelocity = 0.0\naction = -1.0\n\n[[rule]]\nposition = -0.5\nvelocity = 0.0\naction = -1.0\n",
     );
-    let expert_malformed = file("expert-malformed.toml", "[[rule]\nposition = 1\n");
+    let expert_malformed = file(dir, "expert-malformed.toml", "[[rule]\nposition = 1\n");
     let expert_unknown = file(
+        dir,
         "expert-unknown.toml",
         "[[rule]]\nposition = -0.5\nvelocity = 0.0\naction = -1.0\nspeed = 3\n",
     );
     let expert_action = file(
+        dir,
         "expert-action.toml",
         "[[rule]]\nposition = -0.5\nvelocity = 0.0\naction = 0.5\n",
     );
     let expert_range = file(
+        dir,
         "expert-range.toml",
         "[[rule]]\nposition = -9.5\nvelocity = 0.0\naction = 1.0\n",
     );
     let expert_missing_field = file(
+        dir,
         "expert-missing.toml",
         "[[rule]]\nposition = -0.5\naction = 1.0\n",
     );
     let expert_type = file(
+        dir,
         "expert-type.toml",
         "[[rule]]\nposition = \"left\"\nvelocity = 0.0\naction = 1.0\n",
     );
-    let expert_empty = file("expert-empty.toml", "# nothing\n");
+    let expert_empty = file(dir, "expert-empty.toml", "# nothing\n");
     let expert_good = fixture("expert/proper.toml");
-    let missing_expert = scratch().join("no-such-expert.toml");
-    let no_dir = scratch().join("no-such-dir").join("out.tsv");
+    let missing_expert = dir.join("no-such-expert.toml");
+    let no_dir = dir.join("no-such-dir").join("out.tsv");
     let study_cartpole = fixture("profiles/cartpole.toml");
-    let paper_gamma = paper_with("paper-gamma.toml", "\ngamma = ", "\ngamma = 1.0 #");
+    let paper_gamma = paper_with(dir, "paper-gamma.toml", "\ngamma = ", "\ngamma = 1.0 #");
     vec![
         Case {
             name: "missing profile file",
@@ -500,9 +519,10 @@ fn check(case: &Case, out: &Output) -> Option<String> {
 
 #[test]
 fn every_bad_input_exits_2_with_one_error_line_and_never_panics() {
-    let failures: Vec<String> = cases()
+    let dir = scratch();
+    let failures: Vec<String> = cases(dir.path())
         .iter()
-        .filter_map(|case| check(case, &run(case)))
+        .filter_map(|case| check(case, &run(case, dir.path())))
         .collect();
     assert!(failures.is_empty(), "\n{}", failures.join("\n"));
 }

@@ -1,6 +1,5 @@
 //! `friq train --model-out`, `friq export`, `friq inspect` and `friq run` end to end.
 
-use std::path::PathBuf;
 use std::process::Command;
 
 fn friq(args: &[&str]) -> (bool, String, String) {
@@ -15,10 +14,12 @@ fn friq(args: &[&str]) -> (bool, String, String) {
     )
 }
 
-fn tmp(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("friq-deploy-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    dir.join(name)
+/// A scratch directory of the test's own, removed when it ends.
+fn scratch() -> tempfile::TempDir {
+    tempfile::Builder::new()
+        .prefix("friq-deploy-cli-")
+        .tempdir()
+        .unwrap()
 }
 
 fn fixture(name: &str) -> String {
@@ -27,8 +28,9 @@ fn fixture(name: &str) -> String {
 
 #[test]
 fn train_export_inspect_run() {
-    let rules = tmp("rules.tsv");
-    let trained = tmp("trained-f32.friq");
+    let dir = scratch();
+    let rules = dir.path().join("rules.tsv");
+    let trained = dir.path().join("trained-f32.friq");
     let (ok, _, err) = friq(&[
         "train",
         "--quiet",
@@ -41,7 +43,7 @@ fn train_export_inspect_run() {
     ]);
     assert!(ok, "{err}");
     // `friq export` from the rules TSV writes the same bytes as `train --model-out`.
-    let exported = tmp("exported-f32.friq");
+    let exported = dir.path().join("exported-f32.friq");
     let (ok, out, err) = friq(&[
         "export",
         rules.to_str().unwrap(),
@@ -94,7 +96,8 @@ fn train_export_inspect_run() {
 
 #[test]
 fn bad_model_files_are_named_errors() {
-    let broken = tmp("broken.friq");
+    let dir = scratch();
+    let broken = dir.path().join("broken.friq");
     let mut bytes = std::fs::read(fixture("reference-i16f16.friq")).unwrap();
     let n = bytes.len();
     bytes[n / 2] ^= 1;
@@ -113,13 +116,14 @@ fn bad_model_files_are_named_errors() {
 
 #[test]
 fn bad_rules_tsv_names_line_and_column() {
-    let rules = tmp("bad-rules.tsv");
+    let dir = scratch();
+    let rules = dir.path().join("bad-rules.tsv");
     std::fs::write(
         &rules,
         "position\tvelocity\taction\tq\torigin\n-1.5\t-0.07\t-1.0\tzero\tcorner\n",
     )
     .unwrap();
-    let out = tmp("never.friq");
+    let out = dir.path().join("never.friq");
     let (ok, _, err) = friq(&[
         "export",
         rules.to_str().unwrap(),

@@ -204,9 +204,11 @@ fn acrobot_reproduces_the_reference_run_and_its_worked_example() {
 
 /// `friq train --profile NAME --episodes-out F` writes the reference log byte for byte.
 fn binary_reproduces(name: &str) {
-    let dir = std::env::temp_dir().join(format!("friq-benchmarks-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let out = dir.join("episodes.tsv");
+    let dir = tempfile::Builder::new()
+        .prefix(&format!("friq-benchmarks-{name}-"))
+        .tempdir()
+        .unwrap();
+    let out = dir.path().join("episodes.tsv");
     let status = Command::new(friq_binary())
         .args(["train", "--quiet", "--profile", name, "--episodes-out"])
         .arg(&out)
@@ -219,7 +221,6 @@ fn binary_reproduces(name: &str) {
     )
     .unwrap();
     assert_eq!(got, want, "episode log of {name}");
-    std::fs::remove_dir_all(&dir).unwrap();
 }
 
 #[test]
