@@ -256,36 +256,32 @@ pub fn pow_x87(d: f64, n: u32) -> f64 {
     // acc · 2^acc_exp is the running power; acc always has bit 63 set.
     let mut acc = significand << 11;
     let mut acc_exp = exponent - 11;
+    // Every rounding below is computed, not branched on: whether a product rounds up has no
+    // pattern to predict, and the branches cost more time than the arithmetic does
+    // (docs/performance.md, item 14).
     for _ in 1..n {
         let product = u128::from(acc) * u128::from(significand);
         let (hi, lo) = ((product >> 64) as u64, product as u64);
         // 2^63·2^52 ≤ product < 2^64·2^53: 116 or 117 bits, so 52 or 53 bits go.
         let shift = 52 + (hi >> 52) as u32;
-        let mut q = (hi << (64 - shift)) | (lo >> shift);
+        let q = (hi << (64 - shift)) | (lo >> shift);
         let rem = lo & ((1u64 << shift) - 1);
         let half = 1u64 << (shift - 1);
-        acc_exp += exponent + shift as i32;
-        if rem > half || (rem == half && q & 1 == 1) {
-            q = q.wrapping_add(1);
-            if q == 0 {
-                // Carried out of 64 bits: the significand is 2^64 = 2^63·2.
-                q = 1 << 63;
-                acc_exp += 1;
-            }
-        }
-        acc = q;
+        // Ties to even: up when rem > half, or rem == half and q is odd (rem < 2^53: no overflow).
+        let up = u64::from(rem + (q & 1) > half);
+        let (q, carry) = q.overflowing_add(up);
+        // Carried out of 64 bits, q is 0 and the significand 2^64 = 2^63·2.
+        acc = q | (u64::from(carry) << 63);
+        acc_exp += exponent + shift as i32 + i32::from(carry);
     }
     // Round the 64-bit significand to 53 bits, ties to even.
-    let mut m = acc >> 11;
+    let m = acc >> 11;
     let rem = acc & 0x7ff;
-    if rem > 0x400 || (rem == 0x400 && m & 1 == 1) {
-        m += 1;
-    }
-    let mut e = acc_exp + 11;
-    if m == 1 << 53 {
-        m >>= 1;
-        e += 1;
-    }
+    let m = m + u64::from(rem + (m & 1) > 0x400);
+    // Rounded up to 2^53, the significand is 2^52·2.
+    let carry = (m >> 53) as u32;
+    let m = m >> carry;
+    let e = acc_exp + 11 + carry as i32;
     // The value is m·2^e with 2^52 ≤ m < 2^53, i.e. (m/2^52)·2^(e+52).
     let biased = e + 52 + 1023;
     if biased <= 0 || biased >= 0x7ff {
@@ -480,6 +476,25 @@ mod tests {
                     pow_x87_oracle(d, n).to_bits(),
                     "{d:e}^{n}"
                 );
+            }
+        }
+    }
+
+    #[test]
+    fn fast_x87_power_rounds_ties_to_even() {
+        // (1 + j·2^-32)² = 1 + j·2^-31 + j²·2^-64: with j odd the first product lies exactly
+        // halfway between two 64-bit significands, and later products and the final rounding
+        // to 53 bits meet ties of their own in the other families. Random inputs almost never do.
+        for scale in [-32, -31, -27, -26, -21] {
+            for j in 1..2048u32 {
+                let d = 1.0 + f64::from(j) * libm::scalbn(1.0, scale);
+                for n in 2..9 {
+                    assert_eq!(
+                        pow_x87(d, n).to_bits(),
+                        pow_x87_oracle(d, n).to_bits(),
+                        "{d:e}^{n}"
+                    );
+                }
             }
         }
     }
