@@ -1,7 +1,8 @@
 //! The host-sized rule base (16384 rules, about 1.2 MB) must cost nothing for the capacity it does
 //! not use: building an agent, or a deployed controller with a model loaded, writes only length
-//! fields, so the pages of the unused capacity are never touched. Checked by the page faults the construction takes (Linux's minor-fault count
-//! of this process). This file holds a single test so that no other test thread faults meanwhile.
+//! fields, so the pages of the unused capacity are never touched. Checked by the page faults the
+//! construction takes (Linux's minor-fault count of this process). This file holds a single test
+//! so that no other test thread faults meanwhile.
 
 /// This process's minor page faults so far (field 10 of `/proc/self/stat`).
 #[cfg(target_os = "linux")]
