@@ -973,17 +973,15 @@ impl<S: ModelScalar, const D: usize, const N: usize, const P: usize> Controller<
             }
             let n_terms_expected = if k + 1 < D {
                 let n_grid: u16 = r.take("the number of grid points")?;
-                let at = r.offset();
+                // `D − 1` grids in a vector of capacity `D`: neither error can occur.
+                let no_grid = ModelError::Malformed {
+                    offset: r.offset(),
+                    what: "a grid",
+                };
                 self.grids
                     .push(ObservationGrid::empty())
-                    .map_err(|_| ModelError::Malformed {
-                        offset: at,
-                        what: "a grid",
-                    })?;
-                let grid = self.grids.last_mut().ok_or(ModelError::Malformed {
-                    offset: at,
-                    what: "a grid",
-                })?;
+                    .map_err(|_| no_grid)?;
+                let grid = self.grids.last_mut().ok_or(no_grid)?;
                 for _ in 0..n_grid {
                     let g: f64 = r.take("a grid point")?;
                     grid.values_mut()

@@ -75,14 +75,8 @@ impl<S: Scalar, const D: usize, const P: usize> Space<S, D, P> {
     /// capacity, so it can be built right where it is to stay (in a heap allocation, say) and
     /// rebuilt there, where [`Space::new`] builds its universes elsewhere and moves them in.
     pub fn placeholder() -> Self {
-        let mut space = Self {
-            universes: core::array::from_fn(|_| Universe::two_points()),
-            actions: Vec::new(),
-            action_index: Vec::new(),
-            action_ve: Vec::new(),
-            shepard: Self::PLACEHOLDER_SHEPARD,
-        };
-        space.placeholder_actions();
+        let mut space = Self::unbuilt_at_run_time();
+        space.reset_to_placeholder();
         space
     }
 
@@ -119,8 +113,10 @@ impl<S: Scalar, const D: usize, const P: usize> Space<S, D, P> {
         mode: PowerMode::Multiplied,
     };
 
-    /// The placeholder's one action −½, at index 0 of the two-point action universe.
-    fn placeholder_actions(&mut self) {
+    /// Makes `self` the [placeholder](Space::placeholder) where it is: two points per universe,
+    /// the one action −½ at index 0 of the two-point action universe, Shepard power `D`.
+    fn reset_to_placeholder(&mut self) {
+        self.universes.iter_mut().for_each(Universe::set_two_points);
         self.actions.clear();
         self.action_index.clear();
         self.action_ve.clear();
@@ -128,6 +124,7 @@ impl<S: Scalar, const D: usize, const P: usize> Space<S, D, P> {
         let _ = self.action_index.push(0);
         let _ = self.action_ve.push(S::ZERO);
         let _ = self.actions.push(S::from_f64(-0.5));
+        self.shepard = Self::PLACEHOLDER_SHEPARD;
     }
 
     /// Rebuilds the space in place with the universes that `universe(k, u)` builds into each
@@ -157,9 +154,7 @@ impl<S: Scalar, const D: usize, const P: usize> Space<S, D, P> {
             Err(e) => {
                 // In place, not `*self = Self::placeholder()`: that temporary would put every
                 // universe's capacity in this function's stack frame.
-                self.universes.iter_mut().for_each(Universe::set_two_points);
-                self.placeholder_actions();
-                self.shepard = Self::PLACEHOLDER_SHEPARD;
+                self.reset_to_placeholder();
                 Err(e)
             }
         }

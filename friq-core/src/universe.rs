@@ -182,19 +182,9 @@ impl<S: Scalar, const P: usize> Universe<S, P> {
         }
     }
 
-    /// `Universe::generate(2, 1, &[], k)`, written without the arithmetic: the points ±½, the
-    /// vague environment 0 and 1. (With `P < 2` no universe fits; this one then has fewer points.)
-    pub(crate) fn two_points() -> Self {
-        let mut u = Self {
-            points: Vec::new(),
-            ve: Vec::new(),
-            resolution: S::ONE,
-        };
-        u.set_two_points();
-        u
-    }
-
-    /// Makes `self` [`Universe::two_points`] where it is.
+    /// Makes `self` `Universe::generate(2, 1, &[], k)` where it is, written without the
+    /// arithmetic: the points ±½, the vague environment 0 and 1. (With `P < 2` no universe fits;
+    /// this one then has fewer points.)
     pub(crate) fn set_two_points(&mut self) {
         self.points.clear();
         self.ve.clear();
@@ -463,10 +453,15 @@ mod tests {
 
     #[test]
     fn two_points_is_the_two_point_generated_universe() {
+        let mut u = Universe::<f64, 8>::generate(5, 0.5, &[], 0).unwrap();
+        u.set_two_points();
         assert_eq!(
-            bits(&Universe::<f64, 8>::two_points()),
+            bits(&u),
             bits(&Universe::<f64, 8>::generate(2, 1.0, &[], 0).unwrap())
         );
+        let mut unbuilt = Universe::<f64, 8>::unbuilt_at_run_time();
+        unbuilt.set_two_points();
+        assert_eq!(bits(&unbuilt), bits(&u));
     }
 
     fn flat(points: &[f64], slope: f64) -> heapless::Vec<ScalingPoint<f64>, 64> {
