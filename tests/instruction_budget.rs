@@ -77,7 +77,7 @@ fn mountain_car_reference_run() {
     ignore = "budgets are for release builds: run ci/test.sh"
 )]
 fn acrobot_run() {
-    check("acrobot", 118.5, 142.0);
+    check("acrobot", 94.3, 113.0);
 }
 
 #[test]
@@ -86,5 +86,5 @@ fn acrobot_run() {
     ignore = "budgets are for release builds: run ci/test.sh"
 )]
 fn cart_pole_run() {
-    check("cartpole", 515.2, 618.0);
+    check("cartpole", 492.3, 591.0);
 }

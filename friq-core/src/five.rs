@@ -540,23 +540,96 @@ pub fn weights<S: Scalar, const D: usize, const N: usize, const P: usize>(
 /// never recomputes one. The results are bit-identical to the uncached computation.
 pub trait WeightCache<S> {
     /// Makes the entry of state cell `key` cover rules `0..n` for all `actions`, computing the
-    /// missing rules with `fill(r, out)` (rule `r`'s weight for every action into `out`, of length
-    /// `actions`). Returns a handle for [`WeightCache::column`], or `None` when nothing is cached
-    /// (the caller then computes directly). A handle stays valid, and its entry unchanged, until
-    /// `prepare` is called with its key again, or with another epoch or action count: callers
-    /// that have not seen the rule base grow may keep using it.
+    /// missing rules with `fill(r, out, memo)` (rule `r`'s weight for every action into `out`, of
+    /// length `actions`, looking weights up in and adding them to `memo`, the cache's
+    /// [`WeightMemo`] or [`WeightMemo::none`]). Returns a handle for [`WeightCache::column`], or
+    /// `None` when nothing is cached (the caller then computes directly). A handle stays valid,
+    /// and its entry unchanged, until `prepare` is called with its key again, or with another
+    /// epoch or action count: callers that have not seen the rule base grow may keep using it.
+    /// Like its weights, a cache and its memo belong to one space.
     fn prepare(
         &mut self,
         key: u128,
         epoch: u64,
         n: usize,
         actions: usize,
-        fill: &mut dyn FnMut(usize, &mut [S]),
+        fill: &mut FillWeights<'_, S>,
     ) -> Option<usize>;
 
     /// The weights of action `action` for rules `0..n` in rule order, and their sum (the
     /// [`LaneSum::total`] of the weights added in rule order), of a prepared entry.
     fn column(&self, handle: usize, action: usize) -> Option<(&[S], S)>;
+}
+
+/// How [`WeightCache::prepare`] has rule `r`'s weights computed: `fill(r, out, memo)`.
+pub type FillWeights<'f, S> = dyn FnMut(usize, &mut [S], &mut WeightMemo<'_, S>) + 'f;
+
+/// Shepard weights by the squared distance they were computed from, kept by a [`WeightCache`]
+/// across its entries. A weight is a function of the squared distance alone (given the space's
+/// Shepard power), and the quantized states and the rules of a training run sit on grids, so few
+/// distances recur: acrobot's 171,591 new weights have 268 distinct squared distances, cart-pole's
+/// 236,397 have 12,306. A memoised weight skips the square root, the power and the division; it
+/// is the same function of the same bits, so the same bits.
+///
+/// Direct-mapped over a power-of-two number of `(key, weight)` slots: a slot keeps the last
+/// distance that hashed to it. A key is the distance's [`Scalar::memo_bits`] plus one, so that 0
+/// marks an empty slot (the one pattern whose key would be 0 is never memoised).
+#[derive(Debug)]
+pub struct WeightMemo<'m, S> {
+    slots: &'m mut [(u64, S)],
+    /// `64 − log2(slots)`: a slot index is the top bits of the key's hash.
+    shift: u32,
+    /// Weights computed and kept, for the owner to size the slots by.
+    misses: usize,
+}
+
+impl<'m, S: Scalar> WeightMemo<'m, S> {
+    /// A memo in the largest power-of-two prefix of `slots` (none below two slots). Slots hold
+    /// `(0, _)` when empty, or what an earlier memo over the same slots and space left there.
+    pub fn new(slots: &'m mut [(u64, S)]) -> Self {
+        let bits = slots.len().checked_ilog2().unwrap_or(0);
+        let used = if bits == 0 { 0 } else { 1usize << bits };
+        Self {
+            slots: slots.get_mut(..used).unwrap_or_default(),
+            shift: 64 - bits,
+            misses: 0,
+        }
+    }
+
+    /// A memo that keeps nothing: every weight is computed.
+    pub fn none() -> Self {
+        Self {
+            slots: &mut [],
+            shift: 64,
+            misses: 0,
+        }
+    }
+
+    /// How many weights this memo computed and kept (first sightings and collisions).
+    pub fn misses(&self) -> usize {
+        self.misses
+    }
+
+    /// `weight(d2)`, from the memo if `d2`'s bits are there, else computed and kept.
+    #[inline(always)]
+    fn weight(&mut self, d2: S, weight: impl FnOnce(S) -> S) -> S {
+        let key = d2.memo_bits().map_or(0, |b| b.wrapping_add(1));
+        if key == 0 || self.slots.is_empty() {
+            return weight(d2);
+        }
+        // Fibonacci hashing: the top bits of the product mix all of the key's bits.
+        let i = (key.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> self.shift) as usize;
+        match self.slots.get_mut(i) {
+            Some(slot) if slot.0 == key => slot.1,
+            Some(slot) => {
+                let w = weight(d2);
+                *slot = (key, w);
+                self.misses += 1;
+                w
+            }
+            None => weight(d2),
+        }
+    }
 }
 
 /// A [`WeightCache`] that keeps nothing (the default; what a device uses).
@@ -571,7 +644,7 @@ impl<S> WeightCache<S> for NoCache {
         _epoch: u64,
         _n: usize,
         _actions: usize,
-        _fill: &mut dyn FnMut(usize, &mut [S]),
+        _fill: &mut FillWeights<'_, S>,
     ) -> Option<usize> {
         None
     }
@@ -801,7 +874,7 @@ fn prepare_state<S: Scalar, C: WeightCache<S>, const D: usize, const N: usize, c
     let action_column = columns.get(action_slot).copied().unwrap_or(&[]);
     let action_ve = space.action_ves();
     let shepard_cfg = space.shepard();
-    let mut fill = |r: usize, w: &mut [S]| {
+    let mut fill = |r: usize, w: &mut [S], memo: &mut WeightMemo<'_, S>| {
         let mut ss = S::ZERO;
         for (column, &qv) in columns.iter().zip(located.ve.iter()).take(action_slot) {
             let d = column.get(r).copied().unwrap_or(S::ZERO) - qv;
@@ -811,7 +884,7 @@ fn prepare_state<S: Scalar, C: WeightCache<S>, const D: usize, const N: usize, c
         with_weight!(shepard_cfg, |weight| {
             for (x, &va) in w.iter_mut().zip(action_ve.iter()) {
                 let da = va - rule_action;
-                *x = weight((ss + da * da).sqrt());
+                *x = memo.weight(ss + da * da, |d2| weight(d2.sqrt()));
             }
         });
     };
@@ -1334,15 +1407,18 @@ mod tests {
 
     type Columns<S> = std::vec::Vec<std::vec::Vec<S>>;
 
-    /// A weight memo like the host's: entries by key, extended as rules arrive.
+    /// A weight memo like the host's: entries by key, extended as rules arrive; its four-slot
+    /// [`WeightMemo`] collides all the time.
     struct ListCache<S> {
         entries: std::vec::Vec<(u128, Columns<S>, std::vec::Vec<LaneSum<S>>)>,
+        memo: std::vec::Vec<(u64, S)>,
     }
 
-    impl<S> Default for ListCache<S> {
+    impl<S: Scalar> Default for ListCache<S> {
         fn default() -> Self {
             Self {
                 entries: std::vec::Vec::new(),
+                memo: std::vec![(0, S::ZERO); 4],
             }
         }
     }
@@ -1354,7 +1430,7 @@ mod tests {
             _epoch: u64,
             n: usize,
             actions: usize,
-            fill: &mut dyn FnMut(usize, &mut [S]),
+            fill: &mut FillWeights<'_, S>,
         ) -> Option<usize> {
             let h = match self.entries.iter().position(|e| e.0 == key) {
                 Some(h) => h,
@@ -1368,7 +1444,7 @@ mod tests {
             let e = &mut self.entries[h];
             let mut row = std::vec![S::ZERO; actions];
             for r in e.1[0].len()..n {
-                fill(r, &mut row);
+                fill(r, &mut row, &mut WeightMemo::new(&mut self.memo));
                 for ((column, sum), &w) in e.1.iter_mut().zip(e.2.iter_mut()).zip(&row) {
                     column.push(w);
                     sum.add(r, w);
@@ -1380,6 +1456,72 @@ mod tests {
             let e = self.entries.get(h)?;
             Some((&e.1[a], e.2[a].total()))
         }
+    }
+
+    /// A memoised weight is the computed one bit for bit, whatever collides in the slots; keys are
+    /// bit patterns (so the two zeros differ), and the one pattern without a key is computed
+    /// every time.
+    #[test]
+    fn weight_memo_returns_the_computed_weight() {
+        let weight = |d2: f64| 1.0 / (d2.sqrt() * d2.sqrt() * d2.sqrt());
+        let mut slots = [(0u64, 0.0f64); 5];
+        let mut memo = WeightMemo::new(&mut slots);
+        assert_eq!(memo.slots.len(), 4, "the power-of-two prefix");
+        let inputs = [
+            0.25,
+            0.5,
+            0.25,
+            3.0,
+            1e-300,
+            0.0,
+            -0.0,
+            0.0,
+            f64::INFINITY,
+            f64::NAN,
+            f64::from_bits(u64::MAX),
+            0.5,
+        ];
+        for round in 0..3 {
+            for &d2 in &inputs {
+                let mut calls = 0;
+                let got = memo.weight(d2, |x| {
+                    calls += 1;
+                    weight(x)
+                });
+                let want = weight(d2);
+                assert!(
+                    got.to_bits() == want.to_bits() || (got.is_nan() && want.is_nan()),
+                    "round {round}: weight({d2:e}) = {got:e}, computed {want:e}"
+                );
+                if d2.to_bits() == u64::MAX {
+                    assert_eq!(calls, 1, "the pattern without a key is never kept");
+                }
+            }
+        }
+        // The zeros' weights are +∞ and −∞: both kept apart.
+        assert_eq!(memo.weight(0.0, weight), f64::INFINITY);
+        assert_eq!(memo.weight(-0.0, weight), f64::NEG_INFINITY);
+        assert!(memo.misses() > 0);
+        // How often `times` lookups of one distance compute it, and the memo's misses.
+        let computed = |slots: &mut [(u64, f64)], times: usize| {
+            let mut memo = WeightMemo::new(slots);
+            let mut calls = 0;
+            for _ in 0..times {
+                memo.weight(2.0, |x| {
+                    calls += 1;
+                    weight(x)
+                });
+            }
+            (calls, memo.misses())
+        };
+        // Repeats of one distance compute it once.
+        assert_eq!(computed(&mut [(0, 0.0); 64], 10), (1, 1));
+        // Too few slots, or none: everything computed, nothing kept.
+        assert_eq!(computed(&mut [], 3), (3, 0));
+        assert_eq!(computed(&mut [(0, 0.0)], 3), (3, 0));
+        let mut none = WeightMemo::<f64>::none();
+        assert_eq!(none.weight(4.0, weight).to_bits(), weight(4.0).to_bits());
+        assert_eq!(none.misses(), 0);
     }
 
     /// Split sums (`FastF32`'s eight lanes): the cached conclusions and action values are the

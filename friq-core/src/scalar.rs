@@ -120,6 +120,14 @@ pub trait Scalar:
     fn powi_exact(self, n: u32) -> Self {
         self.powi_chain(n)
     }
+
+    /// The value's bit pattern, as the key of a [`crate::five::WeightMemo`]: equal patterns are
+    /// the same value bit for bit (so `-0.0` and `0.0` differ). `None` for types without one,
+    /// whose weights are then not memoised.
+    #[inline]
+    fn memo_bits(self) -> Option<u64> {
+        None
+    }
 }
 
 impl Scalar for f64 {
@@ -166,6 +174,10 @@ impl Scalar for f64 {
     fn powi_exact(self, n: u32) -> Self {
         pow_x87(self, n)
     }
+    #[inline]
+    fn memo_bits(self) -> Option<u64> {
+        Some(self.to_bits())
+    }
 }
 
 impl Scalar for f32 {
@@ -206,6 +218,10 @@ impl Scalar for f32 {
     #[inline]
     fn floor(self) -> Self {
         libm::floorf(self)
+    }
+    #[inline]
+    fn memo_bits(self) -> Option<u64> {
+        Some(u64::from(self.to_bits()))
     }
 }
 

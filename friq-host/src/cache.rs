@@ -6,7 +6,7 @@
 //! multiply-add per rule and action instead of a square root, a power and a division. The sums
 //! run in the same order, so the results are the same bits.
 
-use friq_core::five::{LaneSum, WeightCache};
+use friq_core::five::{FillWeights, LaneSum, WeightCache, WeightMemo};
 use friq_core::rulebase::CellHasher;
 use friq_core::Scalar;
 use std::collections::HashMap;
@@ -24,8 +24,19 @@ struct Entry<S> {
     sums: Vec<LaneSum<S>>,
 }
 
-/// Weights per state cell, extended as rules are appended, dropped when the rule base's epoch
-/// changes.
+/// The first number of slots of the weights memoised by squared distance ([`WeightMemo`]): one
+/// page in f64.
+pub const MEMO_SLOTS_FIRST: usize = 256;
+
+/// The most slots of the memo: 1 MiB in f64. The slots double (and start empty) whenever the
+/// weights computed since the last doubling outnumber twice the slots, so a run with many
+/// distinct distances gets room for them and one with few touches only a few pages. With 4 Ki
+/// slots acrobot's 268 distinct squared distances miss 0.3 % of the time; cart-pole's 12,306 miss
+/// 28 % with 4 Ki slots and 7 % with 64 Ki.
+pub const MEMO_SLOTS_MAX: usize = 1 << 16;
+
+/// Weights per state cell, extended as rules are appended, and weights by squared distance, both
+/// dropped when the rule base's epoch changes.
 #[derive(Clone, Debug, Default)]
 pub struct StateWeightCache<S> {
     epoch: u64,
@@ -34,6 +45,10 @@ pub struct StateWeightCache<S> {
     index: HashMap<u128, usize, BuildHasherDefault<CellHasher>>,
     entries: Vec<Entry<S>>,
     row: Vec<S>,
+    /// The [`WeightMemo`]'s slots, allocated when first needed.
+    memo: Vec<(u64, S)>,
+    /// Weights the memo computed since its slots last doubled.
+    memo_misses: usize,
 }
 
 impl<S: Scalar> WeightCache<S> for StateWeightCache<S> {
@@ -43,7 +58,7 @@ impl<S: Scalar> WeightCache<S> for StateWeightCache<S> {
         epoch: u64,
         n: usize,
         actions: usize,
-        fill: &mut dyn FnMut(usize, &mut [S]),
+        fill: &mut FillWeights<'_, S>,
     ) -> Option<usize> {
         if epoch != self.epoch || actions != self.actions {
             self.index.clear();
@@ -52,6 +67,10 @@ impl<S: Scalar> WeightCache<S> for StateWeightCache<S> {
             self.epoch = epoch;
             self.actions = actions;
             self.row = vec![S::ZERO; actions];
+            // The memo's weights hold for one space, as the entries' do: a new epoch may come
+            // with another space (another Shepard power), so the memo starts over too.
+            self.memo.clear();
+            self.memo_misses = 0;
         }
         if actions == 0 {
             return None;
@@ -84,8 +103,12 @@ impl<S: Scalar> WeightCache<S> for StateWeightCache<S> {
             entry.sums.iter_mut().for_each(|s| *s = LaneSum::default());
         }
         let have = entry.columns.first().map_or(0, Vec::len);
+        if have < n && self.memo.is_empty() {
+            self.memo = vec![(0, S::ZERO); MEMO_SLOTS_FIRST];
+        }
+        let mut memo = WeightMemo::new(&mut self.memo);
         for r in have..n {
-            fill(r, &mut self.row);
+            fill(r, &mut self.row, &mut memo);
             for ((column, sum), &w) in entry
                 .columns
                 .iter_mut()
@@ -97,6 +120,11 @@ impl<S: Scalar> WeightCache<S> for StateWeightCache<S> {
             }
             self.stored += actions;
         }
+        self.memo_misses += memo.misses();
+        if self.memo_misses > 2 * self.memo.len() && self.memo.len() < MEMO_SLOTS_MAX {
+            self.memo = vec![(0, S::ZERO); 2 * self.memo.len()];
+            self.memo_misses = 0;
+        }
         Some(handle)
     }
 
@@ -106,5 +134,81 @@ impl<S: Scalar> WeightCache<S> for StateWeightCache<S> {
             entry.columns.get(action)?.as_slice(),
             entry.sums.get(action)?.total(),
         ))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use friq_core::prelude::*;
+    use rand_core::{RngCore, SeedableRng};
+    use rand_pcg::Pcg64Mcg;
+
+    /// One cache over many states and rules: the weight memo fills, collides and doubles, and
+    /// every cached conclusion is still the direct one, bit for bit.
+    #[test]
+    fn a_growing_weight_memo_keeps_the_direct_conclusions() {
+        let slope = |x: f64, s: f64| ScalingPoint {
+            point: x,
+            left: s,
+            right: s,
+        };
+        // An uneven scaling function gives many distinct distances.
+        let u0 = Universe::<f64, 128>::generate(101, 0.02, &[slope(-0.5, 1.0), slope(0.5, 3.0)], 0)
+            .unwrap();
+        let u1 = Universe::generate(101, 0.002, &[slope(0.0, 1.0)], 1).unwrap();
+        let ua = Universe::generate(41, 0.1, &[slope(-1.0, 1.0), slope(1.0, 1.0)], 2).unwrap();
+        let space: Space<f64, 3, 128> = Space::new(
+            [u0, u1, ua],
+            &[-1.0, 0.0, 1.0],
+            Shepard {
+                power: 3,
+                mode: PowerMode::Exact,
+            },
+        )
+        .unwrap();
+        let point = |d: usize, i: u64| {
+            let points = space.universe(d).unwrap().points();
+            points[i as usize % points.len()]
+        };
+        let mut rng = Pcg64Mcg::seed_from_u64(15);
+        let mut next = move || rng.next_u64();
+        let mut rules: Box<RuleBase<f64, 3, 1024>> = Box::default();
+        let mut cache = StateWeightCache::default();
+        for round in 0..600 {
+            if rules.len() < 800 {
+                let r = next();
+                let rule = Rule {
+                    antecedents: [
+                        point(0, r),
+                        point(1, r >> 16),
+                        space.actions()[(r >> 32) as usize % 3],
+                    ],
+                    q: (r >> 40) as f64 / 1e4,
+                    provenance: Provenance::Learned,
+                };
+                rules.push(&space, rule).unwrap();
+            }
+            let r = next();
+            let query = [
+                point(0, r),
+                point(1, r >> 16),
+                space.actions()[(r >> 32) as usize % 3],
+            ];
+            let located = space.locate(&query).unwrap();
+            let direct = five::conclusion_located(&space, &rules, &located).unwrap();
+            let cached = five::conclusion_cached(&space, &rules, &located, &mut cache).unwrap();
+            assert_eq!(direct.hit, cached.hit, "round {round}");
+            assert_eq!(
+                direct.value.to_bits(),
+                cached.value.to_bits(),
+                "round {round}"
+            );
+        }
+        assert!(
+            cache.memo.len() > MEMO_SLOTS_FIRST,
+            "the memo never grew: {} slots",
+            cache.memo.len()
+        );
     }
 }
