@@ -782,12 +782,14 @@ pub fn action_values_located<
     out: &mut [S],
     cache: &mut C,
 ) -> Result<()> {
-    action_values_hits(space, rules, state, out, cache, &mut [], &mut None)
+    action_values_hits(space, rules, state, out, cache, &mut [], &mut None).map(|_| ())
 }
 
 /// [`action_values_located`], also writing each action's exact hit (the rule on its cell, plus
 /// one; 0 for none) to `hits`, in action order, for as many actions as `hits` holds, and the
-/// weight-cache handle of the state, if one was prepared, to `handle`.
+/// weight-cache handle of the state, if one was prepared, to `handle`. `true` if every value is
+/// an exact hit's or came from the weight cache, as [`conclusion_cached_hit`] would compute it
+/// (`false` after a direct computation, whose exact-hit reports can differ; see `shepard`).
 fn action_values_hits<
     S: Scalar,
     C: WeightCache<S>,
@@ -802,7 +804,7 @@ fn action_values_hits<
     cache: &mut C,
     hits: &mut [u32],
     handle: &mut Option<usize>,
-) -> Result<()> {
+) -> Result<bool> {
     let n_actions = space.actions().len();
     if out.len() < n_actions {
         return Err(Error::CapacityExceeded {
@@ -837,11 +839,11 @@ fn action_values_hits<
         }
     }
     if pending.is_empty() {
-        return Ok(());
+        return Ok(true);
     }
     if S::RELATIVE_WEIGHTS {
         crate::relative::pending_values(space, rules, &located, &pending, out);
-        return Ok(());
+        return Ok(false);
     }
     if let Some(i) = located.index.get_mut(action_slot) {
         *i = 0;
@@ -849,11 +851,11 @@ fn action_values_hits<
     *handle = prepare_state(space, rules, &located, cache);
     if let Some(h) = *handle {
         if cached_pending(cache, h, rules.q(), &pending, out) {
-            return Ok(());
+            return Ok(true);
         }
     }
     uncached_pending(space, rules, &located, &pending, out);
-    Ok(())
+    Ok(false)
 }
 
 /// Prepares the cache entry of the state part of `located` (its action slot is ignored): the
@@ -1279,10 +1281,19 @@ impl<const D: usize> Default for GreedyMemo<D> {
     }
 }
 
+/// What [`best_action_hit`] finds: the greedy choice, the rule its value was read from, and the
+/// conclusion at the action asked for.
+pub(crate) type GreedyStep<S> = (Greedy<S>, Option<usize>, Option<Conclusion<S>>);
+
 /// [`best_action_located`] and the rule the chosen action's value was read from, if that
 /// action's cell holds a rule (its exact hit, as [`RuleBase::exact`] gives it); `None` for no
 /// rule, and for an action past the eighth, whose hit is not kept. `memo` is read and updated
 /// (see [`GreedyMemo`]; pass a fresh one to use none).
+///
+/// Also the conclusion at action `also` of the same state, if asked for and if the pass
+/// computed it as [`conclusion_cached_hit`] does: the same value and hit, bit for bit, while
+/// neither the rule base nor the cache changes. (The learner's `Q(s, a)` is this, when the
+/// greedy step's state shares its cell with the previous one.)
 pub(crate) fn best_action_hit<
     S: Scalar,
     C: WeightCache<S>,
@@ -1295,7 +1306,8 @@ pub(crate) fn best_action_hit<
     state: &Located<S, D>,
     cache: &mut C,
     memo: &mut GreedyMemo<D>,
-) -> Result<(Greedy<S>, Option<usize>)> {
+    also: Option<usize>,
+) -> Result<GreedyStep<S>> {
     let n_actions = space.actions().len();
     // Up to `MEMO_ACTIONS` actions the values live in a small array; more are pushed here
     // rather than by a helper (see `best_action_located`).
@@ -1321,14 +1333,24 @@ pub(crate) fn best_action_hit<
         && memo.actions == n_actions
         && !rules.is_empty();
     let grown = memo.rules != rules.len();
+    // The value of action `a` as a conclusion, from a pass that computed it as
+    // `conclusion_cached_hit` does.
+    let conclusion_of = |values: &[S], hits: &[u32], a: usize| {
+        Some(Conclusion {
+            value: *values.get(a)?,
+            hit: hit_of(hits, a),
+        })
+    };
     if same_cell && (!grown || hits.iter().all(|&h| h != 0)) {
-        if let Some(done) = values_from_memo(rules, memo, grown, values, cache) {
-            return Ok(done);
+        if let Some((g, hit)) = values_from_memo(rules, memo, grown, values, cache) {
+            let also = also.and_then(|a| conclusion_of(values, &memo.hits, a));
+            return Ok((g, hit, also));
         }
     }
     let mut hits = [0u32; MEMO_ACTIONS];
     let mut handle = None;
-    action_values_hits(space, rules, state, values, cache, &mut hits, &mut handle)?;
+    let as_concluded =
+        action_values_hits(space, rules, state, values, cache, &mut hits, &mut handle)?;
     *memo = GreedyMemo {
         valid: n_actions <= MEMO_ACTIONS,
         cell,
@@ -1339,7 +1361,11 @@ pub(crate) fn best_action_hit<
         handle,
     };
     let g = argmax(values);
-    Ok((g, hit_of(&hits, g.action)))
+    // Hits are kept for the first `MEMO_ACTIONS` actions only.
+    let also = also
+        .filter(|&a| as_concluded && a < MEMO_ACTIONS)
+        .and_then(|a| conclusion_of(values, &hits, a));
+    Ok((g, hit_of(&hits, g.action), also))
 }
 
 /// The greedy choice from a memo of the same cell: exact hits read from the current consequents,
@@ -1700,11 +1726,30 @@ mod tests {
         push(&mut rules, 1.0, 1.0, 1.0, 5.0);
         let (mut memo, mut cache) = (GreedyMemo::default(), ListCache::default());
         let (mut from_memo, mut hits) = (0, 0);
+        let (mut concluded_count, mut interpolated) = (0, 0);
         for step in 0..4000 {
             let cell = next() % 3;
             let state = space.locate_state(&[point(cell), point(cell * 2)]).unwrap();
             let before = memo;
-            let (g, hit) = best_action_hit(&space, &rules, &state, &mut cache, &mut memo).unwrap();
+            let also = (step % 3) as usize;
+            let (g, hit, concluded) =
+                best_action_hit(&space, &rules, &state, &mut cache, &mut memo, Some(also)).unwrap();
+            // The conclusion the pass hands on for `also` is the learner's, bit for bit.
+            if let Some(c) = concluded {
+                let mut full = state;
+                full.index[2] = space.action_indices()[also];
+                full.ve[2] = space.action_ves()[also];
+                let learner = conclusion_cached_hit(&space, &rules, &full, None, &mut cache);
+                let direct = conclusion_located(&space, &rules, &full).unwrap();
+                assert_eq!(
+                    (c.hit, c.value.to_bits()),
+                    (direct.hit, direct.value.to_bits()),
+                    "step {step}"
+                );
+                assert_eq!(learner.unwrap(), c, "step {step}");
+                concluded_count += 1;
+                interpolated += usize::from(c.hit.is_none());
+            }
             let plain = best_action_located(&space, &rules, &state, &mut NoCache).unwrap();
             assert_eq!(
                 (g.action, g.value.to_bits()),
@@ -1732,6 +1777,10 @@ mod tests {
         assert!(
             from_memo > 1000 && hits > 100,
             "{from_memo} from the memo, {hits} hits"
+        );
+        assert!(
+            concluded_count > 3000 && interpolated > 1000,
+            "{concluded_count} conclusions handed on, {interpolated} interpolated"
         );
     }
 }

@@ -3,8 +3,8 @@
 
 use crate::error::{Error, Result};
 use crate::five::{
-    cached_weights, conclusion_cached_hit, conclusion_located, distance, LaneSum, NoCache,
-    WeightCache,
+    cached_weights, conclusion_cached_hit, conclusion_located, distance, Conclusion, LaneSum,
+    NoCache, WeightCache,
 };
 use crate::rule::{Provenance, Rule};
 use crate::rulebase::RuleBase;
@@ -434,6 +434,38 @@ impl<S: Scalar, const D: usize, const P: usize> Learner<S, D, P> {
         on_weighted: &mut impl FnMut(usize),
         cache: &mut C,
     ) -> Result<Update<S>> {
+        self.update_concluded(
+            space,
+            rules,
+            prev,
+            prev_located,
+            None,
+            reward,
+            next,
+            q_next,
+            on_weighted,
+            cache,
+        )
+    }
+
+    /// [`Learner::update_located`] with `Q(s, a)` perhaps known: `now`, the conclusion at
+    /// `prev_located` as [`crate::five::conclusion_cached`] gives it against the current rule
+    /// base and cache (the greedy step's, when its state shares the cell), or `None` to compute
+    /// it here.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn update_concluded<C: WeightCache<S>, const N: usize>(
+        &mut self,
+        space: &Space<S, D, P>,
+        rules: &mut RuleBase<S, D, N>,
+        prev: &[S],
+        prev_located: Option<(&Located<S, D>, Option<usize>)>,
+        now: Option<Conclusion<S>>,
+        reward: S,
+        next: &[S],
+        q_next: Option<S>,
+        on_weighted: &mut impl FnMut(usize),
+        cache: &mut C,
+    ) -> Result<Update<S>> {
         if !reward.is_finite() {
             return Err(Error::NotFinite {
                 dim: D as u8,
@@ -448,7 +480,10 @@ impl<S: Scalar, const D: usize, const P: usize> Learner<S, D, P> {
             Some((l, hit)) => (*l, hit),
             None => (space.locate(prev)?, None),
         };
-        let now = conclusion_cached_hit(space, rules, &here, hit, cache)?;
+        let now = match now {
+            Some(now) => now,
+            None => conclusion_cached_hit(space, rules, &here, hit, cache)?,
+        };
         let cfg = self.config;
         let dq = cfg.alpha * ((reward + cfg.gamma * q_p) - now.value);
         let mut large = None;

@@ -3,7 +3,9 @@
 
 use crate::error::{Error, Result};
 use crate::expert::expert_action_located;
-use crate::five::{best_action_hit, conclusion_located, GreedyMemo, NoCache, WeightCache};
+use crate::five::{
+    best_action_hit, conclusion_located, Conclusion, GreedyMemo, NoCache, WeightCache,
+};
 use crate::rulebase::RuleBase;
 use crate::scalar::Scalar;
 use crate::space::Located;
@@ -135,11 +137,16 @@ pub fn choose_located<
         rng,
         cache,
         &mut GreedyMemo::default(),
+        None,
     )
+    .map(|(choice, _)| choice)
 }
 
 /// [`choose_located`] with the greedy step's memo of the last state it evaluated (see
-/// [`GreedyMemo`]), kept by the caller across the steps of one space and rule base.
+/// [`GreedyMemo`]), kept by the caller across the steps of one space and rule base; and, for
+/// action `also`, its conclusion at `state` where the greedy pass computed it as the learner
+/// would (see `five::best_action_hit`; never after an exploration or an expert's action).
+#[allow(clippy::too_many_arguments)]
 pub(crate) fn choose_remembering<
     S: Scalar,
     R: RngCore,
@@ -155,7 +162,8 @@ pub(crate) fn choose_remembering<
     rng: &mut R,
     cache: &mut C,
     memo: &mut GreedyMemo<D>,
-) -> Result<Choice<S>> {
+    also: Option<usize>,
+) -> Result<(Choice<S>, Option<Conclusion<S>>)> {
     if let Policy::EpsilonGreedy { epsilon } = *policy {
         if epsilon > 0.0 && unit_interval(rng) < epsilon {
             let n = space.actions().len() as u64;
@@ -163,7 +171,7 @@ pub(crate) fn choose_remembering<
             let action = ((u64::from(rng.next_u32()) * n) >> 32) as usize;
             let full = with_action(space, state, action)?;
             let c = conclusion_located(space, rules, &full)?;
-            return Ok(Choice {
+            let choice = Choice {
                 action,
                 value: c.value,
                 explored: true,
@@ -171,29 +179,32 @@ pub(crate) fn choose_remembering<
                 // `five::conclusion`); only a rule of this cell is its exact hit, and then its
                 // first, since `RuleBase::exact` would have found it first.
                 hit: rules.on_cell(c.hit, &full.index),
-            });
+            };
+            return Ok((choice, None));
         }
     }
     if let Policy::Heuristic = *policy {
         if let Some(h) = expert_action_located(space, rules, state)? {
             let full = with_action(space, state, h.action)?;
             let c = conclusion_located(space, rules, &full)?;
-            return Ok(Choice {
+            let choice = Choice {
                 action: h.action,
                 value: c.value,
                 explored: false,
                 // Only a rule of this cell (see the exploration step above).
                 hit: rules.on_cell(c.hit, &full.index),
-            });
+            };
+            return Ok((choice, None));
         }
     }
-    let (g, hit) = best_action_hit(space, rules, state, cache, memo)?;
-    Ok(Choice {
+    let (g, hit, also) = best_action_hit(space, rules, state, cache, memo, also)?;
+    let choice = Choice {
         action: g.action,
         value: g.value,
         explored: false,
         hit,
-    })
+    };
+    Ok((choice, also))
 }
 
 /// `state` with its action slot set to action `action`'s universe point.

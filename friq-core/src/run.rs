@@ -134,7 +134,7 @@ where
     }
     let here = agent.space.locate_state(&prev[..k])?;
     let mut memo = GreedyMemo::default();
-    let first = choose_remembering(
+    let (first, _) = choose_remembering(
         &agent.policy,
         &agent.space,
         &agent.rules,
@@ -142,6 +142,7 @@ where
         rng,
         &mut agent.cache,
         &mut memo,
+        None,
     )?;
     if let Some(a) = prev.last_mut() {
         *a = agent.space.action(first.action)?;
@@ -150,6 +151,7 @@ where
     // The rule on `prev_located`'s cell, if the choice found one: rules are only appended, so it
     // is still the cell's first rule when the learner needs it.
     let mut prev_hit = first.hit;
+    let mut prev_action = first.action;
     let mut total = 0.0;
     let mut steps = 0;
     let mut success = false;
@@ -169,7 +171,9 @@ where
         let there = agent
             .space
             .relocate_state(&next[..k], &prev[..k], &prev_located)?;
-        let choice = choose_remembering(
+        // At the previous state's cell, the greedy pass also computes the learner's Q(s, a).
+        let same_cell = there.index.get(..k) == prev_located.index.get(..k);
+        let (choice, now) = choose_remembering(
             &agent.policy,
             &agent.space,
             &agent.rules,
@@ -177,17 +181,19 @@ where
             rng,
             &mut agent.cache,
             &mut memo,
+            same_cell.then_some(prev_action),
         )?;
         if let Some(a) = next.last_mut() {
             *a = agent.space.action(choice.action)?;
         }
         let next_located = with_action(&agent.space, &there, choice.action)?;
         let rules_before = agent.rules.len();
-        let update = agent.learner.update_located(
+        let update = agent.learner.update_concluded(
             &agent.space,
             &mut agent.rules,
             &prev,
             Some((&prev_located, prev_hit)),
+            now,
             S::from_f64(t.reward),
             &next,
             Some(choice.value),
@@ -211,6 +217,7 @@ where
         prev = next;
         prev_located = next_located;
         prev_hit = choice.hit;
+        prev_action = choice.action;
         if t.done {
             success = t.success;
             break;
