@@ -68,7 +68,7 @@ fn check(profile: &str, measured_millions: f64, budget_millions: f64) {
     ignore = "budgets are for release builds: run ci/test.sh"
 )]
 fn mountain_car_reference_run() {
-    check("reference", 17.31, 21.0);
+    check("reference", 16.24, 19.5);
 }
 
 #[test]
@@ -77,7 +77,7 @@ fn mountain_car_reference_run() {
     ignore = "budgets are for release builds: run ci/test.sh"
 )]
 fn acrobot_run() {
-    check("acrobot", 94.3, 113.0);
+    check("acrobot", 83.7, 100.0);
 }
 
 #[test]

@@ -8,7 +8,7 @@ use crate::five::{
 };
 use crate::rule::{Provenance, Rule};
 use crate::rulebase::RuleBase;
-use crate::scalar::Scalar;
+use crate::scalar::{Scalar, ScalarKind};
 use crate::space::{Located, Space};
 use heapless::Vec;
 
@@ -590,21 +590,31 @@ impl<S: Scalar, const D: usize, const P: usize> Learner<S, D, P> {
         }
         let threshold = self.config.weight_threshold;
         if let Some((w, den)) = cached_weights(space, rules, here, cache) {
+            let skip_below = certainly_at_most(threshold, den);
+            let q = rules.q_mut();
+            let m = limit.min(w.len()).min(q.len());
+            let (w, q) = (
+                w.get(..m).unwrap_or(&[]),
+                q.get_mut(..m).unwrap_or_default(),
+            );
             let mut updated = 0;
-            for (r, (&wr, q)) in w
-                .iter()
-                .zip(rules.q_mut().iter_mut())
-                .enumerate()
-                .take(limit)
-            {
-                let weight = wr / den;
-                if weight > threshold {
-                    *q = match mode {
-                        UpdateMode::Reference => q_now + dq * weight,
-                        UpdateMode::Paper => *q + dq * weight,
-                    };
-                    updated += 1;
-                    on_weighted(r);
+            // Chunks whose weights are all below the bound are skipped whole: one compare a
+            // weight, which the compiler vectorizes, instead of a division.
+            const CHUNK: usize = 8;
+            for (c, (wc, qc)) in w.chunks(CHUNK).zip(q.chunks_mut(CHUNK)).enumerate() {
+                if wc.iter().fold(true, |all, &x| all & (x < skip_below)) {
+                    continue;
+                }
+                for (i, (&wr, q)) in wc.iter().zip(qc.iter_mut()).enumerate() {
+                    let weight = wr / den;
+                    if weight > threshold {
+                        *q = match mode {
+                            UpdateMode::Reference => q_now + dq * weight,
+                            UpdateMode::Paper => *q + dq * weight,
+                        };
+                        updated += 1;
+                        on_weighted(c * CHUNK + i);
+                    }
                 }
             }
             return UpdateKind::Weighted { limit, updated };
@@ -639,11 +649,75 @@ impl<S: Scalar, const D: usize, const P: usize> Learner<S, D, P> {
     }
 }
 
+/// A bound below which a weight `w` certainly normalises to at most `threshold`:
+/// `w < bound` implies `w / den ≤ threshold` after the division's rounding, so a weighted update
+/// need not divide such weights (most of them: acrobot divided 2 M times, once per rule and
+/// interpolated update, to update a few). For binary floating point the bound is
+/// `threshold · den · (1 − 2⁻²⁰)`, whose margin covers its own two roundings while
+/// `threshold · den` is normal (a correctly rounded division is monotone, and `threshold` is
+/// representable). Otherwise, and for fixed point, whose products round by absolute amounts, it
+/// is zero: every weight is divided.
+fn certainly_at_most<S: Scalar>(threshold: S, den: S) -> S {
+    let product = threshold * den;
+    let binary = matches!(S::KIND, ScalarKind::F64 | ScalarKind::F32);
+    if binary && product.is_finite() && product.to_f64() >= 2.0 * S::MIN_NORMAL {
+        product * S::from_f64(1.0 - 1.0 / 1_048_576.0)
+    } else {
+        S::ZERO
+    }
+}
+
 #[cfg(test)]
 mod tests {
     extern crate std;
     use super::*;
+    use proptest::prelude::*;
     use std::format;
+
+    /// Every weight the weighted update skips would have normalised to at most the threshold,
+    /// in f64 and in f32, and near the bound too: the skip changes no update.
+    fn skipped_weights_stay_at_most_the_threshold<S: Scalar>(t: S, den: S, w: S) {
+        let bound = certainly_at_most(t, den);
+        for x in [w, bound, S::from_f64(bound.to_f64() * (1.0 - 1e-12))] {
+            if x < bound {
+                assert!(
+                    x / den <= t,
+                    "{x:?} / {den:?} > {t:?} below the bound {bound:?}"
+                );
+            }
+        }
+    }
+
+    proptest! {
+        #[test]
+        fn skipped_weights_normalise_to_at_most_the_threshold(
+            t in 0.0f64..1.0,
+            den_exp in -1100i32..1000,
+            den_frac in 1.0f64..2.0,
+            share in 0.0f64..2.0,
+        ) {
+            let den = den_frac * 2f64.powi(den_exp);
+            skipped_weights_stay_at_most_the_threshold(t, den, share * t * den);
+            let (t32, den32) = (t as f32, (den_frac * 2f64.powi(den_exp.clamp(-150, 120))) as f32);
+            skipped_weights_stay_at_most_the_threshold(t32, den32, (share as f32) * t32 * den32);
+        }
+    }
+
+    #[test]
+    fn the_skip_bound_is_zero_where_its_margin_does_not_hold() {
+        // A subnormal product rounds by more than the margin; an infinite one has no bound.
+        assert_eq!(certainly_at_most(0.5, 1e-310), 0.0);
+        assert_eq!(certainly_at_most(0.5, f64::INFINITY), 0.0);
+        assert_eq!(certainly_at_most(0.0, 3.0), 0.0);
+        assert!(certainly_at_most(0.05, 3.0) < 0.05 * 3.0);
+        // Fixed point rounds by absolute amounts: always divided.
+        #[cfg(feature = "fixed")]
+        {
+            use crate::fixed_point::Fx32;
+            let (t, den) = (Fx32::from_f64(0.05), Fx32::from_f64(2.0));
+            assert_eq!(certainly_at_most(t, den), Fx32::ZERO);
+        }
+    }
 
     type L = Learner<f64, 3, 16>;
 
