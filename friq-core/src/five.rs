@@ -782,7 +782,8 @@ pub fn action_values_located<
     out: &mut [S],
     cache: &mut C,
 ) -> Result<()> {
-    action_values_hits(space, rules, state, out, cache, &mut [], &mut None).map(|_| ())
+    action_values_hits::<S, C, D, N, P, P>(space, rules, state, out, cache, &mut [], &mut None)
+        .map(|_| ())
 }
 
 /// [`action_values_located`], also writing each action's exact hit (the rule on its cell, plus
@@ -796,6 +797,7 @@ fn action_values_hits<
     const D: usize,
     const N: usize,
     const P: usize,
+    const PENDING: usize,
 >(
     space: &Space<S, D, P>,
     rules: &RuleBase<S, D, N>,
@@ -815,7 +817,9 @@ fn action_values_hits<
         return Err(Error::EmptyRuleBase);
     }
     let mut located = *state;
-    let mut pending: Vec<u16, P> = Vec::new();
+    // The callers size `pending` for their action sets: `P` in general, `MEMO_ACTIONS` on the
+    // greedy step's path, whose frame then stays small (a `Vec<u16, P>` is 2 KiB of stack).
+    let mut pending: Vec<u16, PENDING> = Vec::new();
     let action_slot = D - 1;
     for (a, (&ai, slot)) in space
         .action_indices()
@@ -830,7 +834,7 @@ fn action_values_hits<
         match hit {
             Some(h) => *slot = rules.q().get(h).copied().unwrap_or(S::ZERO),
             None => {
-                // `pending` has the capacity of the action set, so this cannot fail.
+                // `pending` holds the action set (see above), so this cannot fail.
                 let _ = pending.push(a as u16);
             }
         }
@@ -1309,18 +1313,9 @@ pub(crate) fn best_action_hit<
     also: Option<usize>,
 ) -> Result<GreedyStep<S>> {
     let n_actions = space.actions().len();
-    // Up to `MEMO_ACTIONS` actions the values live in a small array; more are pushed here
-    // rather than by a helper (see `best_action_located`).
     let mut small = [S::ZERO; MEMO_ACTIONS];
-    let mut large: Vec<S, P> = Vec::new();
-    let values: &mut [S] = match small.get_mut(..n_actions) {
-        Some(v) => v,
-        None => {
-            for _ in 0..n_actions {
-                let _ = large.push(S::ZERO);
-            }
-            &mut large
-        }
+    let Some(values) = small.get_mut(..n_actions) else {
+        return best_action_many(space, rules, state, cache, memo, also);
     };
     let mut cell = state.index;
     if let Some(i) = cell.last_mut() {
@@ -1333,26 +1328,24 @@ pub(crate) fn best_action_hit<
         && memo.actions == n_actions
         && !rules.is_empty();
     let grown = memo.rules != rules.len();
-    // The value of action `a` as a conclusion, from a pass that computed it as
-    // `conclusion_cached_hit` does.
-    let conclusion_of = |values: &[S], hits: &[u32], a: usize| {
-        Some(Conclusion {
-            value: *values.get(a)?,
-            hit: hit_of(hits, a),
-        })
-    };
     if same_cell && (!grown || hits.iter().all(|&h| h != 0)) {
         if let Some((g, hit)) = values_from_memo(rules, memo, grown, values, cache) {
-            let also = also.and_then(|a| conclusion_of(values, &memo.hits, a));
+            let also = also.and_then(|a| conclusion_at(values, &memo.hits, a));
             return Ok((g, hit, also));
         }
     }
-    let mut hits = [0u32; MEMO_ACTIONS];
-    let mut handle = None;
-    let as_concluded =
-        action_values_hits(space, rules, state, values, cache, &mut hits, &mut handle)?;
+    let (mut hits, mut handle) = ([0u32; MEMO_ACTIONS], None);
+    let step = fresh_step::<S, C, D, N, P, MEMO_ACTIONS>(
+        space,
+        rules,
+        state,
+        values,
+        cache,
+        (&mut hits, &mut handle),
+        also,
+    )?;
     *memo = GreedyMemo {
-        valid: n_actions <= MEMO_ACTIONS,
+        valid: true,
         cell,
         epoch: rules.epoch(),
         rules: rules.len(),
@@ -1360,12 +1353,84 @@ pub(crate) fn best_action_hit<
         hits,
         handle,
     };
+    Ok(step)
+}
+
+/// [`best_action_hit`] for more than `MEMO_ACTIONS` actions: their values in a vector of the
+/// universe capacity, which is kept out of the common path's stack frame, and no memo (hits are
+/// kept for the first `MEMO_ACTIONS` actions only).
+#[inline(never)]
+fn best_action_many<
+    S: Scalar,
+    C: WeightCache<S>,
+    const D: usize,
+    const N: usize,
+    const P: usize,
+>(
+    space: &Space<S, D, P>,
+    rules: &RuleBase<S, D, N>,
+    state: &Located<S, D>,
+    cache: &mut C,
+    memo: &mut GreedyMemo<D>,
+    also: Option<usize>,
+) -> Result<GreedyStep<S>> {
+    // Pushed here rather than by a helper (see `best_action_located`).
+    let mut values: Vec<S, P> = Vec::new();
+    for _ in 0..space.actions().len() {
+        // At most `P` actions (checked by `Space::new`): the push cannot fail.
+        let _ = values.push(S::ZERO);
+    }
+    let step = fresh_step::<S, C, D, N, P, P>(
+        space,
+        rules,
+        state,
+        &mut values,
+        cache,
+        (&mut [0; MEMO_ACTIONS], &mut None),
+        also,
+    )?;
+    *memo = GreedyMemo::default();
+    Ok(step)
+}
+
+/// The greedy step computed afresh into `values` (a slot per action; `PENDING` at least the
+/// actions that are not exact hits), writing the first `MEMO_ACTIONS` actions' hits and the
+/// state's weight-cache handle to `memo`'s two parts.
+#[inline(always)]
+#[allow(clippy::type_complexity)]
+fn fresh_step<
+    S: Scalar,
+    C: WeightCache<S>,
+    const D: usize,
+    const N: usize,
+    const P: usize,
+    const PENDING: usize,
+>(
+    space: &Space<S, D, P>,
+    rules: &RuleBase<S, D, N>,
+    state: &Located<S, D>,
+    values: &mut [S],
+    cache: &mut C,
+    (hits, handle): (&mut [u32; MEMO_ACTIONS], &mut Option<usize>),
+    also: Option<usize>,
+) -> Result<GreedyStep<S>> {
+    let as_concluded = action_values_hits::<S, C, D, N, P, PENDING>(
+        space, rules, state, values, cache, hits, handle,
+    )?;
     let g = argmax(values);
-    // Hits are kept for the first `MEMO_ACTIONS` actions only.
     let also = also
         .filter(|&a| as_concluded && a < MEMO_ACTIONS)
-        .and_then(|a| conclusion_of(values, &hits, a));
-    Ok((g, hit_of(&hits, g.action), also))
+        .and_then(|a| conclusion_at(values, hits, a));
+    Ok((g, hit_of(hits, g.action), also))
+}
+
+/// The value of action `a` as a conclusion, from a pass that computed it as
+/// [`conclusion_cached_hit`] does, with its exact hit from `hits`.
+fn conclusion_at<S: Scalar>(values: &[S], hits: &[u32], a: usize) -> Option<Conclusion<S>> {
+    Some(Conclusion {
+        value: *values.get(a)?,
+        hit: hit_of(hits, a),
+    })
 }
 
 /// The greedy choice from a memo of the same cell: exact hits read from the current consequents,
@@ -1690,30 +1755,66 @@ mod tests {
         fused_and_blocked_agree::<crate::fast_math::FastF32>();
     }
 
-    /// The greedy memo, kept across evaluations at a few repeating cells while consequents
-    /// change and rules arrive (misses turning into hits), gives the memo-less choice bit for bit
-    /// and the chosen cell's exact hit.
-    #[test]
-    fn greedy_memo_is_the_memoless_choice() {
+    /// A xorshift generator for the greedy tests' rules and states.
+    fn xorshift(mut state: u64) -> impl FnMut() -> u64 {
+        move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        }
+    }
+
+    /// Point `i mod 9` of the nine-point universes of [`greedy_space`].
+    fn grid_point(i: u64) -> f64 {
+        -1.0 + 0.25 * (i % 9) as f64
+    }
+
+    /// Two nine-point state universes on [−1, 1], the action universe `ua` with `actions`.
+    fn greedy_space(ua: Universe<f64, 64>, actions: &[f64]) -> Space<f64, 3, 64> {
         let u = || Universe::<f64, 64>::generate(9, 0.25, &[], 0).unwrap();
-        let space: Space<f64, 3, 64> = Space::new(
-            [u(), u(), u()],
-            &[-1.0, 0.0, 1.0],
+        Space::new(
+            [u(), u(), ua],
+            actions,
             Shepard {
                 power: 3,
                 mode: PowerMode::Multiplied,
             },
         )
-        .unwrap();
-        let point = |i: u64| -1.0 + 0.25 * (i % 9) as f64;
+        .unwrap()
+    }
+
+    /// The conclusion the greedy pass handed on for action `also` at `state` is the direct one,
+    /// bit for bit.
+    fn assert_direct(
+        space: &Space<f64, 3, 64>,
+        rules: &RuleBase<f64, 3, 256>,
+        state: &Located<f64, 3>,
+        also: usize,
+        handed: Conclusion<f64>,
+        step: usize,
+    ) {
+        let mut full = *state;
+        full.index[2] = space.action_indices()[also];
+        full.ve[2] = space.action_ves()[also];
+        let direct = conclusion_located(space, rules, &full).unwrap();
+        assert_eq!(
+            (handed.hit, handed.value.to_bits()),
+            (direct.hit, direct.value.to_bits()),
+            "step {step}"
+        );
+    }
+
+    /// The greedy memo, kept across evaluations at a few repeating cells while consequents
+    /// change and rules arrive (misses turning into hits), gives the memo-less choice bit for bit
+    /// and the chosen cell's exact hit.
+    #[test]
+    fn greedy_memo_is_the_memoless_choice() {
+        let ua = Universe::<f64, 64>::generate(9, 0.25, &[], 0).unwrap();
+        let space = greedy_space(ua, &[-1.0, 0.0, 1.0]);
+        let point = grid_point;
         let mut rules: RuleBase<f64, 3, 256> = RuleBase::default();
-        let mut state = 0x9e37_79b9_7f4a_7c15u64;
-        let mut next = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            state
-        };
+        let mut next = xorshift(0x9e37_79b9_7f4a_7c15);
         let push = |rules: &mut RuleBase<f64, 3, 256>, x: f64, y: f64, a: f64, q: f64| {
             let rule = Rule {
                 antecedents: [x, y, a],
@@ -1731,21 +1832,16 @@ mod tests {
             let cell = next() % 3;
             let state = space.locate_state(&[point(cell), point(cell * 2)]).unwrap();
             let before = memo;
-            let also = (step % 3) as usize;
+            let also = step % 3;
             let (g, hit, concluded) =
                 best_action_hit(&space, &rules, &state, &mut cache, &mut memo, Some(also)).unwrap();
             // The conclusion the pass hands on for `also` is the learner's, bit for bit.
             if let Some(c) = concluded {
+                assert_direct(&space, &rules, &state, also, c, step);
                 let mut full = state;
                 full.index[2] = space.action_indices()[also];
                 full.ve[2] = space.action_ves()[also];
                 let learner = conclusion_cached_hit(&space, &rules, &full, None, &mut cache);
-                let direct = conclusion_located(&space, &rules, &full).unwrap();
-                assert_eq!(
-                    (c.hit, c.value.to_bits()),
-                    (direct.hit, direct.value.to_bits()),
-                    "step {step}"
-                );
                 assert_eq!(learner.unwrap(), c, "step {step}");
                 concluded_count += 1;
                 interpolated += usize::from(c.hit.is_none());
@@ -1761,7 +1857,7 @@ mod tests {
             from_memo += usize::from(before.valid && before.cell[..2] == state.index[..2]);
             hits += usize::from(hit.is_some());
             let r = next();
-            if r % 5 == 0 && rules.len() < 200 {
+            if r.is_multiple_of(5) && rules.len() < 200 {
                 let a = space.actions()[(r >> 8) as usize % 3];
                 push(
                     &mut rules,
@@ -1781,6 +1877,63 @@ mod tests {
         assert!(
             concluded_count > 3000 && interpolated > 1000,
             "{concluded_count} conclusions handed on, {interpolated} interpolated"
+        );
+    }
+
+    /// More actions than the greedy memo keeps: every step is computed afresh, the choice and
+    /// its hit are the memo-less ones, and a conclusion is handed on only for the first
+    /// `MEMO_ACTIONS` actions, bit for bit the direct one.
+    #[test]
+    fn greedy_step_with_more_actions_than_the_memo_keeps() {
+        let ua = Universe::<f64, 64>::generate(21, 0.1, &[], 2).unwrap();
+        let actions: std::vec::Vec<f64> = (0..11).map(|i| -1.0 + 0.2 * f64::from(i)).collect();
+        let space = greedy_space(ua, &actions);
+        let point = grid_point;
+        let mut rules: RuleBase<f64, 3, 256> = RuleBase::default();
+        let mut next = xorshift(0x2545_f491_4f6c_dd1d);
+        let (mut memo, mut cache) = (GreedyMemo::default(), ListCache::default());
+        let (mut concluded, mut hits) = (0, 0);
+        for step in 0..600 {
+            let r = next();
+            if rules.len() < 120 {
+                let rule = Rule {
+                    antecedents: [point(r), point(r >> 8), actions[(r >> 16) as usize % 11]],
+                    q: (r >> 32) as f64 / 1e9,
+                    provenance: Provenance::Learned,
+                };
+                rules.push(&space, rule).unwrap();
+            }
+            let state = space
+                .locate_state(&[point(r >> 40), point(r >> 48)])
+                .unwrap();
+            let also = step % 11;
+            let (g, hit, handed) =
+                best_action_hit(&space, &rules, &state, &mut cache, &mut memo, Some(also)).unwrap();
+            assert!(!memo.valid, "step {step}");
+            let plain = best_action_located(&space, &rules, &state, &mut NoCache).unwrap();
+            assert_eq!(
+                (g.action, g.value.to_bits()),
+                (plain.action, plain.value.to_bits()),
+                "step {step}"
+            );
+            let mut chosen = state;
+            chosen.index[2] = space.action_indices()[g.action];
+            // Hits are kept for the first `MEMO_ACTIONS` actions only.
+            let kept = rules
+                .exact(&chosen.index)
+                .filter(|_| g.action < MEMO_ACTIONS);
+            assert_eq!(hit, kept, "step {step}");
+            hits += usize::from(hit.is_some());
+            if also >= MEMO_ACTIONS {
+                assert_eq!(handed, None, "step {step}");
+            } else if let Some(c) = handed {
+                assert_direct(&space, &rules, &state, also, c, step);
+                concluded += 1;
+            }
+        }
+        assert!(
+            concluded > 200 && hits > 20,
+            "{concluded} handed on, {hits} hits"
         );
     }
 }

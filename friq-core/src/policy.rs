@@ -169,31 +169,11 @@ pub(crate) fn choose_remembering<
             let n = space.actions().len() as u64;
             // Lemire's multiply-shift: the bias is below n / 2^32.
             let action = ((u64::from(rng.next_u32()) * n) >> 32) as usize;
-            let full = with_action(space, state, action)?;
-            let c = conclusion_located(space, rules, &full)?;
-            let choice = Choice {
-                action,
-                value: c.value,
-                explored: true,
-                // A conclusion's hit can also be a rule elsewhere whose weight overflowed (see
-                // `five::conclusion`); only a rule of this cell is its exact hit, and then its
-                // first, since `RuleBase::exact` would have found it first.
-                hit: rules.on_cell(c.hit, &full.index),
-            };
-            return Ok((choice, None));
+            return Ok((conclude_at(space, rules, state, action, true)?, None));
         }
     }
     if let Policy::Heuristic = *policy {
-        if let Some(h) = expert_action_located(space, rules, state)? {
-            let full = with_action(space, state, h.action)?;
-            let c = conclusion_located(space, rules, &full)?;
-            let choice = Choice {
-                action: h.action,
-                value: c.value,
-                explored: false,
-                // Only a rule of this cell (see the exploration step above).
-                hit: rules.on_cell(c.hit, &full.index),
-            };
+        if let Some(choice) = expert_choice(space, rules, state)? {
             return Ok((choice, None));
         }
     }
@@ -205,6 +185,42 @@ pub(crate) fn choose_remembering<
         hit,
     };
     Ok((choice, also))
+}
+
+/// The choice of `action` at `state`, with its conclusion computed directly. Out of line, so
+/// that the greedy path's stack frame does not hold the direct computation's.
+#[inline(never)]
+fn conclude_at<S: Scalar, const D: usize, const N: usize, const P: usize>(
+    space: &Space<S, D, P>,
+    rules: &RuleBase<S, D, N>,
+    state: &Located<S, D>,
+    action: usize,
+    explored: bool,
+) -> Result<Choice<S>> {
+    let full = with_action(space, state, action)?;
+    let c = conclusion_located(space, rules, &full)?;
+    Ok(Choice {
+        action,
+        value: c.value,
+        explored,
+        // A conclusion's hit can also be a rule elsewhere whose weight overflowed (see
+        // `five::conclusion`); only a rule of this cell is its exact hit, and then its first,
+        // since `RuleBase::exact` would have found it first.
+        hit: rules.on_cell(c.hit, &full.index),
+    })
+}
+
+/// The heuristic policy's choice at `state`, if an expert rule sits there (eq. (9)).
+#[inline(never)]
+fn expert_choice<S: Scalar, const D: usize, const N: usize, const P: usize>(
+    space: &Space<S, D, P>,
+    rules: &RuleBase<S, D, N>,
+    state: &Located<S, D>,
+) -> Result<Option<Choice<S>>> {
+    match expert_action_located(space, rules, state)? {
+        Some(h) => conclude_at(space, rules, state, h.action, false).map(Some),
+        None => Ok(None),
+    }
 }
 
 /// `state` with its action slot set to action `action`'s universe point.
