@@ -1394,10 +1394,9 @@ fn best_action_many<
 }
 
 /// The greedy step computed afresh into `values` (a slot per action; `PENDING` at least the
-/// actions that are not exact hits), writing the first `MEMO_ACTIONS` actions' hits and the
-/// state's weight-cache handle to `memo`'s two parts.
+/// actions that are not exact hits), writing the first `MEMO_ACTIONS` actions' hits to `hits`
+/// and the state's weight-cache handle, if one was prepared, to `handle`.
 #[inline(always)]
-#[allow(clippy::type_complexity)]
 fn fresh_step<
     S: Scalar,
     C: WeightCache<S>,
