@@ -1497,6 +1497,16 @@ mod tests {
 
     type Columns<S> = std::vec::Vec<std::vec::Vec<S>>;
 
+    /// A xorshift generator for the tests' random rules and states.
+    fn xorshift(mut state: u64) -> impl FnMut() -> u64 {
+        move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        }
+    }
+
     /// A weight memo like the host's: entries by key, extended as rules arrive; its four-slot
     /// [`WeightMemo`] collides all the time.
     struct ListCache<S> {
@@ -1631,13 +1641,7 @@ mod tests {
         let space: Space<F, 3, 64> = Space::new([u(), u(), u()], &actions, shepard).unwrap();
         let mut rules: RuleBase<F, 3, 256> = RuleBase::default();
         let mut cache = ListCache::<F>::default();
-        let mut state = 0x2545_f491_4f6c_dd1du64;
-        let mut next = move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            state
-        };
+        let mut next = xorshift(0x2545_f491_4f6c_dd1d);
         let at = |i: u64| F::from_f64(-1.0 + 0.0625 * (i % 33) as f64);
         assert_eq!(<F as Scalar>::SUM_LANES, 8);
         for n in 1..=150u64 {
@@ -1690,13 +1694,7 @@ mod tests {
             let space: Space<S, 3, 64> =
                 Space::new([u(), u(), u()], &actions, Shepard { power, mode }).unwrap();
             let mut rules: RuleBase<S, 3, 256> = RuleBase::default();
-            let mut state = 0x2545_f491_4f6c_dd1du64;
-            let mut next = move || {
-                state ^= state << 13;
-                state ^= state >> 7;
-                state ^= state << 17;
-                state
-            };
+            let mut next = xorshift(0x2545_f491_4f6c_dd1d);
             let at = |i: u64| S::from_f64(-1.0 + 0.0625 * (i % 33) as f64);
             let bits = |x: S| x.to_f64().to_bits();
             for n in 1..=140u64 {
@@ -1752,16 +1750,6 @@ mod tests {
     #[test]
     fn fused_and_blocked_loops_agree_split_sums() {
         fused_and_blocked_agree::<crate::fast_math::FastF32>();
-    }
-
-    /// A xorshift generator for the greedy tests' rules and states.
-    fn xorshift(mut state: u64) -> impl FnMut() -> u64 {
-        move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            state
-        }
     }
 
     /// Point `i mod 9` of the nine-point universes of [`greedy_space`].
