@@ -335,7 +335,10 @@ impl<S: Scalar, const D: usize, const P: usize> Space<S, D, P> {
     ///
     /// # Errors
     /// As [`Space::locate_state`].
-    #[inline]
+    // Always inlined: as a call, it returned its `Located` through memory, stored field by field
+    // and read straight back with a wider load, which the processor cannot forward from the
+    // pending stores. That one load took 13 % of the run loop's time samples in a reference run.
+    #[inline(always)]
     pub fn relocate_state(
         &self,
         state: &[S],

@@ -49,6 +49,11 @@ impl Default for MountainCarParams {
 pub struct MountainCar<T> {
     params: MountainCarParams,
     state: [f64; 2],
+    /// The hill's pull at the current position, `slope_at(x)`. It is computed as soon as the
+    /// position is known, at the end of a step, not when the next step needs it: the `cos` then
+    /// runs while the agent chooses the next action, where it would otherwise start only once the
+    /// choice is made and lengthen every step's chain of dependent work.
+    slope: f64,
     trig: PhantomData<T>,
 }
 
@@ -58,6 +63,7 @@ impl<T: Trig> MountainCar<T> {
         Self {
             params,
             state: [-0.5, 0.0],
+            slope: slope_at::<T>(&params, -0.5),
             trig: PhantomData,
         }
     }
@@ -66,6 +72,12 @@ impl<T: Trig> MountainCar<T> {
     pub fn params(&self) -> &MountainCarParams {
         &self.params
     }
+}
+
+/// The hill's pull on the velocity at position `x`: `gravity · cos(hill_frequency · x)`.
+#[inline(always)]
+fn slope_at<T: Trig>(p: &MountainCarParams, x: f64) -> f64 {
+    p.gravity * T::cos(p.hill_frequency * x)
 }
 
 impl<T: Trig> Environment for MountainCar<T> {
@@ -77,6 +89,7 @@ impl<T: Trig> Environment for MountainCar<T> {
         check_state(start, 2)?;
         if let [x, v] = *start {
             self.state = [x, v];
+            self.slope = slope_at::<T>(&self.params, x);
         }
         Ok(())
     }
@@ -89,8 +102,7 @@ impl<T: Trig> Environment for MountainCar<T> {
     fn step(&mut self, action: f64) -> Transition {
         let p = &self.params;
         let [x, v] = self.state;
-        let mut v =
-            ((v + p.force * action) + p.gravity * T::cos(p.hill_frequency * x)) * p.friction;
+        let mut v = ((v + p.force * action) + self.slope) * p.friction;
         if v < -p.max_speed {
             v = -p.max_speed;
         }
@@ -103,6 +115,7 @@ impl<T: Trig> Environment for MountainCar<T> {
             v = 0.0;
         }
         self.state = [x, v];
+        self.slope = slope_at::<T>(p, x);
         if x >= p.goal_position {
             Transition {
                 reward: p.goal_reward,
@@ -137,5 +150,43 @@ mod tests {
         assert!(t.done && t.success);
         assert_eq!(t.reward, 1000.0);
         assert!(car.reset(&[0.0]).is_err());
+    }
+
+    /// The plant's equations written out, with the hill's pull computed where it is used.
+    fn direct_step(p: &MountainCarParams, [x, v]: [f64; 2], action: f64) -> [f64; 2] {
+        let v =
+            ((v + p.force * action) + p.gravity * LibmTrig::cos(p.hill_frequency * x)) * p.friction;
+        let v = v.clamp(-p.max_speed, p.max_speed);
+        let x = x + v;
+        if x <= p.min_position {
+            [p.min_position, 0.0]
+        } else {
+            [x, v]
+        }
+    }
+
+    #[test]
+    fn the_pull_computed_ahead_is_the_pull_at_the_position() {
+        // Bit for bit against the equations, from the start, after resets to other positions
+        // (a stale pull would show at the first step after one), and across the wall.
+        let p = MountainCarParams::default();
+        let mut car = MountainCar::<LibmTrig>::new(p);
+        let mut direct = [-0.5, 0.0];
+        let mut seed = 0x2545_f491_4f6c_dd1d_u64;
+        for i in 0..3000 {
+            if i % 500 == 250 {
+                direct = [-1.2 + f64::from(i / 500) * 0.3, 0.01];
+                car.reset(&direct).unwrap();
+            }
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            let action = [-1.0, 0.0, 1.0][(seed % 3) as usize];
+            car.step(action);
+            direct = direct_step(&p, direct, action);
+            for (&got, &want) in car.state().iter().zip(&direct) {
+                assert_eq!(got.to_bits(), want.to_bits(), "step {i}");
+            }
+        }
     }
 }
