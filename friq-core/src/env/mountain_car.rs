@@ -168,14 +168,23 @@ mod tests {
     #[test]
     fn the_pull_computed_ahead_is_the_pull_at_the_position() {
         // Bit for bit against the equations, from the start, after resets to other positions
-        // (a stale pull would show at the first step after one), and across the wall.
+        // (a stale pull would show at the first step after one), and at the wall.
         let p = MountainCarParams::default();
         let mut car = MountainCar::<LibmTrig>::new(p);
         let mut direct = [-0.5, 0.0];
+        let restarts = [
+            [-1.45, -0.07],
+            [-0.9, 0.01],
+            [0.3, 0.05],
+            [-1.2, 0.0],
+            [0.4, -0.07],
+            [-1.49, -0.03],
+        ];
         let mut seed = 0x2545_f491_4f6c_dd1d_u64;
+        let mut at_wall = 0;
         for i in 0..3000 {
             if i % 500 == 250 {
-                direct = [-1.2 + f64::from(i / 500) * 0.3, 0.01];
+                direct = restarts[i / 500];
                 car.reset(&direct).unwrap();
             }
             seed ^= seed << 13;
@@ -187,6 +196,8 @@ mod tests {
             for (&got, &want) in car.state().iter().zip(&direct) {
                 assert_eq!(got.to_bits(), want.to_bits(), "step {i}");
             }
+            at_wall += usize::from(direct == [p.min_position, 0.0]);
         }
+        assert!(at_wall > 0);
     }
 }
