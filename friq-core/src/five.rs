@@ -1491,6 +1491,7 @@ pub fn argmax<S: Scalar>(values: &[S]) -> Greedy<S> {
 mod tests {
     extern crate std;
     use super::*;
+    use crate::policy::with_action;
     use crate::rule::{Provenance, Rule};
     use crate::space::Shepard;
     use crate::universe::Universe;
@@ -1781,9 +1782,7 @@ mod tests {
         handed: Conclusion<f64>,
         step: usize,
     ) {
-        let mut full = *state;
-        full.index[2] = space.action_indices()[also];
-        full.ve[2] = space.action_ves()[also];
+        let full = with_action(space, state, also).unwrap();
         let direct = conclusion_located(space, rules, &full).unwrap();
         assert_eq!(
             (handed.hit, handed.value.to_bits()),
@@ -1825,9 +1824,7 @@ mod tests {
             // The conclusion the pass hands on for `also` is the learner's, bit for bit.
             if let Some(c) = concluded {
                 assert_direct(&space, &rules, &state, also, c, step);
-                let mut full = state;
-                full.index[2] = space.action_indices()[also];
-                full.ve[2] = space.action_ves()[also];
+                let full = with_action(&space, &state, also).unwrap();
                 let learner = conclusion_cached_hit(&space, &rules, &full, None, &mut cache);
                 assert_eq!(learner.unwrap(), c, "step {step}");
                 concluded_count += 1;
@@ -1838,8 +1835,7 @@ mod tests {
                 (g.action, g.value.to_bits()),
                 (plain.action, plain.value.to_bits())
             );
-            let mut chosen = state;
-            chosen.index[2] = space.action_indices()[g.action];
+            let chosen = with_action(&space, &state, g.action).unwrap();
             assert_eq!(hit, rules.exact(&chosen.index), "step {step}");
             from_memo += usize::from(before.valid && before.cell[..2] == state.index[..2]);
             hits += usize::from(hit.is_some());
@@ -1903,8 +1899,7 @@ mod tests {
                 (plain.action, plain.value.to_bits()),
                 "step {step}"
             );
-            let mut chosen = state;
-            chosen.index[2] = space.action_indices()[g.action];
+            let chosen = with_action(&space, &state, g.action).unwrap();
             // Hits are kept for the first `MEMO_ACTIONS` actions only.
             let kept = rules
                 .exact(&chosen.index)
