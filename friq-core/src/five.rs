@@ -1494,19 +1494,10 @@ mod tests {
     use crate::policy::with_action;
     use crate::rule::{Provenance, Rule};
     use crate::space::Shepard;
+    use crate::testing::xorshift;
     use crate::universe::Universe;
 
     type Columns<S> = std::vec::Vec<std::vec::Vec<S>>;
-
-    /// A xorshift generator for the tests' random rules and states.
-    fn xorshift(mut state: u64) -> impl FnMut() -> u64 {
-        move || {
-            state ^= state << 13;
-            state ^= state >> 7;
-            state ^= state << 17;
-            state
-        }
-    }
 
     /// A weight memo like the host's: entries by key, extended as rules arrive; its four-slot
     /// [`WeightMemo`] collides all the time.

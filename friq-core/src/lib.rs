@@ -93,6 +93,8 @@ pub mod rulebase;
 pub mod run;
 pub mod scalar;
 pub mod space;
+#[cfg(test)]
+mod testing;
 pub mod universe;
 
 pub use error::{Error, ExpertProblem, Result};

@@ -304,6 +304,7 @@ pub(crate) fn check_state(state: &[f64], dims: usize) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::testing::xorshift;
 
     #[test]
     fn rebuild_builds_what_new_builds_and_a_failure_leaves_the_placeholder() {
@@ -381,7 +382,7 @@ mod tests {
             ObservationGrid::new(&[-0.07, -0.035, 0.0, 0.035, 0.07], 0.035, 1).unwrap(),
             ObservationGrid::new(&[2.0], 0.5, 2).unwrap(),
         ];
-        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut next = xorshift(0x2545_f491_4f6c_dd1d);
         for g in &grids {
             let (lo, hi) = (g.values()[0], *g.values().last().unwrap());
             let check = |x: f64| {
@@ -402,10 +403,7 @@ mod tests {
                 }
             }
             for _ in 0..100_000 {
-                state ^= state << 13;
-                state ^= state >> 7;
-                state ^= state << 17;
-                let u = (state >> 11) as f64 / (1u64 << 53) as f64;
+                let u = (next() >> 11) as f64 / (1u64 << 53) as f64;
                 check(lo - 2.0 * g.step() + u * (hi - lo + 4.0 * g.step()));
             }
         }

@@ -136,6 +136,7 @@ impl<T: Trig> Environment for MountainCar<T> {
 mod tests {
     use super::*;
     use crate::env::LibmTrig;
+    use crate::testing::xorshift;
 
     #[test]
     fn wall_stops_the_car_and_goal_ends_the_episode() {
@@ -180,17 +181,14 @@ mod tests {
             [0.4, -0.07],
             [-1.49, -0.03],
         ];
-        let mut seed = 0x2545_f491_4f6c_dd1d_u64;
+        let mut next = xorshift(0x2545_f491_4f6c_dd1d);
         let mut at_wall = 0;
         for i in 0..3000 {
             if i % 500 == 250 {
                 direct = restarts[i / 500];
                 car.reset(&direct).unwrap();
             }
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            let action = [-1.0, 0.0, 1.0][(seed % 3) as usize];
+            let action = [-1.0, 0.0, 1.0][(next() % 3) as usize];
             car.step(action);
             direct = direct_step(&p, direct, action);
             for (&got, &want) in car.state().iter().zip(&direct) {
