@@ -125,7 +125,68 @@ impl AcrobotParams {
 pub struct Acrobot<T> {
     params: AcrobotParams,
     state: [f64; 4],
+    /// What the next step needs of the state alone, computed as soon as the state is known (at
+    /// the end of a step, or at a reset), not when the step starts: its five `sin`/`cos` then run
+    /// while the agent chooses the action, where they would otherwise start only once the choice
+    /// is made and lengthen every step's chain of dependent work.
+    ahead: Ahead,
     trig: PhantomData<T>,
+}
+
+/// The parts of a step's accelerations that do not depend on the torque (spec §C.3), each
+/// computed by the C program's expression: the torque enters only `acc2`, first, so
+/// `acc2 = (((a + push) − coriolis) − phi2) / inertia` is the C program's expression too.
+#[derive(Clone, Copy, Debug)]
+struct Ahead {
+    d1: f64,
+    d2: f64,
+    phi1: f64,
+    phi2: f64,
+    /// `d2/d1·phi1`.
+    push: f64,
+    /// `m2·l1·lc2·θ̇1·θ̇1·sin θ2`.
+    coriolis: f64,
+    /// `(m2·lc2·lc2 + I2) − d2·d2/d1`.
+    inertia: f64,
+}
+
+/// The sub-steps with the accelerations frozen, each velocity clamped before its angle moves,
+/// then the angles clamped (not wrapped).
+#[inline(always)]
+fn integrate(p: &AcrobotParams, state: [f64; 4], acc1: f64, acc2: f64) -> [f64; 4] {
+    let [mut t1, mut t2, mut w1, mut w2] = state;
+    for _ in 0..p.substeps {
+        w1 = clamp(w1 + acc1 * p.dt, p.max_speed1);
+        t1 += w1 * p.dt;
+        w2 = clamp(w2 + acc2 * p.dt, p.max_speed2);
+        t2 += w2 * p.dt;
+    }
+    [clamp(t1, p.angle_limit), clamp(t2, p.angle_limit), w1, w2]
+}
+
+/// [`Ahead`] at `state`, given `cos θ2` (the step before has computed it for the reward).
+#[inline(always)]
+fn ahead_at<T: Trig>(p: &AcrobotParams, state: [f64; 4], c2: f64) -> Ahead {
+    let [t1, t2, w1, w2] = state;
+    let (m1, m2, l1, lc1, lc2, g) = (p.mass1, p.mass2, p.length1, p.com1, p.com2, p.gravity);
+    let s2 = T::sin(t2);
+    let d1 = ((m1 * lc1 * lc1 + m2 * ((l1 * l1 + lc2 * lc2) + 2.0 * l1 * lc2 * c2)) + p.inertia1)
+        + p.inertia2;
+    let d2 = m2 * (lc2 * lc2 + l1 * lc2 * c2) + p.inertia2;
+    let half_pi = PI / 2.0;
+    let phi2 = m2 * lc2 * g * T::cos((t1 + t2) - half_pi);
+    let phi1 = (-m2 * l1 * lc2 * w2 * s2 * (w2 - 2.0 * w1)
+        + (m1 * lc1 + m2 * l1) * g * T::cos(t1 - half_pi))
+        + phi2;
+    Ahead {
+        d1,
+        d2,
+        phi1,
+        phi2,
+        push: d2 / d1 * phi1,
+        coriolis: m2 * l1 * lc2 * w1 * w1 * s2,
+        inertia: (m2 * lc2 * lc2 + p.inertia2) - d2 * d2 / d1,
+    }
 }
 
 fn clamp(v: f64, limit: f64) -> f64 {
@@ -148,6 +209,7 @@ impl<T: Trig> Acrobot<T> {
         Ok(Self {
             params,
             state: [0.0; 4],
+            ahead: ahead_at::<T>(&params, [0.0; 4], T::cos(0.0)),
             trig: PhantomData,
         })
     }
@@ -168,6 +230,7 @@ impl<T: Trig> Environment for Acrobot<T> {
         let mut s = [0.0; 4];
         s.copy_from_slice(start);
         self.state = s;
+        self.ahead = ahead_at::<T>(&self.params, s, T::cos(s[1]));
         Ok(())
     }
 
@@ -185,35 +248,28 @@ impl<T: Trig> Environment for Acrobot<T> {
     /// acc2 = (a + d2/d1·phi1 − m2·l1·lc2·θ̇1·θ̇1·sin θ2 − phi2) / (m2·lc2·lc2 + I2 − d2·d2/d1)
     /// acc1 = −(d2·acc2 + phi1) / d1
     /// ```
+    ///
+    /// All but the torque's part of `acc2` and `acc1` was computed, by the same expressions, when
+    /// the state became known.
     #[inline]
     fn step(&mut self, action: f64) -> Transition {
         let p = &self.params;
-        let [mut t1, mut t2, mut w1, mut w2] = self.state;
-        let (m1, m2, l1, lc1, lc2, g) = (p.mass1, p.mass2, p.length1, p.com1, p.com2, p.gravity);
-        let c2 = T::cos(t2);
-        let s2 = T::sin(t2);
-        let d1 = ((m1 * lc1 * lc1 + m2 * ((l1 * l1 + lc2 * lc2) + 2.0 * l1 * lc2 * c2))
-            + p.inertia1)
-            + p.inertia2;
-        let d2 = m2 * (lc2 * lc2 + l1 * lc2 * c2) + p.inertia2;
-        let half_pi = PI / 2.0;
-        let phi2 = m2 * lc2 * g * T::cos((t1 + t2) - half_pi);
-        let phi1 = (-m2 * l1 * lc2 * w2 * s2 * (w2 - 2.0 * w1)
-            + (m1 * lc1 + m2 * l1) * g * T::cos(t1 - half_pi))
-            + phi2;
-        let acc2 = (((action + d2 / d1 * phi1) - m2 * l1 * lc2 * w1 * w1 * s2) - phi2)
-            / ((m2 * lc2 * lc2 + p.inertia2) - d2 * d2 / d1);
+        let Ahead {
+            d1,
+            d2,
+            phi1,
+            phi2,
+            push,
+            coriolis,
+            inertia,
+        } = self.ahead;
+        let acc2 = (((action + push) - coriolis) - phi2) / inertia;
         let acc1 = -(d2 * acc2 + phi1) / d1;
-        for _ in 0..p.substeps {
-            w1 = clamp(w1 + acc1 * p.dt, p.max_speed1);
-            t1 += w1 * p.dt;
-            w2 = clamp(w2 + acc2 * p.dt, p.max_speed2);
-            t2 += w2 * p.dt;
-        }
-        t1 = clamp(t1, p.angle_limit);
-        t2 = clamp(t2, p.angle_limit);
+        let [t1, t2, w1, w2] = integrate(p, self.state, acc1, acc2);
         self.state = [t1, t2, w1, w2];
-        let height = (0.0 - T::cos(t1)) - T::cos(t2);
+        let c2 = T::cos(t2);
+        let height = (0.0 - T::cos(t1)) - c2;
+        self.ahead = ahead_at::<T>(p, self.state, c2);
         if height >= p.goal_height {
             Transition {
                 reward: p.goal_reward,
@@ -234,6 +290,7 @@ impl<T: Trig> Environment for Acrobot<T> {
 mod tests {
     use super::*;
     use crate::env::{GridQuantizer, ObservationGrid, Quantizer};
+    use crate::testing::xorshift;
 
     type Plant = Acrobot<crate::env::LibmTrig>;
 
@@ -268,6 +325,59 @@ mod tests {
         let mut out = [9.0; 4];
         quantizer().quantize(plant.state(), &mut out).unwrap();
         assert_eq!(out, [0.0; 4]);
+    }
+
+    /// The C program's accelerations (spec §C.3), written out again as the oracle for the parts
+    /// computed ahead, then the plant's own sub-steps.
+    fn direct_step(p: &AcrobotParams, state: [f64; 4], a: f64) -> [f64; 4] {
+        use crate::env::LibmTrig as T;
+        let [t1, t2, w1, w2] = state;
+        let (m1, m2, l1, lc1, lc2, g) = (p.mass1, p.mass2, p.length1, p.com1, p.com2, p.gravity);
+        let (i1, i2) = (p.inertia1, p.inertia2);
+        let c2 = T::cos(t2);
+        let s2 = T::sin(t2);
+        let d1 = ((m1 * lc1 * lc1 + m2 * ((l1 * l1 + lc2 * lc2) + 2.0 * l1 * lc2 * c2)) + i1) + i2;
+        let d2 = m2 * (lc2 * lc2 + l1 * lc2 * c2) + i2;
+        let phi2 = m2 * lc2 * g * T::cos((t1 + t2) - PI / 2.0);
+        let phi1 = (-m2 * l1 * lc2 * w2 * s2 * (w2 - 2.0 * w1)
+            + (m1 * lc1 + m2 * l1) * g * T::cos(t1 - PI / 2.0))
+            + phi2;
+        let acc2 = (((a + d2 / d1 * phi1) - m2 * l1 * lc2 * w1 * w1 * s2) - phi2)
+            / ((m2 * lc2 * lc2 + i2) - d2 * d2 / d1);
+        let acc1 = -(d2 * acc2 + phi1) / d1;
+        integrate(p, state, acc1, acc2)
+    }
+
+    #[test]
+    fn the_dynamics_computed_ahead_are_the_dynamics_at_the_state() {
+        // Bit for bit against the equations, from rest, after resets to other states (stale
+        // dynamics would show at the first step after one), and on the clamps.
+        let p = AcrobotParams::default();
+        let mut plant = Plant::new(p).unwrap();
+        let mut direct = [0.0; 4];
+        let restarts = [
+            [1.0, -2.0, 3.0, -5.0],
+            [-3.0, 3.1, -12.0, 28.0],
+            [0.5, 0.0, 0.0, 0.0],
+            [PI, -PI, 4.0 * PI, -9.0 * PI],
+            [-0.2, 1.3, 0.7, -0.4],
+        ];
+        let mut next = xorshift(0x2545_f491_4f6c_dd1d);
+        let mut clamped = 0;
+        for i in 0..3000 {
+            if i % 600 == 300 {
+                direct = restarts[i / 600];
+                plant.reset(&direct).unwrap();
+            }
+            let torque = [-1.0, 0.0, 1.0][(next() % 3) as usize];
+            plant.step(torque);
+            direct = direct_step(&p, direct, torque);
+            for (&got, &want) in plant.state().iter().zip(&direct) {
+                assert_eq!(got.to_bits(), want.to_bits(), "step {i}");
+            }
+            clamped += usize::from(direct[0].abs() == PI || direct[1].abs() == PI);
+        }
+        assert!(clamped > 0);
     }
 
     #[test]
