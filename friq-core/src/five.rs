@@ -553,7 +553,7 @@ pub trait WeightCache<S> {
         epoch: u64,
         n: usize,
         actions: usize,
-        fill: &mut FillWeights<'_, S>,
+        fill: impl FillWeights<S>,
     ) -> Option<usize>;
 
     /// The weights of action `action` for rules `0..n` in rule order, and their sum (the
@@ -561,8 +561,12 @@ pub trait WeightCache<S> {
     fn column(&self, handle: usize, action: usize) -> Option<(&[S], S)>;
 }
 
-/// How [`WeightCache::prepare`] has rule `r`'s weights computed: `fill(r, out, memo)`.
-pub type FillWeights<'f, S> = dyn FnMut(usize, &mut [S], &mut WeightMemo<'_, S>) + 'f;
+/// How [`WeightCache::prepare`] has rule `r`'s weights computed: `fill(r, out, memo)`. A generic
+/// (not a `dyn FnMut`), so that the fill is compiled into the cache's loop over the missing rules:
+/// called through a pointer once a rule, it had to reload everything it reads at every call.
+pub trait FillWeights<S>: FnMut(usize, &mut [S], &mut WeightMemo<'_, S>) {}
+
+impl<S, F: FnMut(usize, &mut [S], &mut WeightMemo<'_, S>)> FillWeights<S> for F {}
 
 /// Shepard weights by the squared distance they were computed from, kept by a [`WeightCache`]
 /// across its entries. A weight is a function of the squared distance alone (given the space's
@@ -644,7 +648,7 @@ impl<S> WeightCache<S> for NoCache {
         _epoch: u64,
         _n: usize,
         _actions: usize,
-        _fill: &mut FillWeights<'_, S>,
+        _fill: impl FillWeights<S>,
     ) -> Option<usize> {
         None
     }
@@ -880,7 +884,7 @@ fn prepare_state<S: Scalar, C: WeightCache<S>, const D: usize, const N: usize, c
     let action_column = columns.get(action_slot).copied().unwrap_or(&[]);
     let action_ve = space.action_ves();
     let shepard_cfg = space.shepard();
-    let mut fill = |r: usize, w: &mut [S], memo: &mut WeightMemo<'_, S>| {
+    let fill = |r: usize, w: &mut [S], memo: &mut WeightMemo<'_, S>| {
         let mut ss = S::ZERO;
         for (column, &qv) in columns.iter().zip(located.ve.iter()).take(action_slot) {
             let d = column.get(r).copied().unwrap_or(S::ZERO) - qv;
@@ -899,7 +903,7 @@ fn prepare_state<S: Scalar, C: WeightCache<S>, const D: usize, const N: usize, c
         rules.epoch(),
         rules.len(),
         space.actions().len(),
-        &mut fill,
+        fill,
     )
 }
 
@@ -1522,7 +1526,7 @@ mod tests {
             _epoch: u64,
             n: usize,
             actions: usize,
-            fill: &mut FillWeights<'_, S>,
+            mut fill: impl FillWeights<S>,
         ) -> Option<usize> {
             let h = match self.entries.iter().position(|e| e.0 == key) {
                 Some(h) => h,

@@ -58,7 +58,7 @@ impl<S: Scalar> WeightCache<S> for StateWeightCache<S> {
         epoch: u64,
         n: usize,
         actions: usize,
-        fill: &mut FillWeights<'_, S>,
+        mut fill: impl FillWeights<S>,
     ) -> Option<usize> {
         if epoch != self.epoch || actions != self.actions {
             self.index.clear();
