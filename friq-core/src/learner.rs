@@ -598,13 +598,7 @@ impl<S: Scalar, const D: usize, const P: usize> Learner<S, D, P> {
                 q.get_mut(..m).unwrap_or_default(),
             );
             let mut updated = 0;
-            // Chunks whose weights are all below the bound are skipped whole: one compare a
-            // weight, which the compiler vectorizes, instead of a division.
-            const CHUNK: usize = 8;
-            for (c, (wc, qc)) in w.chunks(CHUNK).zip(q.chunks_mut(CHUNK)).enumerate() {
-                if wc.iter().fold(true, |all, &x| all & (x < skip_below)) {
-                    continue;
-                }
+            let mut update = |start: usize, wc: &[S], qc: &mut [S]| {
                 for (i, (&wr, q)) in wc.iter().zip(qc.iter_mut()).enumerate() {
                     let weight = wr / den;
                     if weight > threshold {
@@ -613,10 +607,25 @@ impl<S: Scalar, const D: usize, const P: usize> Learner<S, D, P> {
                             UpdateMode::Paper => *q + dq * weight,
                         };
                         updated += 1;
-                        on_weighted(c * CHUNK + i);
+                        on_weighted(start + i);
                     }
                 }
+            };
+            // Chunks whose weights are all below the bound are skipped whole: one compare a
+            // weight, which the compiler vectorizes, instead of a division. Exact chunks, so that
+            // the test is a fixed sequence of vector compares (with `chunks`, each chunk's length
+            // was a loop of its own).
+            const CHUNK: usize = 8;
+            let mut w_chunks = w.chunks_exact(CHUNK);
+            let mut q_chunks = q.chunks_exact_mut(CHUNK);
+            let mut start = 0;
+            for (wc, qc) in (&mut w_chunks).zip(&mut q_chunks) {
+                if !wc.iter().fold(true, |all, &x| all & (x < skip_below)) {
+                    update(start, wc, qc);
+                }
+                start += CHUNK;
             }
+            update(start, w_chunks.remainder(), q_chunks.into_remainder());
             return UpdateKind::Weighted { limit, updated };
         }
         // Two passes instead of a weight buffer: the normaliser over all rules (the excluded one
