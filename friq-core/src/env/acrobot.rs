@@ -126,7 +126,7 @@ pub struct Acrobot<T> {
     params: AcrobotParams,
     state: [f64; 4],
     /// What the next step needs of the state alone, computed as soon as the state is known (at
-    /// the end of a step, or at a reset), not when the step starts: its five `sin`/`cos` then run
+    /// the end of a step, or at a reset), not when the step starts: its four `sin`/`cos` then run
     /// while the agent chooses the action, where they would otherwise start only once the choice
     /// is made and lengthen every step's chain of dependent work.
     ahead: Ahead,
@@ -164,7 +164,7 @@ fn integrate(p: &AcrobotParams, state: [f64; 4], acc1: f64, acc2: f64) -> [f64; 
     [clamp(t1, p.angle_limit), clamp(t2, p.angle_limit), w1, w2]
 }
 
-/// [`Ahead`] at `state`, given `cos θ2` (the step before has computed it for the reward).
+/// [`Ahead`] at `state`, given `cos θ2` (at the end of a step, the reward's height has computed it).
 #[inline(always)]
 fn ahead_at<T: Trig>(p: &AcrobotParams, state: [f64; 4], c2: f64) -> Ahead {
     let [t1, t2, w1, w2] = state;
