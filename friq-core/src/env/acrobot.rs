@@ -290,7 +290,7 @@ impl<T: Trig> Environment for Acrobot<T> {
 mod tests {
     use super::*;
     use crate::env::{GridQuantizer, ObservationGrid, Quantizer};
-    use crate::testing::xorshift;
+    use crate::testing::compare_with_oracle;
 
     type Plant = Acrobot<crate::env::LibmTrig>;
 
@@ -354,7 +354,6 @@ mod tests {
         // dynamics would show at the first step after one), and on the clamps.
         let p = AcrobotParams::default();
         let mut plant = Plant::new(p).unwrap();
-        let mut direct = [0.0; 4];
         let restarts = [
             [1.0, -2.0, 3.0, -5.0],
             [-3.0, 3.1, -12.0, 28.0],
@@ -362,21 +361,15 @@ mod tests {
             [PI, -PI, 4.0 * PI, -9.0 * PI],
             [-0.2, 1.3, 0.7, -0.4],
         ];
-        let mut next = xorshift(0x2545_f491_4f6c_dd1d);
-        let mut clamped = 0;
-        for i in 0..3000 {
-            if i % 600 == 300 {
-                direct = restarts[i / 600];
-                plant.reset(&direct).unwrap();
-            }
-            let torque = [-1.0, 0.0, 1.0][(next() % 3) as usize];
-            plant.step(torque);
-            direct = direct_step(&p, direct, torque);
-            for (&got, &want) in plant.state().iter().zip(&direct) {
-                assert_eq!(got.to_bits(), want.to_bits(), "step {i}");
-            }
-            clamped += usize::from(direct[0].abs() == PI || direct[1].abs() == PI);
-        }
+        let clamped = compare_with_oracle(
+            &mut plant,
+            |state, torque| direct_step(&p, state, torque),
+            [0.0; 4],
+            &restarts,
+            &[-1.0, 0.0, 1.0],
+            3000,
+            |state| state[0].abs() == PI || state[1].abs() == PI,
+        );
         assert!(clamped > 0);
     }
 

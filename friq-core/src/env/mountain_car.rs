@@ -136,7 +136,7 @@ impl<T: Trig> Environment for MountainCar<T> {
 mod tests {
     use super::*;
     use crate::env::LibmTrig;
-    use crate::testing::xorshift;
+    use crate::testing::compare_with_oracle;
 
     #[test]
     fn wall_stops_the_car_and_goal_ends_the_episode() {
@@ -172,7 +172,6 @@ mod tests {
         // (a stale pull would show at the first step after one), and at the wall.
         let p = MountainCarParams::default();
         let mut car = MountainCar::<LibmTrig>::new(p);
-        let mut direct = [-0.5, 0.0];
         let restarts = [
             [-1.45, -0.07],
             [-0.9, 0.01],
@@ -181,21 +180,15 @@ mod tests {
             [0.4, -0.07],
             [-1.49, -0.03],
         ];
-        let mut next = xorshift(0x2545_f491_4f6c_dd1d);
-        let mut at_wall = 0;
-        for i in 0..3000 {
-            if i % 500 == 250 {
-                direct = restarts[i / 500];
-                car.reset(&direct).unwrap();
-            }
-            let action = [-1.0, 0.0, 1.0][(next() % 3) as usize];
-            car.step(action);
-            direct = direct_step(&p, direct, action);
-            for (&got, &want) in car.state().iter().zip(&direct) {
-                assert_eq!(got.to_bits(), want.to_bits(), "step {i}");
-            }
-            at_wall += usize::from(direct == [p.min_position, 0.0]);
-        }
+        let at_wall = compare_with_oracle(
+            &mut car,
+            |state, action| direct_step(&p, state, action),
+            [-0.5, 0.0],
+            &restarts,
+            &[-1.0, 0.0, 1.0],
+            3000,
+            |&state| state == [p.min_position, 0.0],
+        );
         assert!(at_wall > 0);
     }
 }
