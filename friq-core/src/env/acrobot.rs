@@ -206,10 +206,11 @@ impl<T: Trig> Acrobot<T> {
     /// As [`AcrobotParams::validate`].
     pub fn new(params: AcrobotParams) -> Result<Self> {
         params.validate()?;
+        let state = [0.0; 4];
         Ok(Self {
             params,
-            state: [0.0; 4],
-            ahead: ahead_at::<T>(&params, [0.0; 4], T::cos(0.0)),
+            state,
+            ahead: ahead_at::<T>(&params, state, T::cos(state[1])),
             trig: PhantomData,
         })
     }
@@ -364,7 +365,6 @@ mod tests {
         let clamped = compare_with_oracle(
             &mut plant,
             |state, torque| direct_step(&p, state, torque),
-            [0.0; 4],
             &restarts,
             &[-1.0, 0.0, 1.0],
             3000,

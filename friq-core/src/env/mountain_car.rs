@@ -60,10 +60,11 @@ pub struct MountainCar<T> {
 impl<T: Trig> MountainCar<T> {
     /// A car at rest at (−0.5, 0).
     pub fn new(params: MountainCarParams) -> Self {
+        let state = [-0.5, 0.0];
         Self {
             params,
-            state: [-0.5, 0.0],
-            slope: slope_at::<T>(&params, -0.5),
+            state,
+            slope: slope_at::<T>(&params, state[0]),
             trig: PhantomData,
         }
     }
@@ -183,7 +184,6 @@ mod tests {
         let at_wall = compare_with_oracle(
             &mut car,
             |state, action| direct_step(&p, state, action),
-            [-0.5, 0.0],
             &restarts,
             &[-1.0, 0.0, 1.0],
             3000,
