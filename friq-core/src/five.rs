@@ -1255,6 +1255,66 @@ pub fn best_action_located<
     Ok(argmax(&values))
 }
 
+/// Whether a [`GreedyMemo`]'s bounds pay, judged as a run goes. Each bound costs its
+/// bookkeeping, and pays only if it spares a value before an update it cannot follow (a weighted
+/// one, or an appended rule) voids it: after every `BOUND_TRIAL` bounds set, they stop if they
+/// spared fewer values than half their number, and are tried again after `BOUND_REST`
+/// evaluations that could have used them. (In acrobot, whose updates are often weighted, the
+/// first 64 bounds spared 7 values; in a reference run each bound spares about three, except
+/// while rules are appended often.) It outlives the memo, which starts afresh with each episode.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct BoundGate {
+    open: bool,
+    kept: u32,
+    spared: u32,
+    rested: u32,
+    /// Values spared in all, for the tests.
+    #[cfg(test)]
+    spared_in_all: u32,
+}
+
+impl Default for BoundGate {
+    /// Open, with nothing judged yet.
+    fn default() -> Self {
+        Self {
+            open: true,
+            kept: 0,
+            spared: 0,
+            rested: 0,
+            #[cfg(test)]
+            spared_in_all: 0,
+        }
+    }
+}
+
+impl BoundGate {
+    /// Counts an evaluation that could have used bounds while they were stopped; `true` when
+    /// they are to be tried again.
+    fn rest(&mut self) -> bool {
+        self.rested += 1;
+        if self.rested >= BOUND_REST {
+            (self.open, self.kept, self.spared, self.rested) = (true, 0, 0, 0);
+        }
+        self.open
+    }
+
+    /// Counts a bound set; `false` if bounds no longer pay.
+    fn kept(&mut self) -> bool {
+        self.kept += 1;
+        if self.kept >= BOUND_TRIAL {
+            self.open &= 2 * self.spared >= self.kept;
+            (self.kept, self.spared) = (0, 0);
+        }
+        self.open
+    }
+}
+
+/// Bounds a [`BoundGate`] sees set between its judgements.
+const BOUND_TRIAL: u32 = 64;
+
+/// Evaluations a [`BoundGate`] waits before it tries bounds again.
+const BOUND_REST: u32 = 1024;
+
 /// Most actions a [`GreedyMemo`] remembers; larger action sets are not memoised.
 const MEMO_ACTIONS: usize = 8;
 
@@ -1262,10 +1322,20 @@ const MEMO_ACTIONS: usize = 8;
 /// state's weight-cache handle. A run's consecutive states often share their cell, and between
 /// epochs the rule base only grows, so the hits stay valid, and the misses and the cache entry
 /// stay valid while no rule is appended; the next evaluation at the same cell then skips the
-/// lookups (and the cache's own lookup). The values are always computed from the current
-/// consequents: the same bits as without the memo.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(crate) struct GreedyMemo<const D: usize> {
+/// lookups (and the cache's own lookup). The values are computed from the current consequents,
+/// or not at all where bounds show that they cannot be the choice: the same choices and bits as
+/// without the memo.
+///
+/// The bounds: for each action that is not an exact hit, an interval around
+/// `T = Σ_r w[r]·q[r]` (in exact arithmetic), set whenever its value is computed and moved by
+/// `w[h]·(q_new − q_old)` for each consequent `h` the learner writes ([`GreedyMemo::wrote`]),
+/// and an upper bound on every `|q|`. From them [`ValueBound::range`] bounds the value the
+/// action would get. A value whose upper bound lies below the value or the lower bound of
+/// another action is not the greedy choice, and is left uncomputed: in a reference run, 98 % of
+/// the interpolated values at a cell met again lie below the largest by more than a thousandth,
+/// and each would have cost a chain of dependent additions, one per rule.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct GreedyMemo<S, const D: usize> {
     valid: bool,
     cell: [u16; D],
     epoch: u64,
@@ -1273,9 +1343,25 @@ pub(crate) struct GreedyMemo<const D: usize> {
     actions: usize,
     hits: [u32; MEMO_ACTIONS],
     handle: Option<usize>,
+    /// The rule base's [`RuleBase::q_writes`] and length that `q_max` and `bounds` account
+    /// for.
+    writes: u64,
+    q_len: usize,
+    /// At least the magnitude of every consequent, where known.
+    q_max: Option<S>,
+    /// Bit `a` set: `bounds[a]` bounds action `a`'s value (a mask, so that forgetting them all
+    /// writes one byte).
+    bounded: u8,
+    /// Whether bounds pay (see [`BoundGate`]).
+    gate: BoundGate,
+    /// The write the bounds have yet to move by, `(rule, q_new − q_old)`: moved when next
+    /// needed, which after a move to another cell they are not.
+    unmoved: Option<(usize, S)>,
+    /// Bounds on the values of the actions that are not exact hits.
+    bounds: [ValueBound<S>; MEMO_ACTIONS],
 }
 
-impl<const D: usize> Default for GreedyMemo<D> {
+impl<S: Scalar, const D: usize> Default for GreedyMemo<S, D> {
     fn default() -> Self {
         Self {
             valid: false,
@@ -1285,7 +1371,251 @@ impl<const D: usize> Default for GreedyMemo<D> {
             actions: 0,
             hits: [0; MEMO_ACTIONS],
             handle: None,
+            writes: 0,
+            q_len: 0,
+            q_max: None,
+            bounded: 0,
+            gate: BoundGate::default(),
+            unmoved: None,
+            bounds: [ValueBound::NONE; MEMO_ACTIONS],
         }
+    }
+}
+
+impl<S: Scalar, const D: usize> GreedyMemo<S, D> {
+    /// Accounts for a write of consequent `rule`, which held `old` before it, through one call
+    /// of [`RuleBase::q_mut`] since the memo last looked: the bounds are to move by the rule's
+    /// weight times the change. Anything else (another count of writes, a rule appended, a
+    /// second write before the bounds moved) makes the memo forget its bounds and `q_max`, as
+    /// does a write it is not told of, which the next evaluation finds by the count.
+    #[inline]
+    pub(crate) fn wrote<const N: usize>(&mut self, rules: &RuleBase<S, D, N>, rule: usize, old: S) {
+        let expected = self.writes.wrapping_add(1);
+        let new = rules.q().get(rule).copied();
+        let (Some(new), true) = (
+            new,
+            rules.q_writes() == expected && rules.len() == self.q_len && self.unmoved.is_none(),
+        ) else {
+            self.forget();
+            return;
+        };
+        self.writes = expected;
+        self.raise_q_max(new.abs());
+        if self.bounded != 0 && rules.len() == self.rules {
+            self.unmoved = Some((rule, new - old));
+        } else {
+            self.bounded = 0;
+        }
+    }
+
+    /// Accounts for any writes and appends of consequents since the memo last looked, none of
+    /// magnitude above `largest` (what the learner's update reports): `q_max` still holds once
+    /// raised to `largest`, the bounds do not.
+    pub(crate) fn rewritten<const N: usize>(&mut self, rules: &RuleBase<S, D, N>, largest: S) {
+        self.writes = rules.q_writes();
+        self.q_len = rules.len();
+        self.raise_q_max(largest);
+        self.bounded = 0;
+        self.unmoved = None;
+    }
+
+    /// `q_max` raised to `magnitude`, or forgotten if that is not finite.
+    fn raise_q_max(&mut self, magnitude: S) {
+        self.q_max = self.q_max.filter(|_| magnitude.is_finite()).map(|m| {
+            if m < magnitude {
+                magnitude
+            } else {
+                m
+            }
+        });
+        if self.q_max.is_none() {
+            self.bounded = 0;
+        }
+    }
+
+    /// Moves the bounds by the write [`GreedyMemo::wrote`] recorded, with the weights of the
+    /// memo's cache entry.
+    fn move_bounds<C: WeightCache<S>>(&mut self, cache: &C) {
+        let Some((rule, change)) = self.unmoved.take() else {
+            return;
+        };
+        let handle = self.handle;
+        for (a, bound) in self.bounds.iter_mut().enumerate() {
+            if self.bounded & (1 << a) != 0 {
+                let moved = handle
+                    .and_then(|h| cache.column(h, a))
+                    .and_then(|(w, _)| w.get(rule).copied())
+                    .and_then(|w| bound.shift(w * change));
+                match moved {
+                    Some(b) => *bound = b,
+                    None => self.bounded &= !(1 << a),
+                }
+            }
+        }
+    }
+
+    /// Action `a`'s bound, if it has one.
+    fn bound(&self, a: usize) -> Option<ValueBound<S>> {
+        self.bounds
+            .get(a)
+            .copied()
+            .filter(|_| self.bounded & (1 << a) != 0)
+    }
+
+    /// Sets (or, with `None`, clears) action `a`'s bound, and judges whether bounds pay (see
+    /// [`BoundGate`]).
+    fn set_bound(&mut self, a: usize, bound: Option<ValueBound<S>>) {
+        match (self.bounds.get_mut(a), bound) {
+            (Some(slot), Some(b)) => {
+                *slot = b;
+                self.bounded |= 1 << a;
+                if !self.gate.kept() {
+                    self.bounded = 0;
+                }
+            }
+            _ => self.bounded &= !(1u8).checked_shl(a as u32).unwrap_or(0),
+        }
+    }
+
+    /// A memo that knows nothing yet, with the gate of the run's earlier episodes.
+    pub(crate) fn with_gate(gate: BoundGate) -> Self {
+        Self {
+            gate,
+            ..Self::default()
+        }
+    }
+
+    /// The gate, for the run's next episode.
+    pub(crate) fn gate(&self) -> BoundGate {
+        self.gate
+    }
+
+    /// Forgets the bounds and `q_max` (after a write [`GreedyMemo::wrote`] cannot account for).
+    pub(crate) fn forget(&mut self) {
+        self.q_max = None;
+        self.bounded = 0;
+        self.unmoved = None;
+    }
+
+    /// `q_max`, found by a pass over the consequents if not known or if they changed unseen
+    /// (which also voids the bounds); `None` if not finite.
+    fn q_max_of<const N: usize>(&mut self, rules: &RuleBase<S, D, N>) -> Option<S> {
+        if self.writes != rules.q_writes() || self.q_len != rules.len() {
+            self.forget();
+        }
+        if self.q_max.is_none() {
+            self.q_max = Some(largest_magnitude(rules.q())).filter(|m| m.is_finite());
+            self.writes = rules.q_writes();
+            self.q_len = rules.len();
+        }
+        self.q_max
+    }
+}
+
+/// The largest `|q[r]|`; NaN never wins a comparison, so a NaN consequent is left to make the
+/// sums of [`value_bounds`] NaN, which then bound nothing.
+#[inline(always)]
+fn largest_magnitude<S: Scalar>(q: &[S]) -> S {
+    let mut lanes = [S::ZERO; 4];
+    let mut chunks = q.chunks_exact(4);
+    for chunk in &mut chunks {
+        for (m, &x) in lanes.iter_mut().zip(chunk) {
+            let x = x.abs();
+            if *m < x {
+                *m = x;
+            }
+        }
+    }
+    for &x in chunks.remainder() {
+        let x = x.abs();
+        if lanes[0] < x {
+            lanes[0] = x;
+        }
+    }
+    let [m0, m1, m2, m3] = lanes;
+    let pick = |a: S, b: S| if a < b { b } else { a };
+    pick(pick(m0, m2), pick(m1, m3))
+}
+
+/// An interval around `T = Σ_r w[r]·q[r]` of one action's weight column `w` (see
+/// [`GreedyMemo`]): `T` lies within `radius` of `centre`. `den` is the column's weight sum.
+///
+/// Every bound below rests on the unit roundoff `u` ([`Scalar::ROUNDOFF`]): a sum of `n`
+/// products computed in any order lies within `γ_n·Σ|w·q|` of the exact sum (`γ_n = n·u /
+/// (1 − n·u)`; Higham, *Accuracy and Stability of Numerical Algorithms*, §4.2). Shepard weights
+/// are not negative, so `Σ|w·q| ≤ q_max·Σw`, and `den` lies within `γ_n` of `Σw`. The margins
+/// taken, `4·(n + 2)·u` times the magnitudes involved plus `n + 1` times the smallest normal
+/// value, are at least twice what the roundings (the margins' own included) and underflow can
+/// take away, for every `n` a rule base holds.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct ValueBound<S> {
+    centre: S,
+    radius: S,
+    den: S,
+}
+
+impl<S: Scalar> ValueBound<S> {
+    /// A placeholder for a slot without a bound.
+    const NONE: Self = Self {
+        centre: S::ZERO,
+        radius: S::ZERO,
+        den: S::ZERO,
+    };
+
+    /// `4·(n + 2)·u`.
+    fn factor(n: usize) -> S {
+        S::from_f64(4.0 * (n as f64 + 2.0) * S::ROUNDOFF)
+    }
+
+    /// `(n + 1)` times the smallest normal value: more than `n` underflows can lose.
+    fn tiny(n: usize) -> S {
+        S::from_f64((n as f64 + 1.0) * S::MIN_NORMAL)
+    }
+
+    /// The bound of `value`, computed now as [`cached_pending`] does (`fl(S / den)`, `S` the
+    /// products of `n` rules added in rule order), while every `|q| ≤ q_max`: `den·value` is
+    /// within `2·u` of `S`, and `S` within `γ_n·q_max·den` of `T`.
+    fn at(value: S, den: S, n: usize, q_max: S) -> Option<Self> {
+        // A NaN `den` fails the second test.
+        if S::ROUNDOFF == 0.0 || !den.is_finite() || den <= S::ZERO {
+            return None;
+        }
+        let centre = den * value;
+        let radius = (centre.abs() + q_max * den) * Self::factor(n) + Self::tiny(n);
+        (centre.is_finite() && radius.is_finite()).then_some(Self {
+            centre,
+            radius,
+            den,
+        })
+    }
+
+    /// The bound after `T` changed by `change`, computed as `w·(q_new − q_old)` (within `2·u`
+    /// of the exact change; adding it rounds by at most `u·|centre|`).
+    fn shift(self, change: S) -> Option<Self> {
+        let centre = self.centre + change;
+        let four_u = S::from_f64(4.0 * S::ROUNDOFF);
+        let radius = self.radius
+            + (centre.abs() + change.abs() + self.radius) * four_u
+            + S::from_f64(S::MIN_NORMAL);
+        (centre.is_finite() && radius.is_finite()).then_some(Self {
+            centre,
+            radius,
+            den: self.den,
+        })
+    }
+
+    /// `(lo, hi)` around the value the action would be computed at now (`n` rules, every
+    /// `|q| ≤ q_max`): `S` within `γ_n·q_max·den` of `T`, and rounding is monotonic, so dividing
+    /// both ends by the same positive `den` bounds `fl(S / den)`.
+    fn range(self, n: usize, q_max: S) -> Option<(S, S)> {
+        let reach = self.radius
+            + (self.centre.abs() + self.radius + q_max * self.den) * Self::factor(n)
+            + Self::tiny(n);
+        let (lo, hi) = (
+            (self.centre - reach) / self.den,
+            (self.centre + reach) / self.den,
+        );
+        (lo.is_finite() && hi.is_finite()).then_some((lo, hi))
     }
 }
 
@@ -1313,7 +1643,7 @@ pub(crate) fn best_action_hit<
     rules: &RuleBase<S, D, N>,
     state: &Located<S, D>,
     cache: &mut C,
-    memo: &mut GreedyMemo<D>,
+    memo: &mut GreedyMemo<S, D>,
     also: Option<usize>,
 ) -> Result<GreedyStep<S>> {
     let n_actions = space.actions().len();
@@ -1333,13 +1663,13 @@ pub(crate) fn best_action_hit<
         && !rules.is_empty();
     let grown = memo.rules != rules.len();
     if same_cell && (!grown || hits.iter().all(|&h| h != 0)) {
-        if let Some((g, hit)) = values_from_memo(rules, memo, grown, values, cache) {
+        if let Some((g, hit)) = values_from_memo(rules, memo, grown, values, cache, also) {
             let also = also.and_then(|a| conclusion_at(values, &memo.hits, a));
             return Ok((g, hit, also));
         }
     }
     let (mut hits, mut handle) = ([0u32; MEMO_ACTIONS], None);
-    let step = fresh_step::<S, C, D, N, P, MEMO_ACTIONS>(
+    let (step, as_concluded) = fresh_step::<S, C, D, N, P, MEMO_ACTIONS>(
         space,
         rules,
         state,
@@ -1348,15 +1678,34 @@ pub(crate) fn best_action_hit<
         (&mut hits, &mut handle),
         also,
     )?;
-    *memo = GreedyMemo {
-        valid: true,
-        cell,
-        epoch: rules.epoch(),
-        rules: rules.len(),
-        actions: n_actions,
-        hits,
-        handle,
-    };
+    // `q_max` holds on while no consequent was written or appended unseen (`q_max_of` checks).
+    let same_epoch = memo.valid && memo.epoch == rules.epoch();
+    // Field by field, not a new memo: its bounds are a few hundred bytes, which only the mask
+    // says are void.
+    memo.valid = true;
+    memo.cell = cell;
+    memo.epoch = rules.epoch();
+    memo.rules = rules.len();
+    memo.actions = n_actions;
+    memo.hits = hits;
+    memo.handle = handle;
+    if !same_epoch {
+        memo.q_max = None;
+    }
+    memo.bounded = 0;
+    memo.unmoved = None;
+    if let (Some(h), true, true) = (handle, as_concluded, memo.gate.open) {
+        let q = rules.q();
+        for (a, (&hit, &value)) in hits.iter().zip(values.iter()).enumerate() {
+            if hit == 0 {
+                let bound = memo.q_max_of(rules).and_then(|q_max| {
+                    let (_, den) = cache.column(h, a)?;
+                    ValueBound::at(value, den, q.len(), q_max)
+                });
+                memo.set_bound(a, bound);
+            }
+        }
+    }
     Ok(step)
 }
 
@@ -1375,7 +1724,7 @@ fn best_action_many<
     rules: &RuleBase<S, D, N>,
     state: &Located<S, D>,
     cache: &mut C,
-    memo: &mut GreedyMemo<D>,
+    memo: &mut GreedyMemo<S, D>,
     also: Option<usize>,
 ) -> Result<GreedyStep<S>> {
     // Pushed here rather than by a helper (see `best_action_located`).
@@ -1384,7 +1733,7 @@ fn best_action_many<
         // At most `P` actions (checked by `Space::new`): the push cannot fail.
         let _ = values.push(S::ZERO);
     }
-    let step = fresh_step::<S, C, D, N, P, P>(
+    let (step, _) = fresh_step::<S, C, D, N, P, P>(
         space,
         rules,
         state,
@@ -1399,7 +1748,8 @@ fn best_action_many<
 
 /// The greedy step computed afresh into `values` (a slot per action; `PENDING` at least the
 /// actions that are not exact hits), writing the first `MEMO_ACTIONS` actions' hits to `hits`
-/// and the state's weight-cache handle, if one was prepared, to `handle`.
+/// and the state's weight-cache handle, if one was prepared, to `handle`; and whether the values
+/// were computed as [`conclusion_cached_hit`] computes them (see [`action_values_hits`]).
 #[inline(always)]
 fn fresh_step<
     S: Scalar,
@@ -1416,7 +1766,7 @@ fn fresh_step<
     cache: &mut C,
     (hits, handle): (&mut [u32; MEMO_ACTIONS], &mut Option<usize>),
     also: Option<usize>,
-) -> Result<GreedyStep<S>> {
+) -> Result<(GreedyStep<S>, bool)> {
     let as_concluded = action_values_hits::<S, C, D, N, P, PENDING>(
         space, rules, state, values, cache, hits, handle,
     )?;
@@ -1424,7 +1774,7 @@ fn fresh_step<
     let also = also
         .filter(|&a| as_concluded && a < MEMO_ACTIONS)
         .and_then(|a| conclusion_at(values, hits, a));
-    Ok((g, hit_of(hits, g.action), also))
+    Ok(((g, hit_of(hits, g.action), also), as_concluded))
 }
 
 /// The value of action `a` as a conclusion, from a pass that computed it as
@@ -1438,13 +1788,16 @@ fn conclusion_at<S: Scalar>(values: &[S], hits: &[u32], a: usize) -> Option<Conc
 
 /// The greedy choice from a memo of the same cell: exact hits read from the current consequents,
 /// the other actions from the remembered cache entry (only while no rule was appended, `grown`
-/// false). `None` if the entry is missing or unusable.
+/// false), except those whose bounds show they are not the choice (see [`GreedyMemo`]), which
+/// are left at their lower bounds; action `also` is always computed. `None` if the entry is
+/// missing or unusable.
 fn values_from_memo<S: Scalar, C: WeightCache<S>, const D: usize, const N: usize>(
     rules: &RuleBase<S, D, N>,
-    memo: &GreedyMemo<D>,
+    memo: &mut GreedyMemo<S, D>,
     grown: bool,
     values: &mut [S],
     cache: &mut C,
+    also: Option<usize>,
 ) -> Option<(Greedy<S>, Option<usize>)> {
     let q = rules.q();
     let mut pending: Vec<u16, MEMO_ACTIONS> = Vec::new();
@@ -1459,8 +1812,71 @@ fn values_from_memo<S: Scalar, C: WeightCache<S>, const D: usize, const N: usize
     }
     if !pending.is_empty() {
         let handle = memo.handle.filter(|_| !grown)?;
-        if !cached_pending(cache, handle, q, &pending, values) {
-            return None;
+        let n = q.len();
+        let q_max = if memo.gate.open || memo.gate.rest() {
+            memo.q_max_of(rules)
+        } else {
+            None
+        };
+        memo.move_bounds(cache);
+        // The largest value known to be reached: an exact hit's, or a lower bound.
+        let mut reached: Option<S> = None;
+        let mut usable = q_max.is_some();
+        let raise = |reached: &mut Option<S>, x: S| {
+            if reached.is_none_or(|r| r < x) {
+                *reached = Some(x);
+            }
+        };
+        for (&h, &v) in memo.hits.iter().zip(values.iter()) {
+            if h != 0 {
+                // Bounds say nothing against a NaN or an infinity.
+                usable &= v.is_finite();
+                raise(&mut reached, v);
+            }
+        }
+        let mut ranges = [None; MEMO_ACTIONS];
+        if let (Some(q_max), true) = (q_max, usable) {
+            for &a in &pending {
+                let a = usize::from(a);
+                let range = memo.bound(a).and_then(|b| b.range(n, q_max));
+                if let (Some(slot), Some((lo, _))) = (ranges.get_mut(a), range) {
+                    *slot = range;
+                    raise(&mut reached, lo);
+                }
+            }
+        }
+        let mut needed: Vec<u16, MEMO_ACTIONS> = Vec::new();
+        for &a in &pending {
+            let range = ranges.get(usize::from(a)).copied().flatten();
+            match (range, reached) {
+                (Some((lo, hi)), Some(r)) if hi < r && also != Some(usize::from(a)) => {
+                    if let Some(v) = values.get_mut(usize::from(a)) {
+                        *v = lo;
+                    }
+                    memo.gate.spared += 1;
+                    #[cfg(test)]
+                    {
+                        memo.gate.spared_in_all += 1;
+                    }
+                }
+                // As many as `pending`: the push cannot fail.
+                _ => {
+                    let _ = needed.push(a);
+                }
+            }
+        }
+        if !needed.is_empty() {
+            if !cached_pending(cache, handle, q, &needed, values) {
+                return None;
+            }
+            for &a in &needed {
+                let a = usize::from(a);
+                let bound = q_max.and_then(|q_max| {
+                    let (_, den) = cache.column(handle, a)?;
+                    ValueBound::at(*values.get(a)?, den, n, q_max)
+                });
+                memo.set_bound(a, bound);
+            }
         }
     }
     let g = argmax(values);
@@ -1855,6 +2271,137 @@ mod tests {
         assert!(
             concluded_count > 3000 && interpolated > 1000,
             "{concluded_count} conclusions handed on, {interpolated} interpolated"
+        );
+    }
+
+    /// The greedy memo's bounds, kept across evaluations at a few cells while single consequents
+    /// change by steps of every size and sign (reported as the learner's are), rules arrive,
+    /// and now and then consequents change unreported or many at once: every bound holds the
+    /// value it bounds, every choice is the memo-less one bit for bit, and bounds spare values.
+    #[test]
+    fn greedy_memo_bounds_hold_their_values() {
+        let ua = Universe::<f64, 64>::generate(9, 0.25, &[], 0).unwrap();
+        let space = greedy_space(ua, &[-1.0, 0.0, 1.0]);
+        let point = grid_point;
+        let mut rules: RuleBase<f64, 3, 256> = RuleBase::default();
+        let mut next = xorshift(0x51af_d7ed_558c_cd27);
+        let push = |rules: &mut RuleBase<f64, 3, 256>, x: f64, y: f64, a: f64, q: f64| {
+            let rule = Rule {
+                antecedents: [x, y, a],
+                q,
+                provenance: Provenance::Learned,
+            };
+            rules.push(&space, rule).unwrap()
+        };
+        for (i, a) in [-1.0, 0.0, 1.0].into_iter().enumerate() {
+            push(&mut rules, -1.0, -1.0, a, -(i as f64));
+            push(&mut rules, 1.0, 1.0, a, i as f64);
+            push(&mut rules, point(3), point(5), a, 0.5);
+        }
+        // One action's rule at each of the three cells the run keeps to: the other two actions
+        // are interpolated there.
+        for cell in 0..3u64 {
+            push(&mut rules, point(cell + 1), point(cell * 2 + 1), -1.0, -1.0);
+        }
+        let states: std::vec::Vec<_> = (0..3u64)
+            .map(|c| {
+                space
+                    .locate_state(&[point(c + 1), point(c * 2 + 1)])
+                    .unwrap()
+            })
+            .collect();
+        let (mut memo, mut cache) = (GreedyMemo::default(), ListCache::default());
+        let (mut checked, mut below) = (0, 0);
+        let mut cell = 0;
+        for step in 0..6000 {
+            let r = next();
+            if r.is_multiple_of(8) {
+                cell = (r >> 3) as usize % 3;
+            }
+            let state = states[cell];
+            let also = Some((r >> 5) as usize % 3).filter(|_| r.is_multiple_of(5));
+            let (g, hit, handed) =
+                best_action_hit(&space, &rules, &state, &mut cache, &mut memo, also).unwrap();
+            let plain = best_action_located(&space, &rules, &state, &mut NoCache).unwrap();
+            assert_eq!(
+                (g.action, g.value.to_bits()),
+                (plain.action, plain.value.to_bits()),
+                "step {step}"
+            );
+            let chosen = with_action(&space, &state, g.action).unwrap();
+            assert_eq!(hit, rules.exact(&chosen.index), "step {step}");
+            if let (Some(a), Some(c)) = (also, handed) {
+                assert_direct(&space, &rules, &state, a, c, step);
+            }
+            // The learner's kind of change: one consequent, most often the chosen one's rule,
+            // by a step of any size and sign.
+            let r = next();
+            let rule = match hit {
+                Some(h) if !r.is_multiple_of(3) => h,
+                _ => (r >> 8) as usize % rules.len(),
+            };
+            let size = [1e-9, 1e-3, 0.1, 3.0, 1e4][(r >> 20) as usize % 5];
+            let change = size * (((r >> 24) % 2001) as f64 / 1000.0 - 1.0);
+            let old = rules.q()[rule];
+            rules.q_mut()[rule] = old + change;
+            memo.wrote(&rules, rule, old);
+            match (r >> 40) % 64 {
+                0 => {
+                    // Unreported: the next evaluation must notice by the count.
+                    let i = (r >> 48) as usize % rules.len();
+                    rules.q_mut()[i] += 0.25;
+                }
+                1 if rules.len() < 200 => {
+                    let a = space.actions()[(r >> 46) as usize % 3];
+                    let id = push(&mut rules, point(r >> 50), point(r >> 54), a, -2.0);
+                    memo.rewritten(&rules, rules.q()[id].abs());
+                }
+                2 => {
+                    for q in rules.q_mut().iter_mut().step_by(3) {
+                        *q *= -1.5;
+                    }
+                    memo.forget();
+                }
+                _ => {}
+            }
+            // Every bound the memo still trusts holds the value it bounds, at the consequents now.
+            let trusted = memo.valid
+                && memo.writes == rules.q_writes()
+                && memo.q_len == rules.len()
+                && memo.rules == rules.len();
+            if let (Some(q_max), true) = (memo.q_max, trusted) {
+                memo.move_bounds(&cache);
+                let memo_state = states
+                    .iter()
+                    .find(|s| s.index[..2] == memo.cell[..2])
+                    .copied()
+                    .unwrap();
+                let largest = rules.q().iter().fold(0.0f64, |m, q| m.max(q.abs()));
+                assert!(
+                    largest <= q_max,
+                    "step {step}: |q| up to {largest}, q_max {q_max}"
+                );
+                let mut values = [0.0; 3];
+                for (a, v) in values.iter_mut().enumerate() {
+                    let full = with_action(&space, &memo_state, a).unwrap();
+                    *v = conclusion_cached(&space, &rules, &full, &mut cache)
+                        .unwrap()
+                        .value;
+                }
+                for (a, &v) in values.iter().enumerate() {
+                    if let Some((lo, hi)) = memo.bound(a).and_then(|b| b.range(rules.len(), q_max))
+                    {
+                        assert!(lo <= v && v <= hi, "step {step}: {v} outside [{lo}, {hi}]");
+                        checked += 1;
+                        below += usize::from(values.iter().any(|&o| hi < o));
+                    }
+                }
+            }
+        }
+        let spared = memo.gate.spared_in_all;
+        assert!(
+            checked > 600 && below > 300 && spared > 250,
+            "{checked} bounds checked, {below} below another value, {spared} values spared"
         );
     }
 

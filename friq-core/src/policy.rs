@@ -161,7 +161,7 @@ pub(crate) fn choose_remembering<
     state: &Located<S, D>,
     rng: &mut R,
     cache: &mut C,
-    memo: &mut GreedyMemo<D>,
+    memo: &mut GreedyMemo<S, D>,
     also: Option<usize>,
 ) -> Result<(Choice<S>, Option<Conclusion<S>>)> {
     if let Policy::EpsilonGreedy { epsilon } = *policy {

@@ -163,6 +163,7 @@ pub struct RuleBase<S, const D: usize, const N: usize> {
     ve: [Vec<S, N>; D],
     cells: CellTable<N>,
     epoch: u64,
+    q_writes: u64,
 }
 
 /// An empty `heapless::Vec` built so that the compiler stores only its length: a plain
@@ -189,6 +190,10 @@ impl<S: Scalar, const D: usize, const N: usize> Default for RuleBase<S, D, N> {
             ve: core::array::from_fn(|_| empty()),
             cells: CellTable { slots: empty() },
             epoch: 0,
+            // A 0 the optimiser cannot see: a plain one here (or one from `array::from_fn`, as
+            // in `empty`) made it build the host's whole agent on the stack and copy it into
+            // its heap allocation, 2 MiB and 90 page faults more.
+            q_writes: core::hint::black_box(0),
         }
     }
 }
@@ -216,6 +221,7 @@ impl<S: Scalar, const D: usize, const N: usize> RuleBase<S, D, N> {
             ve: [const { Vec::new() }; D],
             cells: CellTable::new(),
             epoch: 0,
+            q_writes: 0,
         }
     }
 
@@ -340,10 +346,19 @@ impl<S: Scalar, const D: usize, const N: usize> RuleBase<S, D, N> {
         &self.q
     }
 
-    /// The consequents, mutable (the learner's update step).
+    /// The consequents, mutable (the learner's update step). Each call counts as a write (see
+    /// [`RuleBase::q_writes`]).
     #[inline]
     pub fn q_mut(&mut self) -> &mut [S] {
+        self.q_writes = self.q_writes.wrapping_add(1);
         &mut self.q
+    }
+
+    /// How many times [`RuleBase::q_mut`] was called (wrapping): what remembers something of the
+    /// consequents can tell from it that none was written since.
+    #[inline]
+    pub fn q_writes(&self) -> u64 {
+        self.q_writes
     }
 
     /// Cached VE values of antecedent `k` of every rule, in rule order (empty for `k ≥ D`).

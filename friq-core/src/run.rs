@@ -4,8 +4,8 @@
 
 use crate::env::{Environment, Quantizer};
 use crate::error::{Error, Result};
-use crate::five::{GreedyMemo, NoCache, WeightCache};
-use crate::learner::{Learner, Update};
+use crate::five::{BoundGate, GreedyMemo, NoCache, WeightCache};
+use crate::learner::{Learner, Update, UpdateKind};
 use crate::policy::{choose_remembering, with_action, Policy};
 use crate::rulebase::RuleBase;
 use crate::scalar::Scalar;
@@ -41,6 +41,7 @@ pub struct Agent<S, const D: usize, const N: usize, const P: usize, C = NoCache>
 #[derive(Clone, Debug)]
 pub struct Scratch<S, const N: usize> {
     q: Vec<S, N>,
+    gate: BoundGate,
 }
 
 impl<S, const N: usize> Default for Scratch<S, N> {
@@ -48,6 +49,7 @@ impl<S, const N: usize> Default for Scratch<S, N> {
     fn default() -> Self {
         Self {
             q: crate::rulebase::empty(),
+            gate: BoundGate::default(),
         }
     }
 }
@@ -133,7 +135,7 @@ where
         *p = S::from_f64(s);
     }
     let here = agent.space.locate_state(&prev[..k])?;
-    let mut memo = GreedyMemo::default();
+    let mut memo = GreedyMemo::with_gate(agent.scratch.gate);
     let (first, _) = choose_remembering(
         &agent.policy,
         &agent.space,
@@ -188,6 +190,7 @@ where
         }
         let next_located = with_action(&agent.space, &there, choice.action)?;
         let rules_before = agent.rules.len();
+        let written_before = prev_hit.and_then(|h| agent.rules.q().get(h).copied());
         let update = agent.learner.update_concluded(
             &agent.space,
             &mut agent.rules,
@@ -200,6 +203,20 @@ where
             &mut |r| observer.weighted(r),
             &mut agent.cache,
         )?;
+        // The greedy memo's bounds follow the one consequent an exact hit writes; after any
+        // other update they start over. Its bound on every consequent's magnitude takes in an
+        // appended rule's; after a weighted update it is found again when next needed.
+        match (update.kind, written_before) {
+            (UpdateKind::Exact(h), Some(old)) if Some(h) == prev_hit => {
+                memo.wrote(&agent.rules, h, old);
+            }
+            (UpdateKind::SkippedNewest(_), _) => {}
+            (UpdateKind::Inserted(id), _) => {
+                let q = agent.rules.q().get(id).copied().unwrap_or(S::ZERO);
+                memo.rewritten(&agent.rules, q.abs());
+            }
+            _ => memo.forget(),
+        }
         if update.large == Some(crate::learner::Large::CapacityExceeded) {
             refusals += 1;
         }
@@ -223,6 +240,7 @@ where
             break;
         }
     }
+    agent.scratch.gate = memo.gate();
     Ok(EpisodeResult {
         steps,
         total_reward: total,

@@ -69,6 +69,11 @@ pub trait Scalar:
     /// the `fast-math` feature) splits, so that on a SIMD host the sums vectorize instead of
     /// waiting on one chain of additions.
     const SUM_LANES: usize = 1;
+    /// The unit roundoff of the type's `+` and `·` (each result within a relative `ROUNDOFF` of
+    /// the exact one, barring underflow below [`Scalar::MIN_NORMAL`]): 2⁻⁵³ for `f64`, 2⁻²⁴ for
+    /// `f32`. The greedy step bounds with it the values it may then not need to compute (see
+    /// `five::value_bounds`); 0, the default, claims nothing, and every value is computed.
+    const ROUNDOFF: f64 = 0.0;
     /// Converts to the wide type (exact where the type allows it).
     #[inline]
     fn widen(self) -> Self::Wide {
@@ -135,6 +140,7 @@ impl Scalar for f64 {
     const ONE: Self = 1.0;
     const KIND: ScalarKind = ScalarKind::F64;
     const MIN_NORMAL: f64 = f64::MIN_POSITIVE;
+    const ROUNDOFF: f64 = f64::EPSILON / 2.0;
     type Wide = f64;
 
     #[inline]
@@ -185,6 +191,7 @@ impl Scalar for f32 {
     const ONE: Self = 1.0;
     const KIND: ScalarKind = ScalarKind::F32;
     const MIN_NORMAL: f64 = f32::MIN_POSITIVE as f64;
+    const ROUNDOFF: f64 = f32::EPSILON as f64 / 2.0;
     type Wide = f32;
 
     #[inline]
