@@ -1812,12 +1812,16 @@ fn values_from_memo<S: Scalar, C: WeightCache<S>, const D: usize, const N: usize
     }
     if !pending.is_empty() {
         let handle = memo.handle.filter(|_| !grown)?;
+        if !(memo.gate.open || memo.gate.rest()) {
+            // Bounds are stopped (see `BoundGate`): every value is computed, and nothing more.
+            if !cached_pending(cache, handle, q, &pending, values) {
+                return None;
+            }
+            let g = argmax(values);
+            return Some((g, hit_of(&memo.hits, g.action)));
+        }
         let n = q.len();
-        let q_max = if memo.gate.open || memo.gate.rest() {
-            memo.q_max_of(rules)
-        } else {
-            None
-        };
+        let q_max = memo.q_max_of(rules);
         memo.move_bounds(cache);
         // The largest value known to be reached: an exact hit's, or a lower bound.
         let mut reached: Option<S> = None;
