@@ -32,7 +32,8 @@ pub struct Agent<S, const D: usize, const N: usize, const P: usize, C = NoCache>
 }
 
 /// [`construct`]'s working memory: the consequents at the start of the current episode, which
-/// its convergence test compares with those at the end.
+/// its convergence test compares with those at the end, and whether the greedy memo's bounds
+/// pay, which each episode's memo takes over from the last.
 ///
 /// It lives in the agent, not in `construct`'s stack frame, because it has the rule base's
 /// capacity (128 KiB for 16384 f64 rules): a frame that large is probed page by page on every

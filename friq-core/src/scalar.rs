@@ -71,8 +71,9 @@ pub trait Scalar:
     const SUM_LANES: usize = 1;
     /// The unit roundoff of the type's `+` and `·` (each result within a relative `ROUNDOFF` of
     /// the exact one, barring underflow below [`Scalar::MIN_NORMAL`]): 2⁻⁵³ for `f64`, 2⁻²⁴ for
-    /// `f32`. The greedy step bounds with it the values it may then not need to compute (see
-    /// `five::value_bounds`); 0, the default, claims nothing, and every value is computed.
+    /// `f32`. The greedy step bounds with it the values it may then not need to compute (the
+    /// greedy memo's bounds in `five`); 0, the default, claims nothing, and every value is
+    /// computed.
     const ROUNDOFF: f64 = 0.0;
     /// Converts to the wide type (exact where the type allows it).
     #[inline]
