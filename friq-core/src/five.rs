@@ -2206,6 +2206,39 @@ mod tests {
         );
     }
 
+    /// Appends a learned rule at `antecedents` with consequent `q`; its index.
+    fn push_learned(
+        space: &Space<f64, 3, 64>,
+        rules: &mut RuleBase<f64, 3, 256>,
+        antecedents: [f64; 3],
+        q: f64,
+    ) -> usize {
+        let rule = Rule {
+            antecedents,
+            q,
+            provenance: Provenance::Learned,
+        };
+        rules.push(space, rule).unwrap()
+    }
+
+    /// The greedy choice `g` and its hit are the memo-less ones at `state`, bit for bit.
+    fn assert_memoless(
+        space: &Space<f64, 3, 64>,
+        rules: &RuleBase<f64, 3, 256>,
+        state: &Located<f64, 3>,
+        (g, hit): (Greedy<f64>, Option<usize>),
+        step: usize,
+    ) {
+        let plain = best_action_located(space, rules, state, &mut NoCache).unwrap();
+        assert_eq!(
+            (g.action, g.value.to_bits()),
+            (plain.action, plain.value.to_bits()),
+            "step {step}"
+        );
+        let chosen = with_action(space, state, g.action).unwrap();
+        assert_eq!(hit, rules.exact(&chosen.index), "step {step}");
+    }
+
     /// The greedy memo, kept across evaluations at a few repeating cells while consequents
     /// change and rules arrive (misses turning into hits), gives the memo-less choice bit for bit
     /// and the chosen cell's exact hit.
@@ -2216,16 +2249,8 @@ mod tests {
         let point = grid_point;
         let mut rules: RuleBase<f64, 3, 256> = RuleBase::default();
         let mut next = xorshift(0x9e37_79b9_7f4a_7c15);
-        let push = |rules: &mut RuleBase<f64, 3, 256>, x: f64, y: f64, a: f64, q: f64| {
-            let rule = Rule {
-                antecedents: [x, y, a],
-                q,
-                provenance: Provenance::Learned,
-            };
-            rules.push(&space, rule).unwrap();
-        };
-        push(&mut rules, -1.0, -1.0, -1.0, 0.0);
-        push(&mut rules, 1.0, 1.0, 1.0, 5.0);
+        push_learned(&space, &mut rules, [-1.0, -1.0, -1.0], 0.0);
+        push_learned(&space, &mut rules, [1.0, 1.0, 1.0], 5.0);
         let (mut memo, mut cache) = (GreedyMemo::default(), ListCache::default());
         let (mut from_memo, mut hits) = (0, 0);
         let (mut concluded_count, mut interpolated) = (0, 0);
@@ -2245,23 +2270,16 @@ mod tests {
                 concluded_count += 1;
                 interpolated += usize::from(c.hit.is_none());
             }
-            let plain = best_action_located(&space, &rules, &state, &mut NoCache).unwrap();
-            assert_eq!(
-                (g.action, g.value.to_bits()),
-                (plain.action, plain.value.to_bits())
-            );
-            let chosen = with_action(&space, &state, g.action).unwrap();
-            assert_eq!(hit, rules.exact(&chosen.index), "step {step}");
+            assert_memoless(&space, &rules, &state, (g, hit), step);
             from_memo += usize::from(before.valid && before.cell[..2] == state.index[..2]);
             hits += usize::from(hit.is_some());
             let r = next();
             if r.is_multiple_of(5) && rules.len() < 200 {
                 let a = space.actions()[(r >> 8) as usize % 3];
-                push(
+                push_learned(
+                    &space,
                     &mut rules,
-                    point(r >> 16),
-                    point(r >> 24),
-                    a,
+                    [point(r >> 16), point(r >> 24), a],
                     (r >> 32) as f64 / 1e9,
                 );
             } else if let Some(q) = rules.q_mut().get_mut((r >> 8) as usize % 2) {
@@ -2290,12 +2308,7 @@ mod tests {
         let mut rules: RuleBase<f64, 3, 256> = RuleBase::default();
         let mut next = xorshift(0x51af_d7ed_558c_cd27);
         let push = |rules: &mut RuleBase<f64, 3, 256>, x: f64, y: f64, a: f64, q: f64| {
-            let rule = Rule {
-                antecedents: [x, y, a],
-                q,
-                provenance: Provenance::Learned,
-            };
-            rules.push(&space, rule).unwrap()
+            push_learned(&space, rules, [x, y, a], q)
         };
         for (i, a) in [-1.0, 0.0, 1.0].into_iter().enumerate() {
             push(&mut rules, -1.0, -1.0, a, -(i as f64));
@@ -2326,14 +2339,7 @@ mod tests {
             let also = Some((r >> 5) as usize % 3).filter(|_| r.is_multiple_of(5));
             let (g, hit, handed) =
                 best_action_hit(&space, &rules, &state, &mut cache, &mut memo, also).unwrap();
-            let plain = best_action_located(&space, &rules, &state, &mut NoCache).unwrap();
-            assert_eq!(
-                (g.action, g.value.to_bits()),
-                (plain.action, plain.value.to_bits()),
-                "step {step}"
-            );
-            let chosen = with_action(&space, &state, g.action).unwrap();
-            assert_eq!(hit, rules.exact(&chosen.index), "step {step}");
+            assert_memoless(&space, &rules, &state, (g, hit), step);
             if let (Some(a), Some(c)) = (also, handed) {
                 assert_direct(&space, &rules, &state, a, c, step);
             }
