@@ -1259,9 +1259,10 @@ pub fn best_action_located<
 /// bookkeeping, and pays only if it spares a value before an update it cannot follow (a weighted
 /// one, or an appended rule) voids it: after every `BOUND_TRIAL` bounds set, they stop if they
 /// spared fewer values than half their number, and are tried again after `BOUND_REST`
-/// evaluations that could have used them. (In acrobot, whose updates are often weighted, the
-/// first 64 bounds spared 7 values; in a reference run each bound spares about three, except
-/// while rules are appended often.) It outlives the memo, which starts afresh with each episode.
+/// evaluations that could have used them. (In acrobot, whose updates are often weighted, of the
+/// first 64 values its bounds could have spared they spared 7; in a reference run most bounds
+/// pay, except while rules are appended often.) It outlives the memo, which starts afresh with
+/// each episode.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) struct BoundGate {
     open: bool,
@@ -1512,8 +1513,8 @@ impl<S: Scalar, const D: usize> GreedyMemo<S, D> {
     }
 }
 
-/// The largest `|q[r]|`; NaN never wins a comparison, so a NaN consequent is left to make the
-/// sums of [`value_bounds`] NaN, which then bound nothing.
+/// The largest `|q[r]|`. NaN never wins a comparison here; a NaN consequent is caught where it
+/// is read instead (a value, or a write, that is not finite sets no bound and voids `q_max`).
 #[inline(always)]
 fn largest_magnitude<S: Scalar>(q: &[S]) -> S {
     let mut lanes = [S::ZERO; 4];
