@@ -1463,6 +1463,24 @@ impl<S: Scalar, const D: usize> GreedyMemo<S, D> {
             .filter(|_| self.bounded & (1 << a) != 0)
     }
 
+    /// Bounds action `a`'s `value`, just computed from the cache entry `handle` over `n` rules
+    /// (clears its bound where there can be none, e.g. without `q_max`).
+    fn bound_computed<C: WeightCache<S>>(
+        &mut self,
+        cache: &C,
+        handle: usize,
+        a: usize,
+        value: S,
+        n: usize,
+        q_max: Option<S>,
+    ) {
+        let bound = q_max.and_then(|q_max| {
+            let (_, den) = cache.column(handle, a)?;
+            ValueBound::at(value, den, n, q_max)
+        });
+        self.set_bound(a, bound);
+    }
+
     /// Sets (or, with `None`, clears) action `a`'s bound, and judges whether bounds pay (see
     /// [`BoundGate`]).
     fn set_bound(&mut self, a: usize, bound: Option<ValueBound<S>>) {
@@ -1696,14 +1714,10 @@ pub(crate) fn best_action_hit<
     memo.bounded = 0;
     memo.unmoved = None;
     if let (Some(h), true, true) = (handle, as_concluded, memo.gate.open) {
-        let q = rules.q();
         for (a, (&hit, &value)) in hits.iter().zip(values.iter()).enumerate() {
             if hit == 0 {
-                let bound = memo.q_max_of(rules).and_then(|q_max| {
-                    let (_, den) = cache.column(h, a)?;
-                    ValueBound::at(value, den, q.len(), q_max)
-                });
-                memo.set_bound(a, bound);
+                let q_max = memo.q_max_of(rules);
+                memo.bound_computed(cache, h, a, value, rules.len(), q_max);
             }
         }
     }
@@ -1876,11 +1890,9 @@ fn values_from_memo<S: Scalar, C: WeightCache<S>, const D: usize, const N: usize
             }
             for &a in &needed {
                 let a = usize::from(a);
-                let bound = q_max.and_then(|q_max| {
-                    let (_, den) = cache.column(handle, a)?;
-                    ValueBound::at(*values.get(a)?, den, n, q_max)
-                });
-                memo.set_bound(a, bound);
+                if let Some(&value) = values.get(a) {
+                    memo.bound_computed(cache, handle, a, value, n, q_max);
+                }
             }
         }
     }
