@@ -193,3 +193,42 @@ fn bad_profiles_exit_2_with_file_line_column() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).starts_with("error: /nonexistent/profile.toml: "));
 }
+
+/// Each subcommand's arguments are defined only when it is parsed (`commands::Deferred`); its
+/// help still opens with the line `friq --help` lists for it, and still lists its options.
+#[test]
+fn every_subcommand_help_opens_with_its_listed_description() {
+    let top = friq().arg("--help").output().unwrap();
+    assert!(top.status.success());
+    let top = String::from_utf8(top.stdout).unwrap();
+    let listed: Vec<(String, String)> = top
+        .lines()
+        .skip_while(|l| !l.starts_with("Commands:"))
+        .skip(1)
+        .take_while(|l| l.starts_with("  "))
+        .filter_map(|l| {
+            let (name, about) = l.trim().split_once(char::is_whitespace)?;
+            Some((name.to_string(), about.trim().to_string()))
+        })
+        .filter(|(name, _)| name != "help")
+        .collect();
+    assert_eq!(listed.len(), 7, "{top}");
+    for (name, about) in &listed {
+        let out = friq().args([name.as_str(), "--help"]).output().unwrap();
+        assert!(out.status.success(), "{name}");
+        let help = String::from_utf8(out.stdout).unwrap();
+        assert_eq!(help.lines().next(), Some(about.as_str()), "{name}:\n{help}");
+        assert!(help.contains("Options:"), "{name}:\n{help}");
+    }
+    let train = friq().args(["train", "--help"]).output().unwrap();
+    let train = String::from_utf8(train.stdout).unwrap();
+    for option in [
+        "--profile",
+        "--config",
+        "--expert",
+        "--heuristic",
+        "--quiet",
+    ] {
+        assert!(train.contains(option), "{option}:\n{train}");
+    }
+}

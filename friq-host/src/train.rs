@@ -164,8 +164,8 @@ pub const RUN_STACK_NEED: u64 = if cfg!(debug_assertions) {
 /// own malloc arena, which grows a page at a time with a system call each. Running the
 /// reference profile on the main thread takes 0.93 of the process time it takes on a thread.
 ///
-/// The limit is read from Linux's `/proc/self/limits`; where it cannot be read, or when the
-/// caller is not the main thread (whose stack the limit is), the run gets its thread.
+/// The limit is the soft `RLIMIT_STACK` (`getrlimit`); where there is none to read (not Unix),
+/// or when the caller is not the main thread (whose stack the limit is), the run gets its thread.
 ///
 /// # Errors
 /// As [`train`].
@@ -183,21 +183,18 @@ pub fn train_on_main(
     }
 }
 
-/// The soft stack limit of the process in bytes (`u64::MAX` for unlimited), if it can be read.
+/// The soft stack limit of the process in bytes (`u64::MAX` for unlimited), if the platform has
+/// one. `getrlimit` is one system call; reading `/proc/self/limits` took 20–50 µs.
+#[cfg(unix)]
 fn main_stack_limit() -> Option<u64> {
-    let limits = std::fs::read_to_string("/proc/self/limits").ok()?;
-    parse_stack_limit(&limits)
+    let limit = rustix::process::getrlimit(rustix::process::Resource::Stack);
+    Some(limit.current.unwrap_or(u64::MAX))
 }
 
-/// The soft limit of the `Max stack size` row of a `/proc/PID/limits` text.
-fn parse_stack_limit(limits: &str) -> Option<u64> {
-    let row = limits
-        .lines()
-        .find_map(|l| l.strip_prefix("Max stack size"))?;
-    match row.split_whitespace().next()? {
-        "unlimited" => Some(u64::MAX),
-        soft => soft.parse().ok(),
-    }
+/// Without a stack limit to read, the run gets its thread.
+#[cfg(not(unix))]
+fn main_stack_limit() -> Option<u64> {
+    None
 }
 
 /// [`train`] on the calling thread, which needs a stack of several MiB.
@@ -378,32 +375,20 @@ pub fn drive<E: Environment, Q: Quantizer, const D: usize>(
 
 #[cfg(test)]
 mod tests {
-    use super::parse_stack_limit;
-
-    #[test]
-    fn stack_limit_is_the_soft_column_of_its_row() {
-        let limits = "Limit                     Soft Limit           Hard Limit           Units     \n\
-                      Max cpu time              unlimited            unlimited            seconds   \n\
-                      Max stack size            8388608              unlimited            bytes     \n\
-                      Max core file size        0                    unlimited            bytes     \n";
-        assert_eq!(parse_stack_limit(limits), Some(8 << 20));
-        let unlimited = limits.replace("8388608 ", "unlimited");
-        assert_eq!(parse_stack_limit(&unlimited), Some(u64::MAX));
-        assert_eq!(
-            parse_stack_limit("Max cpu time unlimited unlimited seconds\n"),
-            None
-        );
-        assert_eq!(
-            parse_stack_limit("Max stack size  lots  unlimited  bytes\n"),
-            None
-        );
-    }
-
     #[test]
     #[cfg(target_os = "linux")]
     fn this_machine_reports_a_stack_limit() {
-        // The test runs on Linux, where the row exists; a format change would silently send
-        // every CLI run back to its own thread.
-        assert!(super::main_stack_limit().is_some());
+        // `ulimit -s` as the shell sees it: a wrong reading would silently send every CLI run
+        // to a thread of its own, or onto a stack too small for it.
+        let shell = std::process::Command::new("sh")
+            .args(["-c", "ulimit -s"])
+            .output()
+            .unwrap();
+        let shell = String::from_utf8(shell.stdout).unwrap();
+        let expected = match shell.trim() {
+            "unlimited" => u64::MAX,
+            kib => kib.parse::<u64>().unwrap() * 1024,
+        };
+        assert_eq!(super::main_stack_limit(), Some(expected));
     }
 }
