@@ -476,8 +476,8 @@ impl Profile {
 
     /// A compiled-in profile by name.
     ///
-    /// It is decoded from the JSON that the build converted from its TOML (a third of the time
-    /// of parsing the TOML at start-up); the TOML text is its [`Profile::source`].
+    /// It is decoded from the JSON that the build converted from its TOML (a third to a half of
+    /// the time of parsing the TOML at start-up); the TOML text is its [`Profile::source`].
     ///
     /// # Errors
     /// [`HostError::Usage`] for an unknown name.
@@ -947,8 +947,9 @@ mod tests {
             assert!(builtin_json(name).is_some(), "{name} has no JSON form");
             let decoded = Profile::builtin(name).unwrap();
             let parsed = Profile::parse(text, &format!("builtin:{name}")).unwrap();
-            // Every field, every float to the bit (`PartialEq` compares `f64`s by value, and no
-            // profile has a NaN), and the same origin and source for error messages.
+            // Every field, every float by value (no profile has a NaN, and serde_json's
+            // `float_roundtrip` decodes the shortest form it writes to the same bits), and the
+            // same origin and source for error messages.
             assert_eq!(decoded, parsed, "{name}");
         }
     }
