@@ -457,12 +457,18 @@ impl Profile {
     /// [`HostError::Config`] with line and column for syntax errors, unknown keys, wrong types
     /// and invalid values.
     pub fn parse(text: &str, origin: &str) -> Result<Self, HostError> {
-        let mut profile: Profile =
+        let profile: Profile =
             toml::from_str(text).map_err(|e| HostError::from_toml(origin, text, &e))?;
-        profile.origin = origin.to_string();
-        profile.source = text.to_string();
-        profile.validate()?;
-        Ok(profile)
+        profile.completed(text, origin)
+    }
+
+    /// A profile just deserialized, with its source text and origin for error messages, and
+    /// validated.
+    fn completed(mut self, text: &str, origin: &str) -> Result<Self, HostError> {
+        self.origin = origin.to_string();
+        self.source = text.to_string();
+        self.validate()?;
+        Ok(self)
     }
 
     /// Loads a profile file.
@@ -497,12 +503,7 @@ impl Profile {
         // `builtin_profiles_decode_from_json_as_parsed_from_toml` rules that out for every
         // built-in profile), the TOML parse gives the profile or the located error.
         match builtin_json(name).and_then(|json| serde_json::from_str::<Profile>(json).ok()) {
-            Some(mut profile) => {
-                profile.origin = origin;
-                profile.source = (*text).to_string();
-                profile.validate()?;
-                Ok(profile)
-            }
+            Some(profile) => profile.completed(text, &origin),
             None => Self::parse(text, &origin),
         }
     }
