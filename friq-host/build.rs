@@ -1,4 +1,5 @@
-//! Converts the compiled-in profiles (`fixtures/profiles/*.toml`) to JSON once, at build time.
+//! Converts the compiled-in profiles (`fixtures/profiles/*.toml`) to JSON once, at build time,
+//! and gives a static x86-64 Linux build its linker's function order (`hot-symbols.txt`).
 //!
 //! A run of a built-in profile then deserializes JSON instead of parsing TOML: the TOML parser
 //! took 0.14–0.16 ms of a 3 ms reference run, with its cold code and its allocations, and the
@@ -10,6 +11,12 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 fn main() {
+    builtin_profiles();
+    hot_symbols_first();
+}
+
+/// Writes `builtin_json`, the built-in profiles' JSON forms, to `OUT_DIR`.
+fn builtin_profiles() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../fixtures/profiles");
     println!("cargo::rerun-if-changed={}", dir.display());
     let mut names: Vec<String> = std::fs::read_dir(&dir)
@@ -42,6 +49,55 @@ fn main() {
     let out = Path::new(&std::env::var_os("OUT_DIR").expect("cargo sets OUT_DIR"))
         .join("builtin_json.rs");
     std::fs::write(&out, code).unwrap_or_else(|e| panic!("{}: {e}", out.display()));
+}
+
+/// Has the linker place the functions that runs execute (`hot-symbols.txt`, made by
+/// `ci/hot-symbols.sh`) side by side, in the static CLI that `cargo build-static` links.
+///
+/// A process faults each 64 KiB window of its code in at its first touch, and about 3 MiB of
+/// code lie between a run's first and last instruction in the linker's own order: a reference
+/// run faulted 31 times on code, and 8 with the order (docs/performance.md, item 25). Only for
+/// a static x86-64 Linux build by Rust's own `rust-lld`, the default linker there since Rust
+/// 1.90: GNU ld has no `--symbol-ordering-file`, so an older compiler, or flags that choose
+/// another linker, get the linker's own order. Names the binary lacks are skipped.
+fn hot_symbols_first() {
+    let var = |name: &str| std::env::var(name).unwrap_or_default();
+    let list = Path::new(env!("CARGO_MANIFEST_DIR")).join("hot-symbols.txt");
+    println!("cargo::rerun-if-changed={}", list.display());
+    let static_x86_64_linux = var("TARGET") == "x86_64-unknown-linux-gnu"
+        && var("CARGO_CFG_TARGET_FEATURE")
+            .split(',')
+            .any(|f| f == "crt-static");
+    let own_linker = !var("CARGO_ENCODED_RUSTFLAGS")
+        .split('\x1f')
+        .any(|flag| flag.contains("linker") || flag.contains("link-self-contained"));
+    if static_x86_64_linux && own_linker && rust_lld_is_default() && list.is_file() {
+        // `-Xlinker` rather than `-Wl,`, which would split a path at its commas.
+        for arg in [
+            format!("--symbol-ordering-file={}", list.display()),
+            "--no-warn-symbol-ordering".to_owned(),
+        ] {
+            println!("cargo::rustc-link-arg-bins=-Xlinker");
+            println!("cargo::rustc-link-arg-bins={arg}");
+        }
+    }
+}
+
+/// Whether the compiler is Rust 1.90 or later, whose x86-64 Linux builds link with `rust-lld`.
+fn rust_lld_is_default() -> bool {
+    let rustc = std::env::var_os("RUSTC").unwrap_or_else(|| "rustc".into());
+    let Ok(out) = std::process::Command::new(rustc).arg("-V").output() else {
+        return false;
+    };
+    // "rustc 1.95.0 (59807616e 2026-04-14)"
+    let version = String::from_utf8_lossy(&out.stdout);
+    let mut parts = version
+        .split_whitespace()
+        .nth(1)
+        .unwrap_or("")
+        .split('.')
+        .map(|p| p.parse::<u32>().ok());
+    matches!((parts.next(), parts.next()), (Some(Some(1)), Some(Some(minor))) if minor >= 90)
 }
 
 /// Whether JSON can carry `value` unchanged: it has no NaN or infinity (serde_json writes `null`)
