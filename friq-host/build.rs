@@ -58,19 +58,25 @@ fn builtin_profiles() {
 /// code lie between a run's first and last instruction in the linker's own order: a reference
 /// run faulted 31 times on code, and 8 with the order (docs/performance.md, item 25). Only for
 /// a static x86-64 Linux build by Rust's own `rust-lld`, the default linker there since Rust
-/// 1.90: GNU ld has no `--symbol-ordering-file`, so an older compiler, or flags that choose
-/// another linker, get the linker's own order. Names the binary lacks are skipped.
+/// 1.90: GNU ld has no `--symbol-ordering-file`, so an older compiler, a configured linker, or
+/// flags that choose one, get the linker's own order. Names the binary lacks are skipped.
 fn hot_symbols_first() {
     let var = |name: &str| std::env::var(name).unwrap_or_default();
     let list = Path::new(env!("CARGO_MANIFEST_DIR")).join("hot-symbols.txt");
     println!("cargo::rerun-if-changed={}", list.display());
+    println!("cargo::rerun-if-env-changed=RUSTC_LINKER");
     let static_x86_64_linux = var("TARGET") == "x86_64-unknown-linux-gnu"
         && var("CARGO_CFG_TARGET_FEATURE")
             .split(',')
             .any(|f| f == "crt-static");
-    let own_linker = !var("CARGO_ENCODED_RUSTFLAGS")
-        .split('\x1f')
-        .any(|flag| flag.contains("linker") || flag.contains("link-self-contained"));
+    // A linker configured for the target (cargo's `RUSTC_LINKER`) or chosen by flags may not be
+    // `rust-lld`.
+    let own_linker = std::env::var_os("RUSTC_LINKER").is_none()
+        && !var("CARGO_ENCODED_RUSTFLAGS").split('\x1f').any(|flag| {
+            ["linker", "link-self-contained", "fuse-ld"]
+                .iter()
+                .any(|f| flag.contains(f))
+        });
     if static_x86_64_linux && own_linker && rust_lld_is_default() && list.is_file() {
         // `-Xlinker` rather than `-Wl,`, which would split a path at its commas.
         for arg in [
