@@ -27,8 +27,8 @@ if [ "${1:-}" = "--check" ]; then
     fi
     missing=$(grep -v '^#' "$out" | sort -u | comm -23 - <(nm "$bin" | awk '{print $NF}' | sort -u))
     if [ -n "$missing" ]; then
-        echo "ci/hot-symbols.sh: $(wc -l <<<"$missing") functions of $out are not in $bin," \
-            "for example:" >&2
+        echo "ci/hot-symbols.sh: $(wc -l <<<"$missing") of the functions $out names are not in" \
+            "$bin, for example:" >&2
         head -n 5 <<<"$missing" >&2
         echo "ci/hot-symbols.sh: run ci/hot-symbols.sh to list the present ones" >&2
         exit 1
