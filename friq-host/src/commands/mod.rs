@@ -65,17 +65,11 @@ impl<T: Args> Args for Deferred<T> {
 /// `augment(cmd)` with `cmd`'s help text: an `Args` struct's doc comment would otherwise replace
 /// the subcommand's (its variant's), which the derive sets before the deferred call runs.
 fn keeping_about(cmd: clap::Command, augment: fn(clap::Command) -> clap::Command) -> clap::Command {
-    let about = cmd.get_about().cloned();
-    let long_about = cmd.get_long_about().cloned();
-    let cmd = augment(cmd);
-    let cmd = match about {
-        Some(about) => cmd.about(about),
-        None => cmd.about(None::<&str>),
-    };
-    match long_about {
-        Some(long_about) => cmd.long_about(long_about),
-        None => cmd.long_about(None::<&str>),
-    }
+    use clap::builder::{Resettable, StyledStr};
+    // `None` resets a text the augmentation set.
+    let about = Resettable::<StyledStr>::from(cmd.get_about().cloned());
+    let long_about = Resettable::<StyledStr>::from(cmd.get_long_about().cloned());
+    augment(cmd).about(about).long_about(long_about)
 }
 
 /// `--profile NAME | --config FILE`.
