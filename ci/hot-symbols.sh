@@ -55,9 +55,13 @@ for i in "${!runs[@]}"; do
     # Functions by instructions executed in them, most first (`???:` stands for the source file
     # a release build has no line tables for). Callgrind marks a recursive function's inner
     # levels `'2`, `'3`, ..., and names functions without a symbol (the vDSO's) by address.
+    # A Rust name with a numeric suffix (`write_str.688`) is a local copy that LLVM numbered,
+    # and the numbers shift with any change to the code: such names are left out, so that the
+    # list holds only names that stay (glibc's `.constprop.0` and the like come from its
+    # archive, and stay too).
     callgrind_annotate --threshold=100 "$work/$i.out" |
         sed -nE "s/^ *[0-9,]+ +\([ 0-9.]+%\) +[^ ]*:([^ ']+)('[0-9]+)? \[.*\]$/\1/p" |
-        grep -v '^0x' >"$work/$i.txt"
+        grep -vE '^0x|^(_R|_ZN).*\.[0-9]+$' >"$work/$i.txt"
 done
 {
     echo "$header"

@@ -56,7 +56,7 @@ fn builtin_profiles() {
 ///
 /// A process faults each 64 KiB window of its code in at its first touch, and about 3 MiB of
 /// code lie between a run's first and last instruction in the linker's own order: a reference
-/// run faulted 31 times on code, and 8 with the order (docs/performance.md, item 25). Only for
+/// run faulted 31 times on code, and 8–9 with the order (docs/performance.md, item 25). Only for
 /// a static x86-64 Linux build by Rust's own `rust-lld`, the default linker there since Rust
 /// 1.90: GNU ld has no `--symbol-ordering-file`, so an older compiler, a configured linker, or
 /// flags that choose one, get the linker's own order. Names the binary lacks are skipped.
