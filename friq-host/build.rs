@@ -8,16 +8,25 @@
 //! every built-in profile, that both give the same `Profile`.
 
 use std::fmt::Write as _;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 fn main() {
     builtin_profiles();
     hot_symbols_first();
 }
 
+/// The package's directory, as cargo gives it to this run of the script.
+///
+/// Read at run time, not with `env!`: cargo reuses a compiled build script for a checkout at
+/// another path that shares the target directory (its hash does not include the path), and
+/// `env!` would have it read the first checkout's files, or fail where that one is gone.
+fn manifest_dir() -> PathBuf {
+    PathBuf::from(std::env::var_os("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR"))
+}
+
 /// Writes `builtin_json`, the built-in profiles' JSON forms, to `OUT_DIR`.
 fn builtin_profiles() {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../fixtures/profiles");
+    let dir = manifest_dir().join("../fixtures/profiles");
     println!("cargo::rerun-if-changed={}", dir.display());
     let mut names: Vec<String> = std::fs::read_dir(&dir)
         .unwrap_or_else(|e| panic!("{}: {e}", dir.display()))
@@ -62,7 +71,7 @@ fn builtin_profiles() {
 /// flags that choose one, get the linker's own order. Names the binary lacks are skipped.
 fn hot_symbols_first() {
     let var = |name: &str| std::env::var(name).unwrap_or_default();
-    let list = Path::new(env!("CARGO_MANIFEST_DIR")).join("hot-symbols.txt");
+    let list = manifest_dir().join("hot-symbols.txt");
     println!("cargo::rerun-if-changed={}", list.display());
     println!("cargo::rerun-if-env-changed=RUSTC_LINKER");
     let static_x86_64_linux = var("TARGET") == "x86_64-unknown-linux-gnu"
