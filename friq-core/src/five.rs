@@ -1,12 +1,14 @@
 //! Fuzzy Rule Interpolation in Vague Environment: scaled distances, Shepard conclusion, weights,
 //! exact hits and the greedy action (paper eq. (2), (3), (7); spec §4.6–4.9).
 //!
-//! Every sum runs in the reference's order (dimensions in order from zero; rules in rule order),
-//! so the `f64` results are bit-identical to FRIRL-C's. Each loop separates the work that is
-//! independent per rule (squares, square roots, powers and divisions, which the compiler
-//! vectorizes) from the sequential sums: on hosts in chunks of eight rules, so that the processor
-//! overlaps one chunk's chain of additions with the next chunk's divisions; on 32-bit Arm in two
-//! phases per block of 64 rules, which suits an in-order core without SIMD.
+//! Every `f64` sum runs in the reference's order (dimensions in order from zero; rules in rule
+//! order), so the `f64` results are bit-identical to FRIRL-C's; `f32` splits its Shepard sums
+//! into four partial sums ([`LaneSum`]), the same on every target. Each loop separates the work
+//! that is independent per rule (squares, square roots, powers and divisions, which the compiler
+//! vectorizes) from the sums: on hosts in chunks of eight rules, so that the processor overlaps
+//! one chunk's chain of additions with the next chunk's divisions (with split sums, in blocks of
+//! 32 rules); on 32-bit Arm in two phases per block of 64 rules, which suits an in-order
+//! core without SIMD.
 
 use crate::error::{Error, Result};
 use crate::rulebase::{cell_key, RuleBase};
@@ -34,17 +36,102 @@ const CHUNK: usize = 8;
 /// give the same bits (a unit test compares them).
 const FUSED_CHUNKS: bool = !cfg!(target_arch = "arm");
 
+/// Whether split Shepard sums add whole groups of [`Scalar::SUM_LANES`] rules with the lanes
+/// written out one by one (partial sums in locals) rather than as loops over the lanes. On
+/// 32-bit Arm at `opt-level = "s"` the loops were not unrolled and kept the partial sums in
+/// memory: with four partial sums an interpolated f32 decision on the Cortex-M4F cost 19,902
+/// instructions, written out 14,256 (one partial sum: 14,144). On hosts the compiler vectorizes
+/// the loops, and written out they measured slower (f32 at 4096 rules, interpolated: conclusion
+/// 0.87 instead of 0.93 G/s, best action 0.94 instead of 1.29). Both give the same bits.
+const UNROLLED_LANES: bool = cfg!(target_arch = "arm");
+
 /// Pending actions per pass over the rules of the direct greedy step.
 const PENDING_GROUP: usize = 4;
 
 /// Most partial sums of a [`LaneSum`].
 const MAX_LANES: usize = 8;
 
+/// `$body` once for each lane `L` of `0..$k`, with `L` a constant: partial sums indexed by it
+/// stay in registers even where the compiler unrolls no loops (`opt-level = "s"` on the
+/// Cortex-M4F, where a loop over the lanes kept them in memory and made an interpolated decision
+/// with four partial sums 41 % dearer).
+macro_rules! each_lane {
+    (2, $body:block) => {{
+        {
+            const L: usize = 0;
+            $body
+        }
+        {
+            const L: usize = 1;
+            $body
+        }
+    }};
+    (4, $body:block) => {{
+        each_lane!(2, $body);
+        {
+            const L: usize = 2;
+            $body
+        }
+        {
+            const L: usize = 3;
+            $body
+        }
+    }};
+    (8, $body:block) => {{
+        each_lane!(4, $body);
+        {
+            const L: usize = 4;
+            $body
+        }
+        {
+            const L: usize = 5;
+            $body
+        }
+        {
+            const L: usize = 6;
+            $body
+        }
+        {
+            const L: usize = 7;
+            $body
+        }
+    }};
+}
+
+/// Runs `$body` on every whole group of `$k` elements of `$xs` (and of `$ys`), as arrays, one
+/// lane `L` at a time; evaluates to the number of elements taken.
+macro_rules! lane_groups {
+    ($k:tt, $xs:expr, |$x:ident| $body:expr) => {{
+        let mut taken = 0;
+        for chunk in $xs.chunks_exact($k) {
+            if let Some($x) = chunk.first_chunk::<$k>() {
+                each_lane!($k, {
+                    $body;
+                });
+            }
+            taken += $k;
+        }
+        taken
+    }};
+    ($k:tt, $xs:expr, $ys:expr, |$x:ident, $y:ident| $body:expr) => {{
+        let mut taken = 0;
+        for (cx, cy) in $xs.chunks_exact($k).zip($ys.chunks_exact($k)) {
+            if let (Some($x), Some($y)) = (cx.first_chunk::<$k>(), cy.first_chunk::<$k>()) {
+                each_lane!($k, {
+                    $body;
+                });
+            }
+            taken += $k;
+        }
+        taken
+    }};
+}
+
 /// A Shepard sum (`Σ w` or `Σ w·q` over the rules) in [`Scalar::SUM_LANES`] partial sums: rule
 /// `r` goes into partial sum `r mod SUM_LANES`, and [`LaneSum::total`] adds the partial sums
-/// pairwise. With one lane (`f64`, `f32`, fixed point) it is the plain sum in rule order, the
-/// reference's. Every FIVE path and every [`WeightCache`] sums through it, so cached and direct
-/// results are the same bits for every type.
+/// pairwise. With one lane (`f64`, fixed point) it is the plain sum in rule order, the
+/// reference's; `f32` has four. Every FIVE path and every [`WeightCache`] sums through it, so
+/// cached and direct results are the same bits for every type, and a device's the host's.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LaneSum<S> {
     lanes: [S; MAX_LANES],
@@ -79,6 +166,13 @@ impl<S: Scalar> LaneSum<S> {
     /// Adds the terms of rules `start ..`, in rule order.
     #[inline(always)]
     pub fn add_all(&mut self, start: usize, xs: &[S]) {
+        if UNROLLED_LANES && Self::LANES > 1 {
+            let taken = groups_unrolled(None, Some(&mut self.lanes), Self::LANES, start, xs, xs);
+            for (i, &x) in xs.iter().enumerate().skip(taken) {
+                self.add(start + i, x);
+            }
+            return;
+        }
         if let (1, Some(l0)) = (Self::LANES, self.lanes.first_mut()) {
             for &x in xs {
                 *l0 = *l0 + x;
@@ -108,6 +202,13 @@ impl<S: Scalar> LaneSum<S> {
     /// Adds the products `w[i]·q[i]` of rules `start + i`, in rule order.
     #[inline(always)]
     pub fn add_products(&mut self, start: usize, w: &[S], q: &[S]) {
+        if UNROLLED_LANES && Self::LANES > 1 {
+            let taken = groups_unrolled(Some(&mut self.lanes), None, Self::LANES, start, w, q);
+            for (i, (&wi, &qi)) in w.iter().zip(q).enumerate().skip(taken) {
+                self.add(start + i, wi * qi);
+            }
+            return;
+        }
         if let (1, Some(l0)) = (Self::LANES, self.lanes.first_mut()) {
             for (&wi, &qi) in w.iter().zip(q) {
                 *l0 = *l0 + wi * qi;
@@ -137,11 +238,26 @@ impl<S: Scalar> LaneSum<S> {
         }
     }
 
-    /// Adds `w[i]·q[i]` to `num` and `w[i]` to `den` for rules `start + i`: with one lane in a
-    /// single pass (the two chains interleave), otherwise as [`LaneSum::add_products`] and
-    /// [`LaneSum::add_all`].
+    /// Adds `w[i]·q[i]` to `num` and `w[i]` to `den` for rules `start + i`: with one lane, or
+    /// on 32-bit Arm, in a single pass (the chains interleave), otherwise as
+    /// [`LaneSum::add_products`] and [`LaneSum::add_all`].
     #[inline(always)]
     pub fn add_weighted(num: &mut Self, den: &mut Self, start: usize, w: &[S], q: &[S]) {
+        if UNROLLED_LANES && Self::LANES > 1 {
+            let taken = groups_unrolled(
+                Some(&mut num.lanes),
+                Some(&mut den.lanes),
+                Self::LANES,
+                start,
+                w,
+                q,
+            );
+            for (i, (&wi, &qi)) in w.iter().zip(q).enumerate().skip(taken) {
+                num.add(start + i, wi * qi);
+                den.add(start + i, wi);
+            }
+            return;
+        }
         if let (1, Some(n0), Some(d0)) = (Self::LANES, num.lanes.first_mut(), den.lanes.first_mut())
         {
             for (&wi, &qi) in w.iter().zip(q) {
@@ -164,6 +280,70 @@ impl<S: Scalar> LaneSum<S> {
             2 => l0 + l1,
             4 => (l0 + l1) + (l2 + l3),
             _ => ((l0 + l1) + (l2 + l3)) + ((l4 + l5) + (l6 + l7)),
+        }
+    }
+}
+
+/// The whole groups of `k` (2, 4 or 8) rules of `w` added to partial sums as [`LaneSum`] adds
+/// them, with the lanes written out (see [`UNROLLED_LANES`]): `w[i]·q[i]` to `num[i mod k]` and
+/// `w[i]` to `den[i mod k]`, for whichever of the two is given. `start`, the first rule's
+/// index, must be a multiple of `k` (otherwise nothing is added). Returns the number of rules
+/// added; the caller adds the rest one by one.
+#[inline(always)]
+fn groups_unrolled<S: Scalar>(
+    num: Option<&mut [S; MAX_LANES]>,
+    den: Option<&mut [S; MAX_LANES]>,
+    k: usize,
+    start: usize,
+    w: &[S],
+    q: &[S],
+) -> usize {
+    if !start.is_multiple_of(k) {
+        return 0;
+    }
+    let n = w.len().min(q.len());
+    match (num, den) {
+        (None, None) => 0,
+        (None, Some(den)) => {
+            let mut b = *den;
+            let taken = match k {
+                2 => lane_groups!(2, w, |w| b[L] = b[L] + w[L]),
+                4 => lane_groups!(4, w, |w| b[L] = b[L] + w[L]),
+                _ => lane_groups!(8, w, |w| b[L] = b[L] + w[L]),
+            };
+            *den = b;
+            taken
+        }
+        (Some(num), None) => {
+            let (w, q) = (w.get(..n).unwrap_or(&[]), q.get(..n).unwrap_or(&[]));
+            let mut a = *num;
+            let taken = match k {
+                2 => lane_groups!(2, w, q, |w, q| a[L] = a[L] + w[L] * q[L]),
+                4 => lane_groups!(4, w, q, |w, q| a[L] = a[L] + w[L] * q[L]),
+                _ => lane_groups!(8, w, q, |w, q| a[L] = a[L] + w[L] * q[L]),
+            };
+            *num = a;
+            taken
+        }
+        (Some(num), Some(den)) => {
+            let (w, q) = (w.get(..n).unwrap_or(&[]), q.get(..n).unwrap_or(&[]));
+            let (mut a, mut b) = (*num, *den);
+            let taken = match k {
+                2 => lane_groups!(2, w, q, |w, q| {
+                    a[L] = a[L] + w[L] * q[L];
+                    b[L] = b[L] + w[L];
+                }),
+                4 => lane_groups!(4, w, q, |w, q| {
+                    a[L] = a[L] + w[L] * q[L];
+                    b[L] = b[L] + w[L];
+                }),
+                _ => lane_groups!(8, w, q, |w, q| {
+                    a[L] = a[L] + w[L] * q[L];
+                    b[L] = b[L] + w[L];
+                }),
+            };
+            (*num, *den) = (a, b);
+            taken
         }
     }
 }
@@ -300,18 +480,18 @@ fn rule_sum_of_squares<S: Scalar, const D: usize>(
     s
 }
 
-/// The squared distances of rules `start .. start + CHUNK` to `query` over the first `dims`
+/// The squared distances of rules `start .. start + K` to `query` over the first `dims`
 /// antecedents, summed in dimension order from zero; `None` past the last whole chunk.
 #[inline(always)]
-fn chunk_sum_of_squares<S: Scalar, const D: usize>(
+fn chunk_sum_of_squares<S: Scalar, const D: usize, const K: usize>(
     columns: &[&[S]; D],
     query: &[S; D],
     dims: usize,
     start: usize,
-) -> Option<[S; CHUNK]> {
-    let mut s = [S::ZERO; CHUNK];
+) -> Option<[S; K]> {
+    let mut s = [S::ZERO; K];
     for (column, &q) in columns.iter().zip(query.iter()).take(dims) {
-        let column = column.get(start..start + CHUNK)?;
+        let column = column.get(start..start + K)?;
         for (x, &v) in s.iter_mut().zip(column) {
             let d = v - q;
             *x = *x + d * d;
@@ -319,6 +499,14 @@ fn chunk_sum_of_squares<S: Scalar, const D: usize>(
     }
     Some(s)
 }
+
+/// Rules per chunk of the host's Shepard conclusion for types with split sums
+/// ([`Scalar::SUM_LANES`] > 1), whose sums no longer bound the loop: the compiler then computes
+/// a chunk's weights four rules wide. f32 at 4096 rules, interpolated (criterion, one run each,
+/// with weights computed rule by rule into blocks of these sizes): 1.02 G rules/s in blocks of
+/// 32, 0.97 in 16, 0.87 in 64 and 128, 0.93 in the [`CHUNK`] of eight; as chunks of 32,
+/// 1.07. `f64` keeps [`CHUNK`]: in blocks of 32 its conclusion fell from 0.39 to 0.35 G/s.
+const WIDE: usize = 32;
 
 /// The first of rules `0..n` whose weight at `query` is not finite (see [`shepard`]).
 fn first_non_finite<S: Scalar, const D: usize, const P: usize>(
@@ -357,16 +545,18 @@ fn shepard<S: Scalar, const D: usize, const N: usize, const P: usize>(
     if S::RELATIVE_WEIGHTS {
         return crate::relative::shepard(space, rules, query_ve);
     }
-    if FUSED_CHUNKS {
-        shepard_fused(space, rules, query_ve)
+    if FUSED_CHUNKS && S::SUM_LANES > 1 {
+        shepard_fused::<S, D, N, P, WIDE>(space, rules, query_ve)
+    } else if FUSED_CHUNKS {
+        shepard_fused::<S, D, N, P, CHUNK>(space, rules, query_ve)
     } else {
         shepard_blocked(space, rules, query_ve)
     }
 }
 
-/// [`shepard`] in chunks of [`CHUNK`] rules, each chunk's weights then its terms.
+/// [`shepard`] in chunks of `K` rules, each chunk's weights then its terms.
 #[inline(always)]
-fn shepard_fused<S: Scalar, const D: usize, const N: usize, const P: usize>(
+fn shepard_fused<S: Scalar, const D: usize, const N: usize, const P: usize, const K: usize>(
     space: &Space<S, D, P>,
     rules: &RuleBase<S, D, N>,
     query_ve: &[S; D],
@@ -380,13 +570,13 @@ fn shepard_fused<S: Scalar, const D: usize, const N: usize, const P: usize>(
     with_weight!(space.shepard(), |weight| {
         let mut start = 0;
         while let (Some(ss), Some(qs)) = (
-            chunk_sum_of_squares(&columns, query_ve, D, start),
-            q.get(start..start + CHUNK),
+            chunk_sum_of_squares::<S, D, K>(&columns, query_ve, D, start),
+            q.get(start..start + K),
         ) {
             let w = ss.map(|x| weight(x.sqrt()));
             zero |= w.iter().any(|x| !x.is_finite());
             LaneSum::add_weighted(&mut num, &mut den, start, &w, qs);
-            start += CHUNK;
+            start += K;
         }
         for (r, &qr) in q.iter().enumerate().take(n).skip(start) {
             let w = weight(rule_sum_of_squares(&columns, query_ve, D, r).sqrt());
@@ -1083,7 +1273,7 @@ fn pending_fused<S: Scalar, const D: usize, const N: usize, const P: usize>(
         with_weight!(space.shepard(), |weight| {
             let mut start = 0;
             while let (Some(ss), Some(qs), Some(ra)) = (
-                chunk_sum_of_squares(&columns, &located.ve, action_slot, start),
+                chunk_sum_of_squares::<S, D, CHUNK>(&columns, &located.ve, action_slot, start),
                 q.get(start..start + CHUNK),
                 action_column.get(start..start + CHUNK),
             ) {
@@ -1592,7 +1782,7 @@ impl<S: Scalar> ValueBound<S> {
     }
 
     /// The bound of `value`, computed now as [`cached_pending`] does (`fl(S / den)`, `S` the
-    /// products of `n` rules added in rule order), while every `|q| ≤ q_max`: `den·value` is
+    /// products of `n` rules added as [`LaneSum`] adds them), while every `|q| ≤ q_max`: `den·value` is
     /// within `2·u` of `S`, and `S` within `γ_n·q_max·den` of `T`.
     fn at(value: S, den: S, n: usize, q_max: S) -> Option<Self> {
         // A NaN `den` fails the second test.
@@ -2053,14 +2243,17 @@ mod tests {
         assert_eq!(none.misses(), 0);
     }
 
-    /// Split sums (`FastF32`'s eight lanes): the cached conclusions and action values are the
-    /// direct ones bit for bit, across block boundaries and partial last lanes, while rules
-    /// arrive one by one; and every value stays within the consequents' range.
-    #[cfg(feature = "fast-math")]
+    /// Split sums (`f32`'s four lanes, `FastF32`'s eight): the cached conclusions and action
+    /// values are the direct ones bit for bit, across block boundaries and partial last lanes,
+    /// while rules arrive one by one; and every value stays within the consequents' range.
     #[test]
     fn split_sums_agree_cached_and_direct() {
-        use crate::fast_math::FastF32;
-        type F = FastF32;
+        split_sums_agree::<f32>(4);
+        #[cfg(feature = "fast-math")]
+        split_sums_agree::<crate::fast_math::FastF32>(8);
+    }
+
+    fn split_sums_agree<F: Scalar>(lanes: usize) {
         let u = || Universe::<F, 64>::generate(33, F::from_f64(0.0625), &[], 0).unwrap();
         let actions = [F::from_f64(-1.0), F::ZERO, F::ONE];
         let shepard = Shepard {
@@ -2072,7 +2265,7 @@ mod tests {
         let mut cache = ListCache::<F>::default();
         let mut next = xorshift(0x2545_f491_4f6c_dd1d);
         let at = |i: u64| F::from_f64(-1.0 + 0.0625 * (i % 33) as f64);
-        assert_eq!(<F as Scalar>::SUM_LANES, 8);
+        assert_eq!(<F as Scalar>::SUM_LANES, lanes);
         for n in 1..=150u64 {
             let rule = Rule {
                 antecedents: [at(next()), at(next()), actions[next() as usize % 3]],
@@ -2108,8 +2301,117 @@ mod tests {
         assert!(rules.len() > 100);
     }
 
-    /// The fused loops (chunks of `CHUNK` rules, the host's) and the blocked ones (blocks of
-    /// `BLOCK`, the Cortex-M4F's) give the same bits for every rule count, in whole and partial
+    /// `w[i]` to `den[(start + i) mod k]` and `w[i]·q[i]` to `num[(start + i) mod k]`, one rule
+    /// at a time: what every way of adding split sums must give, bit for bit.
+    fn lanes_one_by_one(k: usize, start: usize, w: &[f32], q: &[f32]) -> ([f32; 8], [f32; 8]) {
+        let (mut num, mut den) = ([0.5f32; 8], [0.25f32; 8]);
+        for (i, (&wi, &qi)) in w.iter().zip(q).enumerate() {
+            num[(start + i) % k] += wi * qi;
+            den[(start + i) % k] += wi;
+        }
+        (num, den)
+    }
+
+    /// 41 weights and consequents whose sums round differently in different orders.
+    fn lane_terms(seed: u64) -> ([f32; 41], [f32; 41]) {
+        let mut next = xorshift(seed);
+        let mut term = || (next() % 100_000) as f32 / 7.0 + 1.0 / ((next() % 997) as f32 + 1.0);
+        let w = core::array::from_fn(|_| term());
+        let q = core::array::from_fn(|_| term() - 5000.0);
+        (w, q)
+    }
+
+    /// The written-out lanes (used on 32-bit Arm) add whole groups as one rule at a time would,
+    /// for two, four and eight lanes, in each of their three forms, and take nothing at an
+    /// unaligned start.
+    #[test]
+    fn unrolled_lanes_add_as_one_by_one() {
+        for k in [2, 4, 8] {
+            for n in 0..=41 {
+                let (w, q) = lane_terms(0x9e37_79b9 + n as u64);
+                let (w, q) = (&w[..n], &q[..n]);
+                for start in [0, k, 3 * k, 1, k + 1] {
+                    let (num_ref, den_ref) = lanes_one_by_one(k, start, w, q);
+                    let (only_num, _) = lanes_one_by_one(k, start, w, q);
+                    let (mut num, mut den) = ([0.5f32; 8], [0.25f32; 8]);
+                    let taken = groups_unrolled(Some(&mut num), Some(&mut den), k, start, w, q);
+                    let (mut num1, mut den1) = ([0.5f32; 8], [0.25f32; 8]);
+                    let taken1 = groups_unrolled(Some(&mut num1), None, k, start, w, q);
+                    let taken2 = groups_unrolled(None, Some(&mut den1), k, start, w, q);
+                    let whole = if start % k == 0 { n / k * k } else { 0 };
+                    assert_eq!(
+                        (taken, taken1, taken2),
+                        (whole, whole, whole),
+                        "{k} {n} {start}"
+                    );
+                    for (i, (&wi, &qi)) in w.iter().zip(q).enumerate().skip(taken) {
+                        for (a, b) in [(&mut num, &mut den), (&mut num1, &mut den1)] {
+                            a[(start + i) % k] += wi * qi;
+                            b[(start + i) % k] += wi;
+                        }
+                    }
+                    let bits = |x: [f32; 8]| x.map(f32::to_bits);
+                    assert_eq!(
+                        bits(num),
+                        bits(num_ref),
+                        "{k} lanes, {n} rules from {start}"
+                    );
+                    assert_eq!(
+                        bits(den),
+                        bits(den_ref),
+                        "{k} lanes, {n} rules from {start}"
+                    );
+                    assert_eq!(
+                        bits(num1),
+                        bits(only_num),
+                        "{k} lanes, {n} rules from {start}"
+                    );
+                    assert_eq!(
+                        bits(den1),
+                        bits(den_ref),
+                        "{k} lanes, {n} rules from {start}"
+                    );
+                }
+            }
+        }
+    }
+
+    /// `LaneSum`'s own adding (loops over the lanes on hosts) is one rule at a time too, for
+    /// `f32`'s four lanes, aligned or not, in every form.
+    #[test]
+    fn lane_sums_add_as_one_by_one() {
+        assert_eq!(<f32 as Scalar>::SUM_LANES, 4);
+        for n in 0..=41 {
+            let (w, q) = lane_terms(0x51_7cc1 + n as u64);
+            let (w, q) = (&w[..n], &q[..n]);
+            for start in [0, 4, 12, 1, 6] {
+                let (num_ref, den_ref) = lanes_one_by_one(4, start, w, q);
+                let fresh = |init: f32| LaneSum {
+                    lanes: [init; MAX_LANES],
+                };
+                let (mut num, mut den) = (fresh(0.5), fresh(0.25));
+                LaneSum::add_weighted(&mut num, &mut den, start, w, q);
+                let (mut num1, mut den1) = (fresh(0.5), fresh(0.25));
+                num1.add_products(start, w, q);
+                den1.add_all(start, w);
+                let bits = |x: LaneSum<f32>| x.lanes.map(f32::to_bits);
+                let want = |x: [f32; 8]| x.map(f32::to_bits);
+                for (got, want_) in [
+                    (num, num_ref),
+                    (num1, num_ref),
+                    (den, den_ref),
+                    (den1, den_ref),
+                ] {
+                    assert_eq!(bits(got), want(want_), "{n} rules from {start}");
+                }
+                let total = ((num_ref[0] + num_ref[1]) + (num_ref[2] + num_ref[3])).to_bits();
+                assert_eq!(num.total().to_bits(), total, "{n} rules from {start}");
+            }
+        }
+    }
+
+    /// The fused loops (chunks of `CHUNK` or `WIDE` rules, the host's) and the blocked ones
+    /// (blocks of `BLOCK`, the Cortex-M4F's) give the same bits for every rule count, in whole and partial
     /// chunks and blocks, for every power, and find the same first non-finite weight when the
     /// query sits on a rule's point.
     fn fused_and_blocked_agree<S: Scalar>() {
@@ -2142,11 +2444,15 @@ mod tests {
                     [odd(next()), odd(next()), actions[next() as usize % 3]]
                 };
                 let located = space.locate(&x).unwrap();
-                let fused = shepard_fused(&space, &rules, &located.ve);
                 let blocked = shepard_blocked(&space, &rules, &located.ve);
                 let what = (power, n, x.map(|v| v.to_f64()));
-                assert_eq!(fused.hit, blocked.hit, "{what:?}");
-                assert_eq!(bits(fused.value), bits(blocked.value), "{what:?}");
+                for fused in [
+                    shepard_fused::<S, 3, 256, 64, CHUNK>(&space, &rules, &located.ve),
+                    shepard_fused::<S, 3, 256, 64, WIDE>(&space, &rules, &located.ve),
+                ] {
+                    assert_eq!(fused.hit, blocked.hit, "{what:?}");
+                    assert_eq!(bits(fused.value), bits(blocked.value), "{what:?}");
+                }
                 let (mut vf, mut vb) = ([S::ZERO; 3], [S::ZERO; 3]);
                 let pending = [0u16, 1, 2];
                 let zf = pending_fused(&space, &rules, &located, &pending, &mut vf);

@@ -63,11 +63,11 @@ pub trait Scalar:
     /// Partial sums a Shepard sum is split into (1, 2, 4 or 8): rule `r` goes into partial sum
     /// `r mod SUM_LANES`, and the partial sums are added pairwise at the end (see
     /// [`crate::five::LaneSum`]). 1, the default, is the reference's order, rule after rule, which
-    /// the `f64` results' bits depend on; `f32` keeps it too, so that a device without SIMD
-    /// (where eight partial sums cost a Cortex-M4F 40 % more per interpolated decision) makes the
-    /// host's decisions bit for bit. A type that trades reproducibility for speed (`FastF32` of
-    /// the `fast-math` feature) splits, so that on a SIMD host the sums vectorize instead of
-    /// waiting on one chain of additions.
+    /// the `f64` results' bits depend on. `f32` takes 4, so that on a SIMD host its sums no
+    /// longer wait on one chain of additions (with the host loops of `five`, f32 conclusions at
+    /// 4096 rules ran at 1.02 instead of 0.55 G rules/s); the order is the same on every target, so a device still makes the host's
+    /// decisions bit for bit, and costs a Cortex-M4F 1 % more per interpolated decision. The
+    /// order is part of a type's results: changing it changes their last bits.
     const SUM_LANES: usize = 1;
     /// The unit roundoff of the type's `+` and `·` (each result within a relative `ROUNDOFF` of
     /// the exact one, barring underflow below [`Scalar::MIN_NORMAL`]): 2⁻⁵³ for `f64`, 2⁻²⁴ for
@@ -193,6 +193,8 @@ impl Scalar for f32 {
     const KIND: ScalarKind = ScalarKind::F32;
     const MIN_NORMAL: f64 = f32::MIN_POSITIVE as f64;
     const ROUNDOFF: f64 = f32::EPSILON as f64 / 2.0;
+    // Four partial sums, on every target (see `Scalar::SUM_LANES`).
+    const SUM_LANES: usize = 4;
     type Wide = f32;
 
     #[inline]
