@@ -5,10 +5,9 @@
 //! order), so the `f64` results are bit-identical to FRIRL-C's; `f32` splits its Shepard sums
 //! into four partial sums ([`LaneSum`]), the same on every target. Each loop separates the work
 //! that is independent per rule (squares, square roots, powers and divisions, which the compiler
-//! vectorizes) from the sums: on hosts in chunks of eight rules, so that the processor overlaps
-//! one chunk's chain of additions with the next chunk's divisions (with split sums, in blocks of
-//! 32 rules); on 32-bit Arm in two phases per block of 64 rules, which suits an in-order
-//! core without SIMD.
+//! vectorizes) from the sums: on hosts in chunks of eight rules (32 with split sums), so that
+//! the processor overlaps one chunk's chain of additions with the next chunk's divisions; on
+//! 32-bit Arm in two phases per block of 64 rules, which suits an in-order core without SIMD.
 
 use crate::error::{Error, Result};
 use crate::rulebase::{cell_key, RuleBase};
@@ -40,9 +39,10 @@ const FUSED_CHUNKS: bool = !cfg!(target_arch = "arm");
 /// written out one by one (partial sums in locals) rather than as loops over the lanes. On
 /// 32-bit Arm at `opt-level = "s"` the loops were not unrolled and kept the partial sums in
 /// memory: with four partial sums an interpolated f32 decision on the Cortex-M4F cost 19,902
-/// instructions, written out 14,256 (one partial sum: 14,144). On hosts the compiler vectorizes
-/// the loops, and written out they measured slower (f32 at 4096 rules, interpolated: conclusion
-/// 0.87 instead of 0.93 G/s, best action 0.94 instead of 1.29). Both give the same bits.
+/// instructions, written out 14,279 (one partial sum: 14,144). On hosts the compiler vectorizes
+/// the loops, and written out they measured slower (f32 at 4096 rules, interpolated, before the
+/// chunks of [`WIDE`]: conclusion 0.87 instead of 0.93 G/s, best action 0.94 instead of 1.29).
+/// Both give the same bits.
 const UNROLLED_LANES: bool = cfg!(target_arch = "arm");
 
 /// Pending actions per pass over the rules of the direct greedy step.
@@ -1782,8 +1782,8 @@ impl<S: Scalar> ValueBound<S> {
     }
 
     /// The bound of `value`, computed now as [`cached_pending`] does (`fl(S / den)`, `S` the
-    /// products of `n` rules added as [`LaneSum`] adds them), while every `|q| ≤ q_max`: `den·value` is
-    /// within `2·u` of `S`, and `S` within `γ_n·q_max·den` of `T`.
+    /// products of `n` rules added as [`LaneSum`] adds them), while every `|q| ≤ q_max`:
+    /// `den·value` is within `2·u` of `S`, and `S` within `γ_n·q_max·den` of `T`.
     fn at(value: S, den: S, n: usize, q_max: S) -> Option<Self> {
         // A NaN `den` fails the second test.
         if S::ROUNDOFF == 0.0 || !den.is_finite() || den <= S::ZERO {
@@ -2411,9 +2411,9 @@ mod tests {
     }
 
     /// The fused loops (chunks of `CHUNK` or `WIDE` rules, the host's) and the blocked ones
-    /// (blocks of `BLOCK`, the Cortex-M4F's) give the same bits for every rule count, in whole and partial
-    /// chunks and blocks, for every power, and find the same first non-finite weight when the
-    /// query sits on a rule's point.
+    /// (blocks of `BLOCK`, the Cortex-M4F's) give the same bits for every rule count, in whole
+    /// and partial chunks and blocks, for every power, and find the same first non-finite weight
+    /// when the query sits on a rule's point.
     fn fused_and_blocked_agree<S: Scalar>() {
         let u = || Universe::<S, 64>::generate(33, S::from_f64(0.0625), &[], 0).unwrap();
         let actions = [S::from_f64(-1.0), S::ZERO, S::ONE];

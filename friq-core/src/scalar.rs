@@ -65,9 +65,10 @@ pub trait Scalar:
     /// [`crate::five::LaneSum`]). 1, the default, is the reference's order, rule after rule, which
     /// the `f64` results' bits depend on. `f32` takes 4, so that on a SIMD host its sums no
     /// longer wait on one chain of additions (with the host loops of `five`, f32 conclusions at
-    /// 4096 rules ran at 1.02 instead of 0.55 G rules/s); the order is the same on every target, so a device still makes the host's
-    /// decisions bit for bit, and costs a Cortex-M4F 1 % more per interpolated decision. The
-    /// order is part of a type's results: changing it changes their last bits.
+    /// 4096 rules ran at 1.01–1.04 instead of 0.55 G rules/s). The order is the same on every
+    /// target, so a device still makes the host's decisions bit for bit, at 1 % more
+    /// instructions per interpolated decision on a Cortex-M4F. The order is part of a type's
+    /// results: changing it changes their last bits.
     const SUM_LANES: usize = 1;
     /// The unit roundoff of the type's `+` and `·` (each result within a relative `ROUNDOFF` of
     /// the exact one, barring underflow below [`Scalar::MIN_NORMAL`]): 2⁻⁵³ for `f64`, 2⁻²⁴ for
