@@ -56,52 +56,28 @@ const MAX_LANES: usize = 8;
 /// Cortex-M4F, where a loop over the lanes kept them in memory and made an interpolated decision
 /// with four partial sums 41 % dearer).
 macro_rules! each_lane {
-    (2, $body:block) => {{
-        {
-            const L: usize = 0;
+    (2, $body:block) => {
+        each_lane!(@[0 1], $body)
+    };
+    (4, $body:block) => {
+        each_lane!(@[0 1 2 3], $body)
+    };
+    (8, $body:block) => {
+        each_lane!(@[0 1 2 3 4 5 6 7], $body)
+    };
+    (@[$($lane:literal)*], $body:block) => {{
+        $({
+            const L: usize = $lane;
             $body
-        }
-        {
-            const L: usize = 1;
-            $body
-        }
-    }};
-    (4, $body:block) => {{
-        each_lane!(2, $body);
-        {
-            const L: usize = 2;
-            $body
-        }
-        {
-            const L: usize = 3;
-            $body
-        }
-    }};
-    (8, $body:block) => {{
-        each_lane!(4, $body);
-        {
-            const L: usize = 4;
-            $body
-        }
-        {
-            const L: usize = 5;
-            $body
-        }
-        {
-            const L: usize = 6;
-            $body
-        }
-        {
-            const L: usize = 7;
-            $body
-        }
+        })*
     }};
 }
 
-/// Runs `$body` on every whole group of `$k` elements of `$xs` (and of `$ys`), as arrays, one
-/// lane `L` at a time; evaluates to the number of elements taken.
+/// Runs `$body` on every whole group of `$k` (2, 4 or 8, at run time; anything else counts as
+/// 8) elements of `$xs` (and of `$ys`), as arrays, one lane `L` at a time; evaluates to the
+/// number of elements taken.
 macro_rules! lane_groups {
-    ($k:tt, $xs:expr, |$x:ident| $body:expr) => {{
+    (@$k:tt, $xs:expr, |$x:ident| $body:expr) => {{
         let mut taken = 0;
         for chunk in $xs.chunks_exact($k) {
             if let Some($x) = chunk.first_chunk::<$k>() {
@@ -113,7 +89,7 @@ macro_rules! lane_groups {
         }
         taken
     }};
-    ($k:tt, $xs:expr, $ys:expr, |$x:ident, $y:ident| $body:expr) => {{
+    (@$k:tt, $xs:expr, $ys:expr, |$x:ident, $y:ident| $body:expr) => {{
         let mut taken = 0;
         for (cx, cy) in $xs.chunks_exact($k).zip($ys.chunks_exact($k)) {
             if let (Some($x), Some($y)) = (cx.first_chunk::<$k>(), cy.first_chunk::<$k>()) {
@@ -125,6 +101,13 @@ macro_rules! lane_groups {
         }
         taken
     }};
+    ($k:expr, $($rest:tt)*) => {
+        match $k {
+            2 => lane_groups!(@2, $($rest)*),
+            4 => lane_groups!(@4, $($rest)*),
+            _ => lane_groups!(@8, $($rest)*),
+        }
+    };
 }
 
 /// A Shepard sum (`Σ w` or `Σ w·q` over the rules) in [`Scalar::SUM_LANES`] partial sums: rule
@@ -306,42 +289,24 @@ fn groups_unrolled<S: Scalar>(
         (None, None) => 0,
         (None, Some(den)) => {
             let mut b = *den;
-            let taken = match k {
-                2 => lane_groups!(2, w, |w| b[L] = b[L] + w[L]),
-                4 => lane_groups!(4, w, |w| b[L] = b[L] + w[L]),
-                _ => lane_groups!(8, w, |w| b[L] = b[L] + w[L]),
-            };
+            let taken = lane_groups!(k, w, |w| b[L] = b[L] + w[L]);
             *den = b;
             taken
         }
         (Some(num), None) => {
             let (w, q) = (w.get(..n).unwrap_or(&[]), q.get(..n).unwrap_or(&[]));
             let mut a = *num;
-            let taken = match k {
-                2 => lane_groups!(2, w, q, |w, q| a[L] = a[L] + w[L] * q[L]),
-                4 => lane_groups!(4, w, q, |w, q| a[L] = a[L] + w[L] * q[L]),
-                _ => lane_groups!(8, w, q, |w, q| a[L] = a[L] + w[L] * q[L]),
-            };
+            let taken = lane_groups!(k, w, q, |w, q| a[L] = a[L] + w[L] * q[L]);
             *num = a;
             taken
         }
         (Some(num), Some(den)) => {
             let (w, q) = (w.get(..n).unwrap_or(&[]), q.get(..n).unwrap_or(&[]));
             let (mut a, mut b) = (*num, *den);
-            let taken = match k {
-                2 => lane_groups!(2, w, q, |w, q| {
-                    a[L] = a[L] + w[L] * q[L];
-                    b[L] = b[L] + w[L];
-                }),
-                4 => lane_groups!(4, w, q, |w, q| {
-                    a[L] = a[L] + w[L] * q[L];
-                    b[L] = b[L] + w[L];
-                }),
-                _ => lane_groups!(8, w, q, |w, q| {
-                    a[L] = a[L] + w[L] * q[L];
-                    b[L] = b[L] + w[L];
-                }),
-            };
+            let taken = lane_groups!(k, w, q, |w, q| {
+                a[L] = a[L] + w[L] * q[L];
+                b[L] = b[L] + w[L];
+            });
             (*num, *den) = (a, b);
             taken
         }
