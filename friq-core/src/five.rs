@@ -511,17 +511,34 @@ fn shepard<S: Scalar, const D: usize, const N: usize, const P: usize>(
         return crate::relative::shepard(space, rules, query_ve);
     }
     if FUSED_CHUNKS && S::SUM_LANES > 1 {
-        shepard_fused::<S, D, N, P, WIDE>(space, rules, query_ve)
+        shepard_fused::<S, D, N, P, WIDE, false>(space, rules, query_ve)
     } else if FUSED_CHUNKS {
-        shepard_fused::<S, D, N, P, CHUNK>(space, rules, query_ve)
+        shepard_fused::<S, D, N, P, CHUNK, true>(space, rules, query_ve)
     } else {
         shepard_blocked(space, rules, query_ve)
     }
 }
 
-/// [`shepard`] in chunks of `K` rules, each chunk's weights then its terms.
+/// [`shepard`] in chunks of `K` rules, each chunk's weights then its terms; with `DEFER`, a
+/// chunk's terms are added after the next chunk's weights are computed.
+///
+/// `DEFER` is for one chain of sums in rule order (f64): the divider then has the next chunk's
+/// square roots and divisions queued while the chunk's additions wait on each other, and the
+/// processor keeps both busy. f64 at 4096 rules, interpolated (criterion, two rounds alternating
+/// with the build before): 0.413–0.415 G rules/s instead of 0.391, at 110 rules 0.337–0.345
+/// instead of 0.325–0.334; the divider alone bounds it at about 0.48 here (a square root and a
+/// division take 2.06 ns a rule in a loop of nothing else). With f32's four partial sums in
+/// chunks of [`WIDE`] it cost 10 % (1.03 → 0.92 G/s), so f32 adds each chunk's terms at once.
+/// The order of every sum is the same either way, and so are the bits.
 #[inline(always)]
-fn shepard_fused<S: Scalar, const D: usize, const N: usize, const P: usize, const K: usize>(
+fn shepard_fused<
+    S: Scalar,
+    const D: usize,
+    const N: usize,
+    const P: usize,
+    const K: usize,
+    const DEFER: bool,
+>(
     space: &Space<S, D, P>,
     rules: &RuleBase<S, D, N>,
     query_ve: &[S; D],
@@ -534,14 +551,25 @@ fn shepard_fused<S: Scalar, const D: usize, const N: usize, const P: usize, cons
     let mut zero = false;
     with_weight!(space.shepard(), |weight| {
         let mut start = 0;
+        // With `DEFER`, the chunk before: its weights, consequents and first rule.
+        let mut deferred: Option<([S; K], &[S], usize)> = None;
         while let (Some(ss), Some(qs)) = (
             chunk_sum_of_squares::<S, D, K>(&columns, query_ve, D, start),
             q.get(start..start + K),
         ) {
             let w = ss.map(|x| weight(x.sqrt()));
             zero |= w.iter().any(|x| !x.is_finite());
-            LaneSum::add_weighted(&mut num, &mut den, start, &w, qs);
+            if DEFER {
+                if let Some((w, qs, first)) = deferred.replace((w, qs, start)) {
+                    LaneSum::add_weighted(&mut num, &mut den, first, &w, qs);
+                }
+            } else {
+                LaneSum::add_weighted(&mut num, &mut den, start, &w, qs);
+            }
             start += K;
+        }
+        if let Some((w, qs, first)) = deferred {
+            LaneSum::add_weighted(&mut num, &mut den, first, &w, qs);
         }
         for (r, &qr) in q.iter().enumerate().take(n).skip(start) {
             let w = weight(rule_sum_of_squares(&columns, query_ve, D, r).sqrt());
@@ -2375,8 +2403,9 @@ mod tests {
         }
     }
 
-    /// The fused loops (chunks of `CHUNK` or `WIDE` rules, the host's) and the blocked ones
-    /// (blocks of `BLOCK`, the Cortex-M4F's) give the same bits for every rule count, in whole
+    /// The fused loops (chunks of `CHUNK` or `WIDE` rules, the host's, each chunk's terms added
+    /// at once or after the next chunk's weights) and the blocked ones (blocks of `BLOCK`, the
+    /// Cortex-M4F's) give the same bits for every rule count, in whole
     /// and partial chunks and blocks, for every power, and find the same first non-finite weight
     /// when the query sits on a rule's point.
     fn fused_and_blocked_agree<S: Scalar>() {
@@ -2412,8 +2441,10 @@ mod tests {
                 let blocked = shepard_blocked(&space, &rules, &located.ve);
                 let what = (power, n, x.map(|v| v.to_f64()));
                 for fused in [
-                    shepard_fused::<S, 3, 256, 64, CHUNK>(&space, &rules, &located.ve),
-                    shepard_fused::<S, 3, 256, 64, WIDE>(&space, &rules, &located.ve),
+                    shepard_fused::<S, 3, 256, 64, CHUNK, false>(&space, &rules, &located.ve),
+                    shepard_fused::<S, 3, 256, 64, CHUNK, true>(&space, &rules, &located.ve),
+                    shepard_fused::<S, 3, 256, 64, WIDE, false>(&space, &rules, &located.ve),
+                    shepard_fused::<S, 3, 256, 64, WIDE, true>(&space, &rules, &located.ve),
                 ] {
                     assert_eq!(fused.hit, blocked.hit, "{what:?}");
                     assert_eq!(bits(fused.value), bits(blocked.value), "{what:?}");
