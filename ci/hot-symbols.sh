@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Regenerates friq-host/hot-symbols.txt, the order in which the static CLI's linker places the
-# functions that runs execute (docs/performance.md, item 25): every function of the static
+# functions that runs execute (docs/performance-log.md, item 25): every function of the static
 # binary that the three benchmarks' training runs and `friq profiles` execute, as callgrind
 # names them (mangled), the reference run's first and the most executed first.
 #

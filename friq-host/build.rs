@@ -3,7 +3,7 @@
 //!
 //! A run of a built-in profile then deserializes JSON instead of parsing TOML: the TOML parser
 //! took 0.14–0.16 ms of a 3 ms reference run, with its cold code and its allocations, and the
-//! JSON decoder takes 0.04–0.07 ms (docs/performance.md, item 24). The TOML text stays the
+//! JSON decoder takes 0.04–0.07 ms (docs/performance-log.md, item 24). The TOML text stays the
 //! source, and stays in the binary to locate keys in error messages; a unit test checks, for
 //! every built-in profile, that both give the same `Profile`.
 
@@ -65,7 +65,7 @@ fn builtin_profiles() {
 ///
 /// A process faults each 64 KiB window of its code in at its first touch, and about 3 MiB of
 /// code lie between a run's first and last instruction in the linker's own order: a reference
-/// run faulted 31 times on code, and 8–9 with the order (docs/performance.md, item 25). Only for
+/// run faulted 31 times on code, and 8–9 with the order (docs/performance-log.md, item 25). Only for
 /// a static x86-64 Linux build by Rust's own `rust-lld`, the default linker there since Rust
 /// 1.90: GNU ld has no `--symbol-ordering-file`, so an older compiler, a configured linker, or
 /// flags that choose one, get the linker's own order. Names the binary lacks are skipped.

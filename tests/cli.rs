@@ -232,3 +232,46 @@ fn every_subcommand_help_opens_with_its_listed_description() {
         assert!(train.contains(option), "{option}:\n{train}");
     }
 }
+
+/// `friq bench --criterion DIR --plot FILE` prints the golden table of the results criterion left
+/// in DIR and draws them; without results it names the directory and the command to run.
+#[test]
+fn bench_reports_criterion_results_and_plots_them() {
+    let sample = workspace().join("fixtures/criterion-sample");
+    let dir = tempfile::tempdir().unwrap();
+    let plot = dir.path().join("cost.svg");
+    let out = friq()
+        .args(["bench", "--criterion"])
+        .arg(&sample)
+        .arg("--plot")
+        .arg(&plot)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let stdout = String::from_utf8(out.stdout).unwrap();
+    let golden = std::fs::read_to_string(sample.join("table.md")).unwrap();
+    let (head, table) = stdout.split_once('\n').unwrap();
+    assert!(
+        head.starts_with("FIVE micro-benchmarks, criterion medians from "),
+        "{head}"
+    );
+    assert_eq!(table.trim_end(), golden.trim_end());
+    let svg = std::fs::read_to_string(&plot).unwrap();
+    assert!(svg.starts_with("<svg") && svg.contains("f64 conclusion, interpolated"));
+
+    let out = friq()
+        .args(["bench", "--criterion"])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("cargo bench -p friq-core --bench five"),
+        "{stderr}"
+    );
+}

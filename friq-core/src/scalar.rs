@@ -285,7 +285,7 @@ pub fn pow_x87(d: f64, n: u32) -> f64 {
     let mut acc_exp = exponent - 11;
     // Every rounding below is computed, not branched on: whether a product rounds up has no
     // pattern to predict, and the branches cost more time than the arithmetic does
-    // (docs/performance.md, item 14).
+    // (docs/performance-log.md, item 14).
     for _ in 1..n {
         let product = u128::from(acc) * u128::from(significand);
         let (hi, lo) = ((product >> 64) as u64, product as u64);

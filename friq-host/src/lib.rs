@@ -13,6 +13,7 @@
 pub mod bench;
 pub mod cache;
 pub mod config;
+pub mod criterion_results;
 pub mod deploy;
 pub mod error;
 pub mod expert;

@@ -1,10 +1,13 @@
-//! `friq bench`: times the reference construction against the simple baseline, side by side.
+//! `friq bench`: times the reference construction against the simple baseline, side by side; or,
+//! with `--criterion`, reports the FIVE micro-benchmarks' results that `cargo bench` left.
 
 use super::ProfileArgs;
 use clap::Args;
 use friq_host::bench::bench;
+use friq_host::criterion_results;
 use friq_host::error::HostError;
 use friq_host::train::RUN_STACK;
+use std::path::PathBuf;
 
 /// Arguments of `friq bench`.
 #[derive(Args, Debug)]
@@ -14,10 +17,36 @@ pub struct BenchArgs {
     /// Runs of each implementation (interleaved); the median is reported.
     #[arg(long, default_value_t = 21)]
     pub runs: usize,
+    /// Instead of timing the construction, print the FIVE micro-benchmarks' medians (time per
+    /// call, rule distances per second) from criterion's output of `cargo bench -p friq-core
+    /// --bench five` in DIR.
+    #[arg(
+        long,
+        value_name = "DIR",
+        num_args = 0..=1,
+        default_missing_value = "target/criterion"
+    )]
+    pub criterion: Option<PathBuf>,
+    /// With `--criterion`: also draw their time per call against the number of rules into FILE
+    /// (.svg or .png).
+    #[arg(long, value_name = "FILE", requires = "criterion")]
+    pub plot: Option<PathBuf>,
 }
 
 /// `friq bench`.
 pub fn run(args: &BenchArgs) -> Result<(), HostError> {
+    if let Some(dir) = &args.criterion {
+        let results = criterion_results::read(dir)?;
+        if let Some(plot) = &args.plot {
+            friq_host::plots::cost_vs_rules(plot, &results)?;
+        }
+        outln!(
+            "FIVE micro-benchmarks, criterion medians from {}",
+            dir.display()
+        );
+        outln!("{}", criterion_results::table(&results).trim_end());
+        return Ok(());
+    }
     let profile = args.profile.load()?;
     let runs = args.runs.max(1);
     let report = std::thread::scope(|s| {

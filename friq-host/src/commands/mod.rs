@@ -34,7 +34,7 @@ pub mod train;
 /// clap builds every argument of every subcommand before it parses anything: for `friq train`
 /// that is the arguments of five other subcommands as well, and the pages of code that build
 /// them, on every start. Deferred, `friq profiles` takes 0.93 of the process time
-/// (docs/performance.md, item 24).
+/// (docs/performance-log.md, item 24).
 #[derive(Debug, Default)]
 pub struct Deferred<T>(pub T);
 
