@@ -36,7 +36,8 @@ pub struct Measurement {
     pub point: String,
     /// Rules in the rule base.
     pub rules: u64,
-    /// Rule distances one call evaluates (rules × actions), criterion's throughput elements.
+    /// Criterion's throughput elements: the rule distances an interpolated call evaluates (rules
+    /// × actions). An exact hit evaluates none; its count is the same, for the same rule base.
     pub distances: u64,
     /// Median time of one call, in nanoseconds.
     pub median_ns: f64,
