@@ -524,10 +524,11 @@ fn shepard<S: Scalar, const D: usize, const N: usize, const P: usize>(
 ///
 /// `DEFER` is for one chain of sums in rule order (f64): the divider then has the next chunk's
 /// square roots and divisions queued while the chunk's additions wait on each other, and the
-/// processor keeps both busy. f64 at 4096 rules, interpolated (criterion, two rounds alternating
-/// with the build before): 0.413–0.415 G rules/s instead of 0.391, at 110 rules 0.337–0.345
-/// instead of 0.325–0.334; the divider alone bounds it at about 0.48 here (a square root and a
-/// division take 2.06 ns a rule in a loop of nothing else). With f32's four partial sums in
+/// processor keeps both busy. f64 at 4096 rules, interpolated (criterion, nine rounds in a quiet
+/// hour alternating with the build before): 0.394–0.418 G rules/s instead of 0.373–0.395, and at
+/// 110 rules about the same; in a noisy hour, within the noise. The divider alone bounds it at
+/// about 0.48 here (a square root and a division take 2.06 ns a rule in a loop of nothing else;
+/// docs/performance-log.md, item 27). With f32's four partial sums in
 /// chunks of [`WIDE`] it cost 10 % (1.03 → 0.92 G/s), so f32 adds each chunk's terms at once.
 /// The order of every sum is the same either way, and so are the bits.
 #[inline(always)]
@@ -2405,9 +2406,9 @@ mod tests {
 
     /// The fused loops (chunks of `CHUNK` or `WIDE` rules, the host's, each chunk's terms added
     /// at once or after the next chunk's weights) and the blocked ones (blocks of `BLOCK`, the
-    /// Cortex-M4F's) give the same bits for every rule count, in whole
-    /// and partial chunks and blocks, for every power, and find the same first non-finite weight
-    /// when the query sits on a rule's point.
+    /// Cortex-M4F's) give the same bits for every rule count, in whole and partial chunks and
+    /// blocks, for every power, and find the same first non-finite weight when the query sits on
+    /// a rule's point.
     fn fused_and_blocked_agree<S: Scalar>() {
         let u = || Universe::<S, 64>::generate(33, S::from_f64(0.0625), &[], 0).unwrap();
         let actions = [S::from_f64(-1.0), S::ZERO, S::ONE];
