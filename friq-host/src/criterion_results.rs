@@ -57,6 +57,30 @@ impl Measurement {
     pub fn series(&self) -> String {
         format!("{} {}, {}", self.scalar, self.call, self.point)
     }
+
+    /// Its series' place in the report: the positions of its scalar in [`SCALARS`] and of its
+    /// call and point in [`CALLS`] (`usize::MAX` for one not listed there).
+    pub fn order(&self) -> (usize, usize) {
+        let scalar = SCALARS.iter().position(|&s| s == self.scalar);
+        let call = CALLS
+            .iter()
+            .position(|&(c, p)| c == self.call && p == self.point);
+        (scalar.unwrap_or(usize::MAX), call.unwrap_or(usize::MAX))
+    }
+}
+
+/// `results` grouped by series, each group in the order of `results`, the groups in the order
+/// their series first appear (for [`read`]'s results: report order, rule counts rising).
+pub fn by_series(results: &[Measurement]) -> Vec<Vec<&Measurement>> {
+    let mut groups: Vec<Vec<&Measurement>> = Vec::new();
+    for m in results {
+        let same = |g: &&mut Vec<&Measurement>| g.first().is_some_and(|f| f.order() == m.order());
+        match groups.iter_mut().find(same) {
+            Some(g) => g.push(m),
+            None => groups.push(vec![m]),
+        }
+    }
+    groups
 }
 
 #[derive(Deserialize)]
@@ -222,15 +246,8 @@ pub fn read(dir: &Path) -> Result<Vec<Measurement>, HostError> {
             dir.display()
         )));
     }
-    out.sort_by_key(|m| (rank(m), m.rules));
+    out.sort_by_key(|m| (m.order(), m.rules));
     Ok(out)
-}
-
-/// The report order of a measurement's series.
-fn rank(m: &Measurement) -> (usize, usize) {
-    let scalar = SCALARS.iter().position(|&s| s == m.scalar);
-    let call = CALLS.iter().position(|&(c, p)| c == m.call && p == m.point);
-    (scalar.unwrap_or(usize::MAX), call.unwrap_or(usize::MAX))
 }
 
 /// A time in ns with a unit that keeps three significant digits readable.
@@ -252,12 +269,7 @@ pub fn table(results: &[Measurement]) -> String {
     let mut counts: Vec<u64> = results.iter().map(|m| m.rules).collect();
     counts.sort_unstable();
     counts.dedup();
-    let mut series: Vec<&Measurement> = Vec::new();
-    for m in results {
-        if !series.iter().any(|s| rank(s) == rank(m)) {
-            series.push(m);
-        }
-    }
+    let series = by_series(results);
     let mut out = String::new();
     for (title, exact_rows, cell) in [
         (
@@ -276,11 +288,14 @@ pub fn table(results: &[Measurement]) -> String {
         out.push_str("\n|---|");
         out.push_str(&"---|".repeat(counts.len()));
         out.push('\n');
-        for s in series.iter().filter(|s| exact_rows || s.point != "exact") {
-            let _ = write!(out, "| {} |", s.series());
+        for group in &series {
+            let Some(first) = group.first().filter(|f| exact_rows || f.point != "exact") else {
+                continue;
+            };
+            let _ = write!(out, "| {} |", first.series());
             for &n in &counts {
-                let found = results.iter().find(|m| rank(m) == rank(s) && m.rules == n);
-                let _ = write!(out, " {} |", found.map_or("–".to_string(), cell));
+                let found = group.iter().find(|m| m.rules == n);
+                let _ = write!(out, " {} |", found.map_or("–".to_string(), |m| cell(m)));
             }
             out.push('\n');
         }

@@ -1,7 +1,7 @@
 //! friq's plots (SVG and PNG with plotters): the study's learning curves per case and its η
 //! sweep, a run's episode curve, and the FIVE micro-benchmarks' cost against the rule count.
 
-use crate::criterion_results::{Measurement, CALLS};
+use crate::criterion_results::{by_series, Measurement};
 use crate::error::HostError;
 use crate::study::{quantile, select, steps_at, Case, RunResult, CASES, CASE_ETA, PAPER_TABLE_4};
 use plotters::coord::Shift;
@@ -420,20 +420,11 @@ fn cost_chart<DB: DrawingBackend>(
         .label_style(("sans-serif", 13))
         .draw()
         .map_err(|e| e.to_string())?;
-    let mut series: Vec<Vec<&Measurement>> = Vec::new();
-    for m in results {
-        match series.iter_mut().find(|s| s[0].series() == m.series()) {
-            Some(s) => s.push(m),
-            None => series.push(vec![m]),
-        }
-    }
-    for points in &series {
-        let first = points[0];
-        let call = CALLS
-            .iter()
-            .position(|&(c, p)| c == first.call && p == first.point)
-            .unwrap_or(0);
-        let color = COLORS[call % COLORS.len()];
+    for points in by_series(results) {
+        let Some(&first) = points.first() else {
+            continue;
+        };
+        let color = COLORS[first.order().1 % COLORS.len()];
         // The two scalar types of one call share its colour: f64 thick with filled markers,
         // f32 thin with hollow ones.
         let f64_type = first.scalar == "f64";
