@@ -139,6 +139,21 @@ fn learning<DB: DrawingBackend>(
     Ok(())
 }
 
+/// The legend of the study's sweep and of the cost plot: upper left, on a light background.
+fn upper_left_legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    font_size: u32,
+) -> Result<(), String> {
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", font_size))
+        .draw()
+        .map_err(|e| e.to_string())
+}
+
 fn sweep<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     results: &[RunResult],
@@ -230,14 +245,7 @@ fn sweep<DB: DrawingBackend>(
         .map_err(|e| e.to_string())?
         .label("paper, Table 4")
         .legend(move |(x, y)| Circle::new((x + 9, y), 5, theirs.filled()));
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperLeft)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 14))
-        .draw()
-        .map_err(|e| e.to_string())?;
+    upper_left_legend(&mut chart, 14)?;
     Ok(())
 }
 
@@ -448,13 +456,6 @@ fn cost_chart<DB: DrawingBackend>(
             }))
             .map_err(|e| e.to_string())?;
     }
-    chart
-        .configure_series_labels()
-        .position(SeriesLabelPosition::UpperLeft)
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .label_font(("sans-serif", 13))
-        .draw()
-        .map_err(|e| e.to_string())?;
+    upper_left_legend(&mut chart, 13)?;
     root.present().map_err(|e| e.to_string())
 }
