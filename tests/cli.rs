@@ -1,6 +1,6 @@
 //! End-to-end tests of the `friq` command line.
 
-use std::process::Command;
+use std::process::{Command, Output};
 
 fn friq() -> Command {
     Command::new(env!("CARGO_BIN_EXE_friq"))
@@ -8,6 +8,15 @@ fn friq() -> Command {
 
 fn workspace() -> std::path::PathBuf {
     std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+/// Fails the test unless the command exited 0, showing `context` and the command's stderr.
+fn assert_succeeded(out: &Output, context: &str) {
+    assert!(
+        out.status.success(),
+        "{context}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
 }
 
 fn last_line(bytes: &[u8]) -> String {
@@ -21,11 +30,7 @@ fn last_line(bytes: &[u8]) -> String {
 #[test]
 fn no_arguments_trains_the_reference_and_ends_with_the_summary() {
     let out = friq().output().unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert_succeeded(&out, "");
     let last = last_line(&out.stdout);
     assert!(
         last.starts_with("summary: episodes=29 steps=15548 rules=110 last_steps=472 wall_ms="),
@@ -65,11 +70,7 @@ fn small_stack_limits_fall_back_to_a_thread_of_their_own() {
             .arg(env!("CARGO_BIN_EXE_friq"))
             .output()
             .unwrap();
-        assert!(
-            out.status.success(),
-            "stack limit {limit_kib} KiB, {profile}: {}",
-            String::from_utf8_lossy(&out.stderr)
-        );
+        assert_succeeded(&out, &format!("stack limit {limit_kib} KiB, {profile}: "));
         let last = last_line(&out.stdout);
         assert!(
             last.starts_with(summary),
@@ -101,11 +102,7 @@ fn quiet_train_writes_the_reference_log_and_round_tripping_rules() {
         .current_dir(std::env::temp_dir())
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert_succeeded(&out, "");
     assert_eq!(String::from_utf8_lossy(&out.stdout).lines().count(), 1);
     let reference = std::fs::read_to_string(
         workspace().join("fixtures/reference/mountaincar-reference-episodes.tsv"),
@@ -247,11 +244,7 @@ fn bench_reports_criterion_results_and_plots_them() {
         .arg(&plot)
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert_succeeded(&out, "");
     let stdout = String::from_utf8(out.stdout).unwrap();
     let golden = std::fs::read_to_string(sample.join("table.md")).unwrap();
     let (head, table) = stdout.split_once('\n').unwrap();
