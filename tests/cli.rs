@@ -230,6 +230,56 @@ fn every_subcommand_help_opens_with_its_listed_description() {
     }
 }
 
+/// `friq bench --process` times whole child processes of the same binary: the training run of
+/// the profile as selected (here from a file, which the child must be given as such) and a
+/// trivial one, each with its CPU time and page faults, and what training costs above it.
+#[test]
+#[cfg(unix)]
+fn bench_times_whole_processes_of_training_and_a_trivial_one() {
+    let config = workspace().join("fixtures/profiles/reference.toml");
+    let out = friq()
+        .args(["bench", "--process", "--runs", "3", "--config"])
+        .arg(&config)
+        .output()
+        .unwrap();
+    assert_succeeded(&out, "");
+    let stdout = String::from_utf8(out.stdout).unwrap();
+    let lines: Vec<&str> = stdout.lines().collect();
+    assert_eq!(lines.len(), 4, "{stdout}");
+    assert!(
+        lines[0].starts_with("profile `reference`: whole processes of ")
+            && lines[0].contains(", 3 runs of each after one warm-up, interleaved;"),
+        "{stdout}"
+    );
+    let train = format!("friq train --config {} --quiet", config.display());
+    // Label, median, p25, min and faults of each series; the median is at least the p25, which
+    // is at least the minimum, and every process faults some pages.
+    let figures = |line: &str, label: &str| -> (f64, f64, f64, u64) {
+        let rest = line.strip_prefix(label).unwrap_or_else(|| panic!("{line}"));
+        let words: Vec<&str> = rest.split_whitespace().collect();
+        assert_eq!(
+            (words[0], words[2], words[3], words[5], words[7]),
+            ("median", "ms", "p25", "min", "faults"),
+            "{line}"
+        );
+        let ms = |i: usize| words[i].parse::<f64>().unwrap();
+        (ms(1), ms(4), ms(6), words[8].parse().unwrap())
+    };
+    for (line, label) in [
+        (lines[1], train.as_str()),
+        (lines[2], "friq profiles (a trivial process)"),
+    ] {
+        let (median, p25, min, faults) = figures(line, label);
+        assert!(median >= p25 && p25 >= min && min > 0.0, "{line}");
+        assert!(faults > 0, "{line}");
+    }
+    assert!(
+        lines[3].starts_with("training above the trivial process: ")
+            && lines[3].ends_with(" ms (median of the rounds' differences)"),
+        "{stdout}"
+    );
+}
+
 /// `friq bench --criterion DIR --plot FILE` prints the golden table of the results criterion left
 /// in DIR and draws them; without results it names the directory and the command to run.
 #[test]

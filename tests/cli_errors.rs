@@ -354,6 +354,16 @@ fn cases(dir: &Path) -> Vec<Case> {
             expect: Expect::Plain("--seed"),
         },
         Case {
+            name: "bench: zero runs",
+            args: args(&["bench", "--runs", "0"]),
+            expect: Expect::Plain("--runs must be at least 1"),
+        },
+        Case {
+            name: "bench: whole processes and criterion's results at once",
+            args: args(&["bench", "--process", "--criterion"]),
+            expect: Expect::Plain("--process"),
+        },
+        Case {
             name: "study: zero runs",
             args: args(&["study", "--runs", "0", "--out", "study-out"]),
             expect: Expect::Plain("--runs"),

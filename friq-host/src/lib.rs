@@ -19,6 +19,8 @@ pub mod error;
 pub mod expert;
 pub mod fuzzing;
 pub mod plots;
+#[cfg(unix)]
+pub mod process_bench;
 pub mod setup;
 pub mod study;
 pub mod train;

@@ -1,5 +1,6 @@
 //! `friq bench`: times the reference construction against the simple baseline, side by side; or,
-//! with `--criterion`, reports the FIVE micro-benchmarks' results that `cargo bench` left.
+//! with `--process`, whole training processes beside a trivial one; or, with `--criterion`,
+//! reports the FIVE micro-benchmarks' results that `cargo bench` left.
 
 use super::ProfileArgs;
 use clap::Args;
@@ -17,6 +18,11 @@ pub struct BenchArgs {
     /// Runs of each implementation (interleaved); the median is reported.
     #[arg(long, default_value_t = 21)]
     pub runs: usize,
+    /// Instead of timing the construction in this process, time whole processes of this binary:
+    /// `train --quiet` of the profile and a trivial `profiles`, interleaved, each child's user +
+    /// system CPU time and page faults as the kernel accounts them.
+    #[arg(long, conflicts_with = "criterion")]
+    pub process: bool,
     /// Instead of timing the construction, print the FIVE micro-benchmarks' medians (time per
     /// call, rule distances per second) from criterion's output of `cargo bench -p friq-core
     /// --bench five` in DIR.
@@ -47,8 +53,14 @@ pub fn run(args: &BenchArgs) -> Result<(), HostError> {
         outln!("{}", criterion_results::table(&results).trim_end());
         return Ok(());
     }
+    if args.runs == 0 {
+        return Err(HostError::Usage("--runs must be at least 1".into()));
+    }
     let profile = args.profile.load()?;
-    let runs = args.runs.max(1);
+    let runs = args.runs;
+    if args.process {
+        return whole_processes(&args.profile, &profile.name, runs);
+    }
     let report = std::thread::scope(|s| {
         std::thread::Builder::new()
             .stack_size(RUN_STACK)
@@ -84,4 +96,63 @@ pub fn run(args: &BenchArgs) -> Result<(), HostError> {
         w.distances as f64 / ours
     );
     Ok(())
+}
+
+/// `friq bench --process`.
+#[cfg(unix)]
+fn whole_processes(selected: &ProfileArgs, name: &str, runs: usize) -> Result<(), HostError> {
+    use friq_host::process_bench::{process_bench, Subject};
+    use std::ffi::OsString;
+    let program = std::env::current_exe()
+        .map_err(|e| HostError::Usage(format!("cannot find this program's file: {e}")))?;
+    let mut train: Vec<OsString> = vec!["train".into()];
+    train.extend(selected.to_args());
+    train.push("--quiet".into());
+    let label = |args: &[OsString]| {
+        let words: Vec<_> = args.iter().map(|a| a.to_string_lossy()).collect();
+        format!("friq {}", words.join(" "))
+    };
+    let subjects = [
+        Subject {
+            label: label(&train),
+            args: train,
+        },
+        Subject {
+            label: "friq profiles (a trivial process)".into(),
+            args: vec!["profiles".into()],
+        },
+    ];
+    let report = process_bench(&program, &subjects, runs, 1)?;
+    outln!(
+        "profile `{name}`: whole processes of {}, {runs} runs of each after one warm-up, interleaved; user + system CPU time and minor page faults of each child (getrusage)",
+        report.program.display()
+    );
+    let width = subjects.iter().map(|s| s.label.len()).max().unwrap_or(0);
+    let ms = |d: Option<std::time::Duration>| d.map_or(f64::NAN, |d| d.as_secs_f64() * 1e3);
+    for s in &report.series {
+        outln!(
+            "{:<width$}  median {:>7.3} ms   p25 {:>7.3}   min {:>7.3}   faults {}",
+            s.subject.label,
+            ms(s.cpu_quantile(0.5)),
+            ms(s.cpu_quantile(0.25)),
+            ms(s.cpu_quantile(0.0)),
+            s.median_faults().map_or("-".into(), |f| f.to_string()),
+        );
+    }
+    match report.median_difference(0, 1) {
+        Some(d) => outln!(
+            "training above the trivial process: {:.3} ms (median of the rounds' differences)",
+            d.as_secs_f64() * 1e3
+        ),
+        None => outln!("training above the trivial process: none measured (it took less)"),
+    }
+    Ok(())
+}
+
+/// `friq bench --process` needs a Unix `getrusage`.
+#[cfg(not(unix))]
+fn whole_processes(_: &ProfileArgs, _: &str, _: usize) -> Result<(), HostError> {
+    Err(HostError::Usage(
+        "--process needs a Unix system (the children's CPU time comes from getrusage)".into(),
+    ))
 }

@@ -92,6 +92,15 @@ impl ProfileArgs {
             (None, None) => Profile::builtin("reference"),
         }
     }
+
+    /// The same selection as command-line arguments, for a child process of this binary.
+    pub fn to_args(&self) -> Vec<std::ffi::OsString> {
+        match (&self.profile, &self.config) {
+            (_, Some(path)) => vec!["--config".into(), path.into()],
+            (Some(name), None) => vec!["--profile".into(), name.into()],
+            (None, None) => vec!["--profile".into(), "reference".into()],
+        }
+    }
 }
 
 /// Writes `text` to `path`, naming the path on failure.
