@@ -232,30 +232,22 @@ fn every_subcommand_help_opens_with_its_listed_description() {
 
 /// `friq bench --process` times whole child processes of the same binary: the training run of
 /// the profile as selected (here from a file, which the child must be given as such) and a
-/// trivial one, each with its CPU time and page faults, and what training costs above it.
+/// trivial one, each with its CPU time and page faults, and what training costs above it; with
+/// `--vs`, another binary's too (here the same one behind a slow shell), interleaved, and the
+/// ratios of the two.
 #[test]
 #[cfg(unix)]
 fn bench_times_whole_processes_of_training_and_a_trivial_one() {
     let config = workspace().join("fixtures/profiles/reference.toml");
-    let out = friq()
-        .args(["bench", "--process", "--runs", "3", "--config"])
-        .arg(&config)
-        .output()
-        .unwrap();
-    assert_succeeded(&out, "");
-    let stdout = String::from_utf8(out.stdout).unwrap();
-    let lines: Vec<&str> = stdout.lines().collect();
-    assert_eq!(lines.len(), 4, "{stdout}");
-    assert!(
-        lines[0].starts_with("profile `reference`: whole processes of ")
-            && lines[0].contains(", 3 runs of each after one warm-up, interleaved;"),
-        "{stdout}"
-    );
+    let exe = env!("CARGO_BIN_EXE_friq");
     let train = format!("friq train --config {} --quiet", config.display());
-    // Label, median, p25, min and faults of each series; the median is at least the p25, which
-    // is at least the minimum, and every process faults some pages.
-    let figures = |line: &str, label: &str| -> (f64, f64, f64, u64) {
-        let rest = line.strip_prefix(label).unwrap_or_else(|| panic!("{line}"));
+    let trivial = "friq profiles (a trivial process)";
+    // Label, median, p25, min and faults of a series; the median is at least the p25, which is
+    // at least the minimum, and every process faults some pages.
+    let check_series = |line: &str, label: &str| {
+        let rest = line
+            .strip_prefix(label)
+            .unwrap_or_else(|| panic!("{label}: {line}"));
         let words: Vec<&str> = rest.split_whitespace().collect();
         assert_eq!(
             (words[0], words[2], words[3], words[5], words[7]),
@@ -263,21 +255,82 @@ fn bench_times_whole_processes_of_training_and_a_trivial_one() {
             "{line}"
         );
         let ms = |i: usize| words[i].parse::<f64>().unwrap();
-        (ms(1), ms(4), ms(6), words[8].parse().unwrap())
-    };
-    for (line, label) in [
-        (lines[1], train.as_str()),
-        (lines[2], "friq profiles (a trivial process)"),
-    ] {
-        let (median, p25, min, faults) = figures(line, label);
+        let (median, p25, min) = (ms(1), ms(4), ms(6));
         assert!(median >= p25 && p25 >= min && min > 0.0, "{line}");
+        let faults: u64 = words[8].parse().unwrap();
         assert!(faults > 0, "{line}");
+        (median, faults)
+    };
+    let above = |line: &str, letter: &str| {
+        assert!(
+            line.starts_with(&format!("{letter}: training above the trivial process: "))
+                && line.ends_with(" ms (median of the rounds' differences)"),
+            "{line}"
+        );
+    };
+    let run = |extra: &[&std::ffi::OsStr]| -> Vec<String> {
+        let out = friq()
+            .args(["bench", "--process", "--runs", "3", "--config"])
+            .arg(&config)
+            .args(extra)
+            .output()
+            .unwrap();
+        assert_succeeded(&out, "");
+        let stdout = String::from_utf8(out.stdout).unwrap();
+        assert!(
+            stdout.starts_with(
+                "profile `reference`: whole processes, 3 runs of each after one warm-up, interleaved;"
+            ),
+            "{stdout}"
+        );
+        stdout.lines().skip(1).map(str::to_string).collect()
+    };
+
+    let lines = run(&[]);
+    assert_eq!(lines.len(), 4, "{lines:#?}");
+    assert!(lines[0].starts_with("A = ") && lines[0].ends_with(" (this binary)"));
+    check_series(&lines[1], &format!("A {train}"));
+    check_series(&lines[2], &format!("A {trivial}"));
+    above(&lines[3], "A");
+
+    // B: the same binary behind a shell that first spends tens of milliseconds of CPU, so that
+    // every figure of B's lies well above A's, and a mix-up of the two shows.
+    let dir = tempfile::tempdir().unwrap();
+    let slow = dir.path().join("slow-friq");
+    std::fs::write(
+        &slow,
+        format!(
+            "#!/bin/sh\ni=0; while [ $i -lt 20000 ]; do i=$((i+1)); done\nexec '{exe}' \"$@\"\n"
+        ),
+    )
+    .unwrap();
+    use std::os::unix::fs::PermissionsExt;
+    std::fs::set_permissions(&slow, std::fs::Permissions::from_mode(0o755)).unwrap();
+    let lines = run(&["--vs".as_ref(), slow.as_os_str()]);
+    assert_eq!(lines.len(), 9, "{lines:#?}");
+    assert_eq!(lines[1], format!("B = {} (--vs)", slow.display()));
+    let (a_train, a_train_faults) = check_series(&lines[2], &format!("A {train}"));
+    let (b_train, _) = check_series(&lines[3], &format!("B {train}"));
+    let (a_trivial, a_trivial_faults) = check_series(&lines[4], &format!("A {trivial}"));
+    let (b_trivial, _) = check_series(&lines[5], &format!("B {trivial}"));
+    assert!(b_train > a_train && b_trivial > a_trivial, "{lines:#?}");
+    assert!(a_train_faults > a_trivial_faults, "{lines:#?}");
+    above(&lines[6], "A");
+    above(&lines[7], "B");
+    let ratios = lines[8]
+        .strip_prefix("A/B: ")
+        .and_then(|r| r.strip_suffix(" (medians of the rounds' ratios)"))
+        .unwrap_or_else(|| panic!("{}", lines[8]));
+    let (first, second) = ratios.split_once(", ").unwrap();
+    for (part, label) in [(first, train.as_str()), (second, trivial)] {
+        let ratio: f64 = part
+            .strip_prefix(label)
+            .unwrap_or_else(|| panic!("{part}"))
+            .trim()
+            .parse()
+            .unwrap();
+        assert!(ratio > 0.0 && ratio < 1.0, "{part}");
     }
-    assert!(
-        lines[3].starts_with("training above the trivial process: ")
-            && lines[3].ends_with(" ms (median of the rounds' differences)"),
-        "{stdout}"
-    );
 }
 
 /// `friq bench --criterion DIR --plot FILE` prints the golden table of the results criterion left

@@ -364,6 +364,11 @@ fn cases(dir: &Path) -> Vec<Case> {
             expect: Expect::Plain("--process"),
         },
         Case {
+            name: "bench: another binary without whole processes",
+            args: args(&["bench", "--vs", "friq-old"]),
+            expect: Expect::Plain("--process"),
+        },
+        Case {
             name: "study: zero runs",
             args: args(&["study", "--runs", "0", "--out", "study-out"]),
             expect: Expect::Plain("--runs"),

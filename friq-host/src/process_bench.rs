@@ -40,9 +40,11 @@ pub struct Subject {
     pub args: Vec<OsString>,
 }
 
-/// The runs of one [`Subject`], in the order they ran.
+/// The runs of one [`Subject`] by one program, in the order they ran.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Series {
+    /// The binary that ran it.
+    pub program: PathBuf,
     /// What ran.
     pub subject: Subject,
     /// Each counted run's usage.
@@ -64,33 +66,52 @@ impl Series {
         faults.sort_unstable();
         middle(&faults).map(|(a, b)| (a + b) / 2)
     }
+
+    /// The median, over the rounds, of this series' CPU time minus `other`'s in the same round:
+    /// what this costs above `other`, robust to the machine's drift between rounds. `None` if
+    /// either series is empty, or if the median is negative.
+    pub fn median_difference(&self, other: &Series) -> Option<Duration> {
+        let median = median_by_round(self, other, |x, y| x - y)?;
+        Duration::try_from_secs_f64(median).ok()
+    }
+
+    /// The median, over the rounds, of this series' CPU time divided by `other`'s in the same
+    /// round. `None` if either series is empty, or if the median is not finite (runs of `other`
+    /// that took no measurable time).
+    pub fn median_ratio(&self, other: &Series) -> Option<f64> {
+        median_by_round(self, other, |x, y| x / y).filter(|r| r.is_finite())
+    }
 }
 
-/// What [`process_bench`] measured: a series per subject, run in turn.
+/// What [`process_bench`] measured: a series per subject and program, subject by subject.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ProcessReport {
-    /// The binary every subject ran.
-    pub program: PathBuf,
-    /// One series per subject, in the order given.
+    /// The programs, in the order given.
+    pub programs: Vec<PathBuf>,
+    /// Series `subject · programs.len() + program`.
     pub series: Vec<Series>,
 }
 
 impl ProcessReport {
-    /// The median, over the rounds, of series `a`'s CPU time minus series `b`'s in the same
-    /// round: what `a` costs above `b`, robust to the machine's drift between rounds. `None` if
-    /// either series is missing or empty, or if the median is negative.
-    pub fn median_difference(&self, a: usize, b: usize) -> Option<Duration> {
-        let (a, b) = (self.series.get(a)?, self.series.get(b)?);
-        let mut diffs: Vec<f64> = a
-            .runs
-            .iter()
-            .zip(&b.runs)
-            .map(|(x, y)| x.cpu.as_secs_f64() - y.cpu.as_secs_f64())
-            .collect();
-        diffs.sort_unstable_by(f64::total_cmp);
-        let (a, b) = middle(&diffs)?;
-        Duration::try_from_secs_f64((a + b) / 2.0).ok()
+    /// The series of subject `subject` (in the order given) run by program `program`.
+    pub fn series_of(&self, subject: usize, program: usize) -> Option<&Series> {
+        (program < self.programs.len())
+            .then(|| self.series.get(subject * self.programs.len() + program))
+            .flatten()
     }
+}
+
+/// The median of `f(a's CPU seconds, b's CPU seconds)` over the rounds both series ran.
+fn median_by_round(a: &Series, b: &Series, f: impl Fn(f64, f64) -> f64) -> Option<f64> {
+    let mut values: Vec<f64> = a
+        .runs
+        .iter()
+        .zip(&b.runs)
+        .map(|(x, y)| f(x.cpu.as_secs_f64(), y.cpu.as_secs_f64()))
+        .collect();
+    values.sort_unstable_by(f64::total_cmp);
+    let (lo, hi) = middle(&values)?;
+    Some((lo + hi) / 2.0)
 }
 
 /// The middle value of `sorted` twice for an odd count, the middle two for an even one.
@@ -167,14 +188,14 @@ pub fn run_measured(program: &Path, args: &[OsString]) -> Result<ChildUsage, Hos
     })
 }
 
-/// Runs each subject of `subjects` with `program`, one after the other, for `warmup` rounds not
-/// counted and then `runs` rounds counted (A B A B …, so that a drift of the machine's speed
-/// falls on all of them alike).
+/// Runs every subject of `subjects` with every program of `programs`, for `warmup` rounds not
+/// counted and then `runs` rounds counted. A round runs each subject with each program in turn
+/// (A B A B …), so that a drift of the machine's speed falls on all of them alike.
 ///
 /// # Errors
-/// [`HostError::Usage`] for no runs, or from [`run_measured`].
+/// [`HostError::Usage`] for no runs or no program, or from [`run_measured`].
 pub fn process_bench(
-    program: &Path,
+    programs: &[PathBuf],
     subjects: &[Subject],
     runs: usize,
     warmup: usize,
@@ -182,23 +203,29 @@ pub fn process_bench(
     if runs == 0 {
         return Err(HostError::Usage("--runs must be at least 1".into()));
     }
+    if programs.is_empty() {
+        return Err(HostError::Usage("no program to time".into()));
+    }
     let mut series: Vec<Series> = subjects
         .iter()
-        .map(|s| Series {
-            subject: s.clone(),
-            runs: Vec::with_capacity(runs),
+        .flat_map(|s| {
+            programs.iter().map(|p| Series {
+                program: p.clone(),
+                subject: s.clone(),
+                runs: Vec::with_capacity(runs),
+            })
         })
         .collect();
     for round in 0..warmup + runs {
         for s in &mut series {
-            let usage = run_measured(program, &s.subject.args)?;
+            let usage = run_measured(&s.program, &s.subject.args)?;
             if round >= warmup {
                 s.runs.push(usage);
             }
         }
     }
     Ok(ProcessReport {
-        program: program.to_path_buf(),
+        programs: programs.to_vec(),
         series,
     })
 }
@@ -213,6 +240,7 @@ mod tests {
 
     fn series(cpu_ms: &[u64]) -> Series {
         Series {
+            program: PathBuf::from("friq"),
             subject: Subject {
                 label: "x".into(),
                 args: vec![],
@@ -243,15 +271,23 @@ mod tests {
     }
 
     #[test]
-    fn the_difference_is_the_median_of_the_rounds_differences() {
+    fn differences_and_ratios_are_medians_over_the_rounds() {
+        // Rounds' differences 9, 1, 2: median 2 (the medians' difference would be 5 − 1).
+        let (a, b) = (series(&[10, 2, 5]), series(&[1, 1, 3]));
+        assert_eq!(a.median_difference(&b), Some(ms(2)));
+        assert_eq!(b.median_difference(&a), None);
+        assert_eq!(a.median_difference(&series(&[])), None);
+        // Rounds' ratios 10, 2, 5/3.
+        assert_eq!(a.median_ratio(&b), Some(2.0));
+        assert_eq!(a.median_ratio(&series(&[0, 0, 0])), None);
         let report = ProcessReport {
-            program: PathBuf::from("friq"),
-            // Rounds' differences 9, 1, 2: median 2 (the medians' difference would be 5 − 1).
-            series: vec![series(&[10, 2, 5]), series(&[1, 1, 3])],
+            programs: vec![PathBuf::from("a"), PathBuf::from("b")],
+            series: vec![a.clone(), b.clone(), series(&[7]), series(&[8])],
         };
-        assert_eq!(report.median_difference(0, 1), Some(ms(2)));
-        assert_eq!(report.median_difference(1, 0), None);
-        assert_eq!(report.median_difference(0, 2), None);
+        assert_eq!(report.series_of(0, 1), Some(&b));
+        assert_eq!(report.series_of(1, 0), Some(&series(&[7])));
+        assert_eq!(report.series_of(0, 2), None);
+        assert_eq!(report.series_of(2, 0), None);
     }
 
     #[test]
@@ -289,8 +325,9 @@ mod tests {
         assert!(busy.cpu >= ms(20), "{busy:?}");
         assert!(trivial.cpu < busy.cpu, "{trivial:?} after {busy:?}");
         assert!(trivial.minor_faults > 0, "{trivial:?}");
+        let shells = [PathBuf::from("/bin/sh"), PathBuf::from("/bin/bash")];
         let report = process_bench(
-            Path::new("/bin/sh"),
+            &shells,
             &[Subject {
                 label: "true".into(),
                 args: vec!["-c".into(), "exit 0".into()],
@@ -299,7 +336,11 @@ mod tests {
             1,
         )
         .unwrap();
-        assert_eq!(report.series[0].runs.len(), 3);
-        assert!(process_bench(Path::new("/bin/sh"), &[], 0, 0).is_err());
+        for (p, shell) in shells.iter().enumerate() {
+            let s = report.series_of(0, p).unwrap();
+            assert_eq!((&s.program, s.runs.len()), (shell, 3));
+        }
+        assert!(process_bench(&shells, &[], 0, 0).is_err());
+        assert!(process_bench(&[], &[], 1, 0).is_err());
     }
 }

@@ -23,6 +23,10 @@ pub struct BenchArgs {
     /// system CPU time and page faults as the kernel accounts them.
     #[arg(long, conflicts_with = "criterion")]
     pub process: bool,
+    /// With `--process`: also time another build of friq (FILE, such as a `cp` copy of an
+    /// earlier binary) on the same commands, interleaved with this one, and print the ratios.
+    #[arg(long, value_name = "FILE", requires = "process")]
+    pub vs: Option<PathBuf>,
     /// Instead of timing the construction, print the FIVE micro-benchmarks' medians (time per
     /// call, rule distances per second) from criterion's output of `cargo bench -p friq-core
     /// --bench five` in DIR.
@@ -59,7 +63,7 @@ pub fn run(args: &BenchArgs) -> Result<(), HostError> {
     let profile = args.profile.load()?;
     let runs = args.runs;
     if args.process {
-        return whole_processes(&args.profile, &profile.name, runs);
+        return whole_processes(args, &profile.name);
     }
     let report = std::thread::scope(|s| {
         std::thread::Builder::new()
@@ -100,13 +104,15 @@ pub fn run(args: &BenchArgs) -> Result<(), HostError> {
 
 /// `friq bench --process`.
 #[cfg(unix)]
-fn whole_processes(selected: &ProfileArgs, name: &str, runs: usize) -> Result<(), HostError> {
+fn whole_processes(args: &BenchArgs, name: &str) -> Result<(), HostError> {
     use friq_host::process_bench::{process_bench, Subject};
     use std::ffi::OsString;
-    let program = std::env::current_exe()
+    let this = std::env::current_exe()
         .map_err(|e| HostError::Usage(format!("cannot find this program's file: {e}")))?;
+    let mut programs = vec![this];
+    programs.extend(args.vs.iter().cloned());
     let mut train: Vec<OsString> = vec!["train".into()];
-    train.extend(selected.to_args());
+    train.extend(args.profile.to_args());
     train.push("--quiet".into());
     let label = |args: &[OsString]| {
         let words: Vec<_> = args.iter().map(|a| a.to_string_lossy()).collect();
@@ -122,16 +128,22 @@ fn whole_processes(selected: &ProfileArgs, name: &str, runs: usize) -> Result<()
             args: vec!["profiles".into()],
         },
     ];
-    let report = process_bench(&program, &subjects, runs, 1)?;
+    let report = process_bench(&programs, &subjects, args.runs, 1)?;
     outln!(
-        "profile `{name}`: whole processes of {}, {runs} runs of each after one warm-up, interleaved; user + system CPU time and minor page faults of each child (getrusage)",
-        report.program.display()
+        "profile `{name}`: whole processes, {} runs of each after one warm-up, interleaved; user + system CPU time and minor page faults of each child (getrusage)",
+        args.runs
     );
+    let letter = |p: usize| char::from(b'A' + p as u8);
+    for (p, program) in programs.iter().enumerate() {
+        let whose = if p == 0 { "this binary" } else { "--vs" };
+        outln!("{} = {} ({whose})", letter(p), program.display());
+    }
     let width = subjects.iter().map(|s| s.label.len()).max().unwrap_or(0);
     let ms = |d: Option<std::time::Duration>| d.map_or(f64::NAN, |d| d.as_secs_f64() * 1e3);
-    for s in &report.series {
+    for (i, s) in report.series.iter().enumerate() {
         outln!(
-            "{:<width$}  median {:>7.3} ms   p25 {:>7.3}   min {:>7.3}   faults {}",
+            "{} {:<width$}  median {:>7.3} ms   p25 {:>7.3}   min {:>7.3}   faults {}",
+            letter(i % programs.len()),
             s.subject.label,
             ms(s.cpu_quantile(0.5)),
             ms(s.cpu_quantile(0.25)),
@@ -139,19 +151,43 @@ fn whole_processes(selected: &ProfileArgs, name: &str, runs: usize) -> Result<()
             s.median_faults().map_or("-".into(), |f| f.to_string()),
         );
     }
-    match report.median_difference(0, 1) {
-        Some(d) => outln!(
-            "training above the trivial process: {:.3} ms (median of the rounds' differences)",
-            d.as_secs_f64() * 1e3
-        ),
-        None => outln!("training above the trivial process: none measured (it took less)"),
+    for p in 0..programs.len() {
+        let above = report
+            .series_of(0, p)
+            .zip(report.series_of(1, p))
+            .and_then(|(train, trivial)| train.median_difference(trivial));
+        match above {
+            Some(d) => outln!(
+                "{}: training above the trivial process: {:.3} ms (median of the rounds' differences)",
+                letter(p),
+                d.as_secs_f64() * 1e3
+            ),
+            None => outln!(
+                "{}: training above the trivial process: none measured (it took less)",
+                letter(p)
+            ),
+        }
+    }
+    if programs.len() == 2 {
+        let ratios: Vec<String> = subjects
+            .iter()
+            .enumerate()
+            .map(|(i, s)| {
+                let ratio = report
+                    .series_of(i, 0)
+                    .zip(report.series_of(i, 1))
+                    .and_then(|(a, b)| a.median_ratio(b));
+                format!("{} {:.3}", s.label, ratio.unwrap_or(f64::NAN))
+            })
+            .collect();
+        outln!("A/B: {} (medians of the rounds' ratios)", ratios.join(", "));
     }
     Ok(())
 }
 
 /// `friq bench --process` needs a Unix `getrusage`.
 #[cfg(not(unix))]
-fn whole_processes(_: &ProfileArgs, _: &str, _: usize) -> Result<(), HostError> {
+fn whole_processes(_: &BenchArgs, _: &str) -> Result<(), HostError> {
     Err(HostError::Usage(
         "--process needs a Unix system (the children's CPU time comes from getrusage)".into(),
     ))
