@@ -120,7 +120,7 @@ fn middle<T: Copy>(sorted: &[T]) -> Option<(T, T)> {
     Some((*sorted.get(n / 2)?, *sorted.get(n.div_ceil(2))?))
 }
 
-/// The `q`-quantile of sorted `values` by nearest rank, the median of an even count being the
+/// The `q`-quantile of `sorted` by nearest rank, the median of an even count being the
 /// mean of the middle two.
 fn quantile(sorted: &[Duration], q: f64) -> Option<Duration> {
     let n = sorted.len();
