@@ -136,7 +136,7 @@ fn learning<DB: DrawingBackend>(
             ))
             .map_err(|e| e.to_string())?;
     }
-    Ok(())
+    root.present().map_err(|e| e.to_string())
 }
 
 /// The legend of the study's sweep and of the cost plot: upper left, on a light background.
@@ -246,23 +246,27 @@ fn sweep<DB: DrawingBackend>(
         .label("paper, Table 4")
         .legend(move |(x, y)| Circle::new((x + 9, y), 5, theirs.filled()));
     upper_left_legend(&mut chart, 14)?;
-    Ok(())
+    root.present().map_err(|e| e.to_string())
 }
 
-macro_rules! both {
-    ($dir:expr, $stem:expr, $draw:ident, $results:expr) => {{
-        let svg = $dir.join(format!("{}.svg", $stem));
-        {
-            let root = SVGBackend::new(&svg, SIZE).into_drawing_area();
-            $draw(&root, $results).map_err(|e| err(&svg, e))?;
-            root.present().map_err(|e| err(&svg, e))?;
+/// Draws `$draw(&root, args…)` into `$path` as SVG or PNG, by the file's extension. `$draw`
+/// ends with `root.present()`, so that a failure to write the file is an error rather than
+/// lost in a drop.
+macro_rules! by_extension {
+    ($path:expr, $size:expr, $draw:ident, $($arg:expr),*) => {{
+        register_font();
+        let path: &Path = $path;
+        match path.extension().and_then(|e| e.to_str()) {
+            Some("svg") => $draw(&SVGBackend::new(path, $size).into_drawing_area(), $($arg),*),
+            Some("png") => $draw(&BitMapBackend::new(path, $size).into_drawing_area(), $($arg),*),
+            _ => {
+                return Err(HostError::Usage(format!(
+                    "{}: the plot's file name must end in .svg or .png",
+                    path.display()
+                )))
+            }
         }
-        let png = $dir.join(format!("{}.png", $stem));
-        {
-            let root = BitMapBackend::new(&png, SIZE).into_drawing_area();
-            $draw(&root, $results).map_err(|e| err(&png, e))?;
-            root.present().map_err(|e| err(&png, e))?;
-        }
+        .map_err(|e| err(path, e))
     }};
 }
 
@@ -273,9 +277,17 @@ const SIZE: (u32, u32) = (1100, 680);
 /// # Errors
 /// [`HostError::Io`] naming the file that could not be drawn or written.
 pub fn write_all(dir: &Path, results: &[RunResult]) -> Result<(), HostError> {
-    register_font();
-    both!(dir, "learning_curves", learning, results);
-    both!(dir, "eta_sweep", sweep, results);
+    for ext in ["svg", "png"] {
+        by_extension!(
+            &dir.join(format!("learning_curves.{ext}")),
+            SIZE,
+            learning,
+            results
+        )?;
+    }
+    for ext in ["svg", "png"] {
+        by_extension!(&dir.join(format!("eta_sweep.{ext}")), SIZE, sweep, results)?;
+    }
     Ok(())
 }
 
@@ -344,25 +356,6 @@ fn episode_chart<DB: DrawingBackend>(
         .draw()
         .map_err(|e| e.to_string())?;
     root.present().map_err(|e| e.to_string())
-}
-
-/// Draws `$draw(&root, args…)` into `$path` as SVG or PNG, by the file's extension.
-macro_rules! by_extension {
-    ($path:expr, $size:expr, $draw:ident, $($arg:expr),*) => {{
-        register_font();
-        let path: &Path = $path;
-        match path.extension().and_then(|e| e.to_str()) {
-            Some("svg") => $draw(&SVGBackend::new(path, $size).into_drawing_area(), $($arg),*),
-            Some("png") => $draw(&BitMapBackend::new(path, $size).into_drawing_area(), $($arg),*),
-            _ => {
-                return Err(HostError::Usage(format!(
-                    "{}: the plot's file name must end in .svg or .png",
-                    path.display()
-                )))
-            }
-        }
-        .map_err(|e| err(path, e))
-    }};
 }
 
 /// The learning curve of one run (total reward and rules per episode), as SVG or PNG by the
