@@ -125,9 +125,7 @@ fn read_json<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<(String, T), H
 /// start if the key is absent).
 fn field_error(path: &Path, text: &str, field: &str, message: String) -> HostError {
     let at = text.find(&format!("\"{field}\"")).unwrap_or(0);
-    let before = text.get(..at).unwrap_or("");
-    let line = before.matches('\n').count() + 1;
-    let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    let (line, col) = crate::error::line_col(text, at);
     HostError::Config {
         file: path.display().to_string(),
         line,
