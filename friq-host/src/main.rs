@@ -23,7 +23,8 @@ enum Command {
     Train(Deferred<commands::train::TrainArgs>),
     /// List the profiles compiled into the binary.
     Profiles,
-    /// Time the construction against a simple scan-everything baseline, or report the FIVE benches.
+    /// Time the construction against a simple scan-everything baseline, time whole processes, or
+    /// report the FIVE benches.
     Bench(Deferred<commands::bench::BenchArgs>),
     /// Run the paper's expert-heuristic study (Table 11 cases and the Table 4 eta sweep).
     Study(Deferred<commands::study::StudyArgs>),

@@ -83,22 +83,35 @@ pub struct ProfileArgs {
     pub config: Option<PathBuf>,
 }
 
+/// What [`ProfileArgs`] select: a file, or a built-in profile by name.
+enum Selected<'a> {
+    File(&'a Path),
+    Builtin(&'a str),
+}
+
 impl ProfileArgs {
+    /// The selection, `reference` when none is given.
+    fn selected(&self) -> Selected<'_> {
+        match (&self.profile, &self.config) {
+            (_, Some(path)) => Selected::File(path),
+            (Some(name), None) => Selected::Builtin(name),
+            (None, None) => Selected::Builtin("reference"),
+        }
+    }
+
     /// The selected profile (`reference` when none is given).
     pub fn load(&self) -> Result<Profile, HostError> {
-        match (&self.profile, &self.config) {
-            (_, Some(path)) => Profile::load(path),
-            (Some(name), None) => Profile::builtin(name),
-            (None, None) => Profile::builtin("reference"),
+        match self.selected() {
+            Selected::File(path) => Profile::load(path),
+            Selected::Builtin(name) => Profile::builtin(name),
         }
     }
 
     /// The same selection as command-line arguments, for a child process of this binary.
     pub fn to_args(&self) -> Vec<std::ffi::OsString> {
-        match (&self.profile, &self.config) {
-            (_, Some(path)) => vec!["--config".into(), path.into()],
-            (Some(name), None) => vec!["--profile".into(), name.into()],
-            (None, None) => vec!["--profile".into(), "reference".into()],
+        match self.selected() {
+            Selected::File(path) => vec!["--config".into(), path.into()],
+            Selected::Builtin(name) => vec!["--profile".into(), name.into()],
         }
     }
 }
