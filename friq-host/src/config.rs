@@ -28,8 +28,6 @@ pub const BUILTIN_PROFILES: &[(&str, &str)] = &[
     ),
 ];
 
-include!(concat!(env!("OUT_DIR"), "/builtin_json.rs"));
-
 /// Which plant a profile drives.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -480,10 +478,7 @@ impl Profile {
         Self::parse(&text, &path.display().to_string())
     }
 
-    /// A compiled-in profile by name.
-    ///
-    /// It is decoded from the JSON that the build converted from its TOML (a third to a half of
-    /// the time of parsing the TOML at start-up); the TOML text is its [`Profile::source`].
+    /// A compiled-in profile by name, parsed from its embedded TOML.
     ///
     /// # Errors
     /// [`HostError::Usage`] for an unknown name.
@@ -498,14 +493,7 @@ impl Profile {
                     known.join(", ")
                 ))
             })?;
-        let origin = format!("builtin:{name}");
-        // Without a JSON form, or if it does not decode (the unit test
-        // `builtin_profiles_decode_from_json_as_parsed_from_toml` rules that out for every
-        // built-in profile), the TOML parse gives the profile or the located error.
-        match builtin_json(name).and_then(|json| serde_json::from_str::<Profile>(json).ok()) {
-            Some(profile) => profile.completed(text, &origin),
-            None => Self::parse(text, &origin),
-        }
+        Self::parse(text, &format!("builtin:{name}"))
     }
 
     /// An error about the value at `key` (a dotted path such as `state[1].grid`).
@@ -943,21 +931,15 @@ mod tests {
     use super::*;
 
     #[test]
-    fn builtin_profiles_decode_from_json_as_parsed_from_toml() {
-        for (name, text) in BUILTIN_PROFILES {
-            assert!(builtin_json(name).is_some(), "{name} has no JSON form");
-            let decoded = Profile::builtin(name).unwrap();
-            let parsed = Profile::parse(text, &format!("builtin:{name}")).unwrap();
-            // Every field, every float by value (no profile has a NaN, and serde_json's
-            // `float_roundtrip` decodes the shortest form it writes to the same bits), and the
-            // same origin and source for error messages.
-            assert_eq!(decoded, parsed, "{name}");
+    fn every_builtin_profile_parses() {
+        for (name, _) in BUILTIN_PROFILES {
+            let profile = Profile::builtin(name).unwrap();
+            assert_eq!(profile.origin, format!("builtin:{name}"));
         }
     }
 
     #[test]
-    fn profiles_without_a_json_form_are_parsed_from_toml() {
-        assert_eq!(builtin_json("no such profile"), None);
+    fn an_unknown_builtin_profile_is_a_usage_error() {
         let err = Profile::builtin("no such profile").unwrap_err().to_string();
         assert!(err.contains("unknown profile `no such profile`"), "{err}");
     }
