@@ -359,16 +359,6 @@ fn cases(dir: &Path) -> Vec<Case> {
             expect: Expect::Plain("--runs must be at least 1"),
         },
         Case {
-            name: "bench: whole processes and criterion's results at once",
-            args: args(&["bench", "--process", "--criterion"]),
-            expect: Expect::Plain("--process"),
-        },
-        Case {
-            name: "bench: another binary without whole processes",
-            args: args(&["bench", "--vs", "friq-old"]),
-            expect: Expect::Plain("--process"),
-        },
-        Case {
             name: "study: zero runs",
             args: args(&["study", "--runs", "0", "--out", "study-out"]),
             expect: Expect::Plain("--runs"),

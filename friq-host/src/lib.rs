@@ -13,14 +13,11 @@
 pub mod bench;
 pub mod cache;
 pub mod config;
-pub mod criterion_results;
 pub mod deploy;
 pub mod error;
 pub mod expert;
 pub mod fuzzing;
 pub mod plots;
-#[cfg(unix)]
-pub mod process_bench;
 pub mod setup;
 pub mod study;
 pub mod train;

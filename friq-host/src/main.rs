@@ -15,25 +15,23 @@ struct Cli {
 }
 
 mod commands;
-use commands::Deferred;
 
 #[derive(Subcommand, Debug)]
 enum Command {
     /// Construct a rule base by FRIQ-learning (the default command).
-    Train(Deferred<commands::train::TrainArgs>),
+    Train(commands::train::TrainArgs),
     /// List the profiles compiled into the binary.
     Profiles,
-    /// Time the construction against a simple scan-everything baseline, time whole processes, or
-    /// report the FIVE benches.
-    Bench(Deferred<commands::bench::BenchArgs>),
+    /// Time the construction against a simple scan-everything baseline.
+    Bench(commands::bench::BenchArgs),
     /// Run the paper's expert-heuristic study (Table 11 cases and the Table 4 eta sweep).
-    Study(Deferred<commands::study::StudyArgs>),
+    Study(commands::study::StudyArgs),
     /// Write a `.friq` model file from a rules TSV.
-    Export(Deferred<commands::export::ExportArgs>),
+    Export(commands::export::ExportArgs),
     /// Show a model file: header, sizes, rules with linguistic terms.
-    Inspect(Deferred<commands::inspect::InspectArgs>),
+    Inspect(commands::inspect::InspectArgs),
     /// Run a model file greedily for one episode (no learning).
-    Run(Deferred<commands::run::RunArgs>),
+    Run(commands::run::RunArgs),
 }
 
 fn main() -> ExitCode {
@@ -43,12 +41,12 @@ fn main() -> ExitCode {
     };
     let result = match cli.command {
         None => commands::train::run(&commands::train::TrainArgs::default()),
-        Some(Command::Train(Deferred(args))) => commands::train::run(&args),
-        Some(Command::Bench(Deferred(args))) => commands::bench::run(&args),
-        Some(Command::Study(Deferred(args))) => commands::study::run(&args),
-        Some(Command::Export(Deferred(args))) => commands::export::run(&args),
-        Some(Command::Inspect(Deferred(args))) => commands::inspect::run(&args),
-        Some(Command::Run(Deferred(args))) => commands::run::run(&args),
+        Some(Command::Train(args)) => commands::train::run(&args),
+        Some(Command::Bench(args)) => commands::bench::run(&args),
+        Some(Command::Study(args)) => commands::study::run(&args),
+        Some(Command::Export(args)) => commands::export::run(&args),
+        Some(Command::Inspect(args)) => commands::inspect::run(&args),
+        Some(Command::Run(args)) => commands::run::run(&args),
         Some(Command::Profiles) => {
             for (name, _) in friq_host::config::BUILTIN_PROFILES {
                 commands::out(format_args!("{name}\n"));
@@ -71,7 +69,7 @@ mod tests {
 
     #[test]
     fn the_command_line_is_well_formed() {
-        // Builds every subcommand, the deferred arguments too, and checks clap's rules on them.
+        // Builds every subcommand and checks clap's rules on them.
         super::Cli::command().debug_assert();
     }
 }

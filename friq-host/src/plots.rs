@@ -1,7 +1,6 @@
 //! friq's plots (SVG and PNG with plotters): the study's learning curves per case and its η
-//! sweep, a run's episode curve, and the FIVE micro-benchmarks' cost against the rule count.
+//! sweep, and a run's episode curve.
 
-use crate::criterion_results::{by_series, Measurement};
 use crate::error::HostError;
 use crate::study::{quantile, select, steps_at, Case, RunResult, CASES, CASE_ETA, PAPER_TABLE_4};
 use plotters::coord::Shift;
@@ -369,86 +368,4 @@ pub fn episode_curve(
     rows: &[crate::train::EpisodeRow],
 ) -> Result<(), HostError> {
     by_extension!(path, (900, 420), episode_chart, title, rows)
-}
-
-/// The FIVE micro-benchmarks' cost per call against the number of rules (both axes
-/// logarithmic), one line per scalar type, call and point, as SVG or PNG by the file's
-/// extension.
-///
-/// # Errors
-/// [`HostError::Usage`] for another extension, [`HostError::Io`] if drawing or writing fails.
-pub fn cost_vs_rules(path: &Path, results: &[Measurement]) -> Result<(), HostError> {
-    by_extension!(path, (900, 600), cost_chart, results)
-}
-
-fn cost_chart<DB: DrawingBackend>(
-    root: &DrawingArea<DB, Shift>,
-    results: &[Measurement],
-) -> Result<(), String> {
-    root.fill(&WHITE).map_err(|e| e.to_string())?;
-    let range = |f: fn(&Measurement) -> f64| {
-        results
-            .iter()
-            .map(f)
-            .fold((f64::INFINITY, 0.0f64), |(lo, hi), v| {
-                (lo.min(v), hi.max(v))
-            })
-    };
-    let (n_lo, n_hi) = range(|m| m.rules as f64);
-    let (t_lo, t_hi) = range(|m| m.median_ns / 1e3);
-    if !(n_lo > 0.0 && t_lo > 0.0) {
-        return Err("no results to plot".to_string());
-    }
-    let mut chart = ChartBuilder::on(root)
-        .caption(
-            "FIVE: time of one call against the number of rules",
-            ("sans-serif", 20),
-        )
-        .margin(12)
-        .x_label_area_size(40)
-        .y_label_area_size(64)
-        .build_cartesian_2d(
-            (n_lo / 1.5..n_hi * 1.5).log_scale(),
-            (t_lo / 2.0..t_hi * 2.0).log_scale(),
-        )
-        .map_err(|e| e.to_string())?;
-    chart
-        .configure_mesh()
-        .x_desc("rules")
-        .y_desc("µs per call (criterion median)")
-        .x_label_formatter(&|n| format!("{n:.0}"))
-        .y_label_formatter(&|t| format!("{t}"))
-        .label_style(("sans-serif", 13))
-        .draw()
-        .map_err(|e| e.to_string())?;
-    for points in by_series(results) {
-        let Some(&first) = points.first() else {
-            continue;
-        };
-        let color = COLORS[first.order().1 % COLORS.len()];
-        // The two scalar types of one call share its colour: f64 thick with filled markers,
-        // f32 thin with hollow ones.
-        let f64_type = first.scalar == "f64";
-        let line = color.stroke_width(if f64_type { 2 } else { 1 });
-        let xy: Vec<(f64, f64)> = points
-            .iter()
-            .map(|m| (m.rules as f64, m.median_ns / 1e3))
-            .collect();
-        chart
-            .draw_series(LineSeries::new(xy.iter().copied(), line))
-            .map_err(|e| e.to_string())?
-            .label(first.series())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], line));
-        chart
-            .draw_series(xy.iter().map(|&p| {
-                if f64_type {
-                    Circle::new(p, 4, color.filled())
-                } else {
-                    Circle::new(p, 4, color.stroke_width(1))
-                }
-            }))
-            .map_err(|e| e.to_string())?;
-    }
-    upper_left_legend(&mut chart, 13)?;
-    root.present().map_err(|e| e.to_string())
 }

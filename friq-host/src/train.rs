@@ -122,9 +122,8 @@ impl<const D: usize> Observer<f64, D> for DynObserver<'_, '_> {
 /// # Errors
 /// [`HostError::Config`] for a profile the core refuses; [`HostError::Core`] if the run fails.
 ///
-/// The run happens on a thread of its own with a [`RUN_STACK`] stack: the core's fixed-capacity
-/// types are large (the 16384-rule base is about 2 MiB), and the caller's thread — a test
-/// harness's or a thread pool's — may have a small stack.
+/// The run happens on a thread of its own with a [`RUN_STACK`] stack, whatever stack the caller's
+/// thread (a test harness's or a thread pool's) has: an unoptimised build needs several MiB.
 pub fn train(
     profile: &Profile,
     options: &TrainOptions,
@@ -145,59 +144,8 @@ pub fn train(
 /// Stack of the thread a run executes on.
 pub const RUN_STACK: usize = 64 << 20;
 
-/// Stack a run needs, with a wide margin: on release builds the three benchmarks train in 32 KiB
-/// (`tests/stack_need.rs` checks 64 KiB), since nothing of a capacity's size is built on the
-/// stack; merging an expert rule base takes a few hundred KiB more. The rule base itself is on
-/// the heap, so the need does not grow with the rules. Debug
-/// builds give every temporary a stack slot of its own (cart-pole overflowed 8 MiB), so there
-/// the need is the whole [`RUN_STACK`].
-pub const RUN_STACK_NEED: u64 = if cfg!(debug_assertions) {
-    RUN_STACK as u64
-} else {
-    4 << 20
-};
-
-/// [`train`] for a program's main thread: the run happens right there when the process's stack
-/// limit leaves room for [`RUN_STACK_NEED`], else on a thread of its own, as [`train`] does.
-///
-/// A thread of its own costs a short run more than its start: glibc gives the new thread its
-/// own malloc arena, which grows a page at a time with a system call each. Running the
-/// reference profile on the main thread takes 0.93 of the process time it takes on a thread.
-///
-/// The limit is the soft `RLIMIT_STACK` (`getrlimit`); where there is none to read (not Unix),
-/// or when the caller is not the main thread (whose stack the limit is), the run gets its thread.
-///
-/// # Errors
-/// As [`train`].
-pub fn train_on_main(
-    profile: &Profile,
-    options: &TrainOptions,
-    on_episode: &mut (dyn FnMut(&EpisodeRow) + Send),
-    observer: Option<&mut (dyn FnMut(&StepInfo<'_>) + Send)>,
-) -> Result<TrainOutcome, HostError> {
-    let on_main = std::thread::current().name() == Some("main");
-    if on_main && main_stack_limit().is_some_and(|limit| limit >= RUN_STACK_NEED) {
-        train_here(profile, options, on_episode, observer)
-    } else {
-        train(profile, options, on_episode, observer)
-    }
-}
-
-/// The soft stack limit of the process in bytes (`u64::MAX` for unlimited), if the platform has
-/// one. `getrlimit` is one system call; reading `/proc/self/limits` took 20–50 µs.
-#[cfg(unix)]
-fn main_stack_limit() -> Option<u64> {
-    let limit = rustix::process::getrlimit(rustix::process::Resource::Stack);
-    Some(limit.current.unwrap_or(u64::MAX))
-}
-
-/// Without a stack limit to read, the run gets its thread.
-#[cfg(not(unix))]
-fn main_stack_limit() -> Option<u64> {
-    None
-}
-
-/// [`train`] on the calling thread, which needs a stack of several MiB.
+/// [`train`] on the calling thread: little stack in a release build (`tests/tests/stack_need.rs`),
+/// several MiB in a debug build.
 ///
 /// # Errors
 /// As [`train`].
@@ -371,24 +319,4 @@ pub fn drive<E: Environment, Q: Quantizer, const D: usize>(
         outcome,
         wall,
     })
-}
-
-#[cfg(test)]
-mod tests {
-    #[test]
-    #[cfg(target_os = "linux")]
-    fn this_machine_reports_a_stack_limit() {
-        // `ulimit -s` as the shell sees it: a wrong reading would silently send every CLI run
-        // to a thread of its own, or onto a stack too small for it.
-        let shell = std::process::Command::new("sh")
-            .args(["-c", "ulimit -s"])
-            .output()
-            .unwrap();
-        let shell = String::from_utf8(shell.stdout).unwrap();
-        let expected = match shell.trim() {
-            "unlimited" => u64::MAX,
-            kib => kib.parse::<u64>().unwrap() * 1024,
-        };
-        assert_eq!(super::main_stack_limit(), Some(expected));
-    }
 }

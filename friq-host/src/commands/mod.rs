@@ -29,49 +29,6 @@ pub mod run;
 pub mod study;
 pub mod train;
 
-/// A subcommand's arguments, defined only when clap parses that subcommand or renders its help.
-///
-/// clap builds every argument of every subcommand before it parses anything: for `friq train`
-/// that is the arguments of five other subcommands as well, and the pages of code that build
-/// them, on every start. Deferred, `friq profiles` takes 0.93 of the process time
-/// (docs/performance-log.md, item 24).
-#[derive(Debug, Default)]
-pub struct Deferred<T>(pub T);
-
-impl<T: clap::FromArgMatches> clap::FromArgMatches for Deferred<T> {
-    fn from_arg_matches(m: &clap::ArgMatches) -> Result<Self, clap::Error> {
-        T::from_arg_matches(m).map(Self)
-    }
-    fn from_arg_matches_mut(m: &mut clap::ArgMatches) -> Result<Self, clap::Error> {
-        T::from_arg_matches_mut(m).map(Self)
-    }
-    fn update_from_arg_matches(&mut self, m: &clap::ArgMatches) -> Result<(), clap::Error> {
-        self.0.update_from_arg_matches(m)
-    }
-    fn update_from_arg_matches_mut(&mut self, m: &mut clap::ArgMatches) -> Result<(), clap::Error> {
-        self.0.update_from_arg_matches_mut(m)
-    }
-}
-
-impl<T: Args> Args for Deferred<T> {
-    fn augment_args(cmd: clap::Command) -> clap::Command {
-        cmd.defer(|cmd| keeping_about(cmd, T::augment_args))
-    }
-    fn augment_args_for_update(cmd: clap::Command) -> clap::Command {
-        cmd.defer(|cmd| keeping_about(cmd, T::augment_args_for_update))
-    }
-}
-
-/// `augment(cmd)` with `cmd`'s help text: an `Args` struct's doc comment would otherwise replace
-/// the subcommand's (its variant's), which the derive sets before the deferred call runs.
-fn keeping_about(cmd: clap::Command, augment: fn(clap::Command) -> clap::Command) -> clap::Command {
-    use clap::builder::{Resettable, StyledStr};
-    // `None` resets a text the augmentation set.
-    let about = Resettable::<StyledStr>::from(cmd.get_about().cloned());
-    let long_about = Resettable::<StyledStr>::from(cmd.get_long_about().cloned());
-    augment(cmd).about(about).long_about(long_about)
-}
-
 /// `--profile NAME | --config FILE`.
 #[derive(Args, Debug, Default)]
 pub struct ProfileArgs {
@@ -83,35 +40,13 @@ pub struct ProfileArgs {
     pub config: Option<PathBuf>,
 }
 
-/// What [`ProfileArgs`] select: a file, or a built-in profile by name.
-enum Selected<'a> {
-    File(&'a Path),
-    Builtin(&'a str),
-}
-
 impl ProfileArgs {
-    /// The selection, `reference` when none is given.
-    fn selected(&self) -> Selected<'_> {
-        match (&self.profile, &self.config) {
-            (_, Some(path)) => Selected::File(path),
-            (Some(name), None) => Selected::Builtin(name),
-            (None, None) => Selected::Builtin("reference"),
-        }
-    }
-
     /// The selected profile (`reference` when none is given).
     pub fn load(&self) -> Result<Profile, HostError> {
-        match self.selected() {
-            Selected::File(path) => Profile::load(path),
-            Selected::Builtin(name) => Profile::builtin(name),
-        }
-    }
-
-    /// The same selection as command-line arguments, for a child process of this binary.
-    pub fn to_args(&self) -> Vec<std::ffi::OsString> {
-        match self.selected() {
-            Selected::File(path) => vec!["--config".into(), path.into()],
-            Selected::Builtin(name) => vec!["--profile".into(), name.into()],
+        match (&self.profile, &self.config) {
+            (_, Some(path)) => Profile::load(path),
+            (Some(name), None) => Profile::builtin(name),
+            (None, None) => Profile::builtin("reference"),
         }
     }
 }

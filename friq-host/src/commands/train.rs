@@ -3,7 +3,7 @@
 use super::{write_file, ProfileArgs};
 use clap::Args;
 use friq_host::error::HostError;
-use friq_host::train::{train_on_main, EpisodeRow, TrainOptions};
+use friq_host::train::{train, EpisodeRow, TrainOptions};
 use friq_host::tsv;
 use std::io::Write;
 use std::path::PathBuf;
@@ -94,13 +94,13 @@ pub fn run(args: &TrainArgs) -> Result<(), HostError> {
         }
     };
     let run = match tracker.as_mut() {
-        Some(t) => train_on_main(
+        Some(t) => train(
             &profile,
             &options,
             &mut progress,
             Some(&mut |s: &friq_host::train::StepInfo<'_>| t.step(s)),
         )?,
-        None => train_on_main(&profile, &options, &mut progress, None)?,
+        None => train(&profile, &options, &mut progress, None)?,
     };
     if let Some(path) = &args.plot {
         let title = format!(
