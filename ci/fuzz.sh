@@ -6,7 +6,7 @@
 #
 # Targets are enumerated from the files in fuzz/fuzz_targets/ (a new file `foo.rs` is the target
 # `foo`, also declared as a [[bin]] in fuzz/Cargo.toml, with its entry point in
-# friq-host/src/fuzzing.rs and seeds in fixtures/fuzz/foo/), so e.g. a `model_decode` target is
+# tests/fuzzing.rs and seeds in fixtures/fuzz/foo/), so e.g. a `model_decode` target is
 # picked up without touching this script. Crash inputs land in fuzz/artifacts/<target>/; keep the
 # ones you fix in fixtures/fuzz/<target>/ (tests/tests/fuzz_corpus.rs replays them on stable).
 # New inputs the fuzzer finds stay in the scratch corpus fuzz/corpus/<target>/ (not committed).

@@ -1,4 +1,7 @@
-//! Shared helpers of friq's end-to-end tests: fixture paths, TSV readers, the `friq` binary.
+//! Shared helpers of friq's end-to-end tests: fixture paths, TSV readers, the `friq` binary; and
+//! the fuzz targets' entry points ([`fuzzing`]), kept out of the shipped host library.
+
+pub mod fuzzing;
 
 use std::path::PathBuf;
 

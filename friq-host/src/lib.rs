@@ -16,7 +16,6 @@ pub mod config;
 pub mod deploy;
 pub mod error;
 pub mod expert;
-pub mod fuzzing;
 pub mod plots;
 pub mod setup;
 pub mod study;

@@ -1,5 +1,5 @@
-//! Fuzz target `config_parse`: see [`friq_host::fuzzing::config_parse`] (the seed corpus in
+//! Fuzz target `config_parse`: see [`friq_tests::fuzzing::config_parse`] (the seed corpus in
 //! `fixtures/fuzz/config_parse/` is replayed through the same function by `tests/tests/fuzz_corpus.rs`).
 #![no_main]
 
-libfuzzer_sys::fuzz_target!(|data: &[u8]| friq_host::fuzzing::config_parse(data));
+libfuzzer_sys::fuzz_target!(|data: &[u8]| friq_tests::fuzzing::config_parse(data));

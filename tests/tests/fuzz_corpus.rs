@@ -1,9 +1,9 @@
 //! Replays the fuzz seed corpus (`fixtures/fuzz/<target>/`) through the fuzz targets' own entry
-//! points ([`friq_host::fuzzing`]) on the stable toolchain: every file must run without a panic
+//! points ([`friq_tests::fuzzing`]) on the stable toolchain: every file must run without a panic
 //! (each entry point asserts its invariants). Crash inputs the fuzzer found are kept there as
 //! regression inputs.
 
-use friq_host::fuzzing::TARGETS;
+use friq_tests::fuzzing::TARGETS;
 
 #[test]
 fn every_target_has_a_seed_corpus_and_every_seed_replays_cleanly() {
@@ -33,12 +33,12 @@ fn every_fuzz_target_file_has_an_entry_point_and_a_corpus() {
         let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("");
         assert!(
             TARGETS.iter().any(|(n, _)| *n == stem),
-            "fuzz target {stem} has no entry in friq_host::fuzzing::TARGETS"
+            "fuzz target {stem} has no entry in friq_tests::fuzzing::TARGETS"
         );
         let text = std::fs::read_to_string(&path).expect("target source");
         assert!(
-            text.contains(&format!("friq_host::fuzzing::{stem}(")),
-            "{}: does not call friq_host::fuzzing::{stem}",
+            text.contains(&format!("friq_tests::fuzzing::{stem}(")),
+            "{}: does not call friq_tests::fuzzing::{stem}",
             path.display()
         );
     }

@@ -13,10 +13,6 @@
 //! | `five_eval` | [`five_eval`] | FIVE conclusion, weights, action values and greedy action, cached and uncached |
 //! | `learn` | [`learn`] | the learner's update on arbitrary observations, and short construction runs |
 
-use crate::cache::StateWeightCache;
-use crate::config::Profile;
-use crate::expert::{ExpertFile, DEFAULT_ETA};
-use crate::setup;
 use friq_core::env::{Environment, Quantizer, Transition};
 use friq_core::five::{self, Weighting};
 use friq_core::learner::{Grid, Learner, LearnerConfig, UpdateMode};
@@ -26,6 +22,10 @@ use friq_core::rulebase::RuleBase;
 use friq_core::run::{construct, run_episode, Agent, ConstructConfig, StopCriterion};
 use friq_core::space::{PowerMode, Shepard, Space};
 use friq_core::universe::{ScalingPoint, Universe};
+use friq_host::cache::StateWeightCache;
+use friq_host::config::Profile;
+use friq_host::expert::{ExpertFile, DEFAULT_ETA};
+use friq_host::setup;
 use rand_core::SeedableRng;
 use std::sync::OnceLock;
 
@@ -124,7 +124,7 @@ impl<'a> Input<'a> {
 }
 
 /// `config_parse`: the bytes (lossily as UTF-8) as a profile; a profile that parses must also
-/// yield its agent, quantizer and plant or a [`crate::error::HostError`].
+/// yield its agent, quantizer and plant or a [`friq_host::error::HostError`].
 pub fn config_parse(data: &[u8]) {
     let text = String::from_utf8_lossy(data);
     let Ok(profile) = Profile::parse(&text, "fuzz") else {
@@ -681,8 +681,8 @@ pub fn learn(data: &[u8]) {
 /// `model_decode`: the bytes as a `.friq` model file, for every scalar kind the host loads. With
 /// the first byte odd, the rest is first *sealed*: its length field and CRC trailer are rewritten
 /// to match, so the fuzzer reaches the decoder behind the checksum instead of stopping at it.
-/// Every input must be accepted or rejected with a [`crate::error::HostError`]; an accepted model
-/// must answer a decision at its first observation grid point without panicking.
+/// Every input must be accepted or rejected with a [`friq_host::error::HostError`]; an accepted
+/// model must answer a decision at its first observation grid point without panicking.
 pub fn model_decode(data: &[u8]) {
     use friq_core::model::{crc32, FIXED_HEADER, TRAILER};
     let Some((&mode, rest)) = data.split_first() else {
@@ -696,7 +696,7 @@ pub fn model_decode(data: &[u8]) {
         let crc = crc32(&bytes[..body]);
         bytes[body..].copy_from_slice(&crc.to_le_bytes());
     }
-    if let Ok(model) = crate::deploy::load(&bytes, "fuzz") {
+    if let Ok(model) = friq_host::deploy::load(&bytes, "fuzz") {
         let observation: Vec<f64> = model
             .grids()
             .iter()
