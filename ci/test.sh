@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # The test command of README.md: installs what the tests need, then tests the whole workspace
-# (unit tests, the end-to-end tests in tests/, doc-tests). Release mode, because the end-to-end
-# tests train real rule bases.
+# (unit tests, the end-to-end tests in tests/, doc-tests) in the `ci` profile of Cargo.toml:
+# optimised, for the end-to-end tests train real rule bases, without the release build's fat LTO.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash ci/setup.sh
-cargo test --workspace --release "$@"
+cargo test --workspace --profile ci "$@"

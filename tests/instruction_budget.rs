@@ -2,15 +2,14 @@
 //!
 //! Speed itself is measured by benchmarks (`friq bench`, `cargo bench`), never by a timed test.
 //! An instruction count is not a time: for one binary it is the same on every run and every
-//! machine load, so it can guard in CI against gross regressions that no functional test sees.
-//! One such regression landed once: a helper that returned the greedy step's value vector by
-//! value made every step copy its 8 KiB of capacity, 7.8 times the instructions of the whole
-//! reference run, with every log and rule unchanged.
+//! machine load, so it can guard in CI against gross regressions that no functional test sees,
+//! such as a helper that returns a capacity-sized vector by value and so copies it every step.
 //!
-//! Each budget is about 20 % above what was measured when it was set (release build, Rust 1.95,
-//! glibc 2.36), so that toolchain drift does not trip it but a regression of that kind does. A run
-//! under budget by far more than that is worth a new, tighter budget. The counts cover the
-//! whole process, start-up and profile parsing included.
+//! Each budget is about 20 % above what was measured when it was set, on the binary the test
+//! command builds (profile `ci`, see Cargo.toml; Rust 1.95, glibc 2.36), so that toolchain drift
+//! does not trip it but a regression of that kind does. A run under budget by far more than that
+//! is worth a new, tighter budget. The counts cover the whole process, start-up and profile
+//! parsing included.
 
 use std::process::Command;
 
@@ -65,26 +64,26 @@ fn check(profile: &str, measured_millions: f64, budget_millions: f64) {
 #[test]
 #[cfg_attr(
     debug_assertions,
-    ignore = "budgets are for release builds: run ci/test.sh"
+    ignore = "budgets are for optimised builds: run ci/test.sh"
 )]
 fn mountain_car_reference_run() {
-    check("reference", 16.24, 19.5);
+    check("reference", 16.18, 19.5);
 }
 
 #[test]
 #[cfg_attr(
     debug_assertions,
-    ignore = "budgets are for release builds: run ci/test.sh"
+    ignore = "budgets are for optimised builds: run ci/test.sh"
 )]
 fn acrobot_run() {
-    check("acrobot", 83.7, 100.0);
+    check("acrobot", 74.09, 89.0);
 }
 
 #[test]
 #[cfg_attr(
     debug_assertions,
-    ignore = "budgets are for release builds: run ci/test.sh"
+    ignore = "budgets are for optimised builds: run ci/test.sh"
 )]
 fn cart_pole_run() {
-    check("cartpole", 492.3, 591.0);
+    check("cartpole", 499.25, 591.0);
 }

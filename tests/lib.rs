@@ -132,3 +132,21 @@ pub fn reference_episodes(name: &str) -> Vec<RefEpisode> {
         })
         .collect()
 }
+
+/// Panics unless every `.rs` file in `dir` (except those named in `roots`) is declared as a
+/// module (`mod NAME;`) in `root_source`: test folders built as one binary need it.
+pub fn assert_every_file_declared(dir: &std::path::Path, root_source: &str, roots: &[&str]) {
+    for entry in std::fs::read_dir(dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display())) {
+        let path = entry.expect("directory entry").path();
+        let Some(stem) = path.file_stem().and_then(|s| s.to_str()) else {
+            continue;
+        };
+        if path.extension().is_some_and(|e| e == "rs") && !roots.contains(&stem) {
+            assert!(
+                root_source.contains(&format!("mod {stem};")),
+                "{} is not a module of the test binary (add `mod {stem};` to its root)",
+                path.display()
+            );
+        }
+    }
+}

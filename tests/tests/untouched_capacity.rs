@@ -2,7 +2,8 @@
 //! not use: building an agent, or a deployed controller with a model loaded, writes only length
 //! fields, so the pages of the unused capacity are never touched. Checked by the page faults the
 //! construction takes (Linux's minor-fault count of this process). This file holds a single test
-//! so that no other test thread faults meanwhile.
+//! and is a test binary of its own (declared by friq-host, so built as the product is), so that
+//! no other test thread faults meanwhile.
 
 /// This process's minor page faults so far (field 10 of `/proc/self/stat`).
 #[cfg(target_os = "linux")]
@@ -48,7 +49,9 @@ fn building_an_agent_leaves_the_unused_capacity_untouched() {
     // A host controller (space, rule base and grids at the host's capacities) with the
     // reference model loaded: the model's 110 rules and three 41-point universes.
     use friq_host::deploy::HostController;
-    let model = std::fs::read(friq_tests::fixture("models/reference-f64.friq")).unwrap();
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../fixtures/models/reference-f64.friq");
+    let model = std::fs::read(path).unwrap();
     let load = || {
         let mut c: Box<HostController<f64>> = Box::default();
         c.load(&model).unwrap();
