@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # Usage: ci/fuzz.sh [SECONDS] [TARGET ...]
-# Runs every fuzz target (or just the TARGETs named) for SECONDS seconds each (default 20): installs cargo-fuzz from crates.io
-# if missing (about 2.5 min on 2 cores), builds the targets with nightly, seeds each from a copy of
-# fixtures/fuzz/<target>/, prints the executions per target and exits non-zero on a crash.
+# Runs every fuzz target (or just the TARGETs named) for SECONDS seconds each (default 20):
+# installs cargo-fuzz from crates.io if missing, builds the targets with nightly, seeds each from a
+# copy of fixtures/fuzz/<target>/, prints the executions per target and exits non-zero on a crash.
 #
 # Targets are enumerated from the files in fuzz/fuzz_targets/ (a new file `foo.rs` is the target
 # `foo`, also declared as a [[bin]] in fuzz/Cargo.toml, with its entry point in

@@ -40,11 +40,11 @@ fn no_arguments_trains_the_reference_and_ends_with_the_summary() {
     assert_eq!(String::from_utf8_lossy(&out.stdout).lines().count(), 30);
 }
 
-/// `friq train` runs on the main thread only when the stack limit leaves room; below that it
-/// must fall back to a thread of its own rather than overflow (cart-pole needs more than 1 MiB).
+/// `friq train` runs on a thread with a stack of its own, so a small stack limit of the process
+/// does not overflow it.
 #[test]
 #[cfg(target_os = "linux")]
-fn small_stack_limits_fall_back_to_a_thread_of_their_own() {
+fn small_stack_limits_do_not_overflow_a_run() {
     for (limit_kib, profile, summary) in [
         (
             1024,
@@ -191,8 +191,8 @@ fn bad_profiles_exit_2_with_file_line_column() {
     assert!(String::from_utf8_lossy(&out.stderr).starts_with("error: /nonexistent/profile.toml: "));
 }
 
-/// Each subcommand's arguments are defined only when it is parsed (`commands::Deferred`); its
-/// help still opens with the line `friq --help` lists for it, and still lists its options.
+/// Each subcommand's help opens with the line `friq --help` lists for it (not its arguments
+/// struct's doc comment), and lists its options.
 #[test]
 fn every_subcommand_help_opens_with_its_listed_description() {
     let top = friq().arg("--help").output().unwrap();

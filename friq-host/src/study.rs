@@ -289,8 +289,8 @@ pub fn run_job(
     })
 }
 
-/// Stack of a worker thread: the host agent is boxed, but `construct` keeps a snapshot of the
-/// consequents (rule capacity × 8 bytes) and the space on the stack.
+/// Stack of a worker thread, as [`crate::train::RUN_STACK`]: an unoptimised build needs several
+/// MiB.
 pub const WORKER_STACK: usize = 64 << 20;
 
 /// Runs every job of `config` on `threads` worker threads (all cores if `None`), calling

@@ -9,9 +9,8 @@ use friq_host::config::Profile;
 use friq_host::expert::{ExpertFile, DEFAULT_ETA};
 use friq_host::train::{train_here, TrainOptions};
 
-/// The stack each run gets: twice what all three needed when this test was written (32 KiB; a
-/// host universe alone is 16 KiB, a space 67 KiB). The five-antecedent profiles needed 2 MiB
-/// before their learner, quantizer and convergence snapshot were built in place.
+/// The stack each run gets: about twice what the three needed when it was set, and less than a
+/// host space, so that one built on the stack overflows it.
 const SMALL_STACK: usize = 64 << 10;
 
 #[test]
