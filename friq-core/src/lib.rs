@@ -15,6 +15,7 @@
 //! | [`expert`] | expert production rules, `Q_init`, the merge, the heuristic's expert action | eq. (8)–(14) |
 //! | [`learner`] | ΔQ, consequent updates, rule insertion, possible-rule grids | eq. (4)–(6) |
 //! | [`env`](mod@env) | the plants and observation quantizers | §5 |
+//! | [`check`] | parameter bounds as tables of (key, rule) rows | – |
 //! | [`run`] | episodes and the construction loop | – |
 //!
 //! ## Example
@@ -50,6 +51,8 @@
 //! * `std` — implements `std::error::Error` for [`Error`] and [`model::ModelError`].
 //! * `fixed` — fixed-point controller scalars `fixed_point::Fx16` (I16F16) and `Fx32` (I32F32).
 //! * `fast-math` — `fast_math::FastF32`, f32 with micromath's approximate `sqrt` (opt-in).
+//! * `serde` — `serde::Deserialize` for the plants' and quantizers' parameter structs, field names as
+//!   in a profile.
 //!
 //! ## Deployment
 //! [`model`] defines the versioned `.friq` model file (see `FORMAT.md`) and the fixed-capacity
@@ -76,6 +79,7 @@
     )
 )]
 
+pub mod check;
 pub mod env;
 pub mod error;
 pub mod expert;

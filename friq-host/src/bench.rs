@@ -213,7 +213,7 @@ fn baseline_with<T: Trig>(profile: &Profile) -> Result<(Vec<EpisodeLine>, Work),
         let ve = naive.ve_of(&r.antecedents);
         naive.rules.push((r.antecedents.to_vec(), ve, 0.0));
     }
-    let mut env = MountainCar::<T>::new(mc.params());
+    let mut env = MountainCar::<T>::new(*mc);
     let start = profile.run.start.clone();
     let mut log = Vec::new();
     let mut prev_ep: Option<(u32, f64)> = None;

@@ -443,11 +443,9 @@ pub fn mountain_car_params(profile: &Profile) -> Result<MountainCarParams, HostE
             ),
         ));
     }
-    Ok(profile
+    profile
         .mountain_car
-        .as_ref()
-        .ok_or_else(|| profile.invalid("environment", "missing [mountain_car]"))?
-        .params())
+        .ok_or_else(|| profile.invalid("environment", "missing [mountain_car]"))
 }
 
 fn run_with<S: ModelScalar, T: Trig>(

@@ -359,10 +359,13 @@ pub fn quantizer(p: &Profile) -> Result<HostQuantizer, HostError> {
     match (p.quantizer, &p.cartpole_quantizer) {
         (QuantizerKind::Grid, _) => Ok(HostQuantizer::Grid(grid_quantizer(p)?)),
         (QuantizerKind::CartPole, Some(q)) => {
-            let q = q.quantizer();
-            q.validate()
-                .map_err(|e| p.invalid("cartpole_quantizer", e.to_string()))?;
-            Ok(HostQuantizer::CartPole(q))
+            q.validate().map_err(|e| {
+                p.invalid(
+                    &format!("cartpole_quantizer.{}", e.key),
+                    e.problem.to_string(),
+                )
+            })?;
+            Ok(HostQuantizer::CartPole(*q))
         }
         (QuantizerKind::CartPole, None) => {
             Err(p.invalid("quantizer", "`cartpole` needs a [cartpole_quantizer] table"))
@@ -426,11 +429,7 @@ pub fn plant(p: &Profile) -> Result<Plant, HostError> {
     let std = p.trig == TrigSource::Std;
     Ok(match p.environment {
         EnvironmentKind::MountainCar => {
-            let params = p
-                .mountain_car
-                .as_ref()
-                .ok_or_else(|| missing("mountain_car"))?
-                .params();
+            let params = p.mountain_car.ok_or_else(|| missing("mountain_car"))?;
             if std {
                 Plant::MountainCarStd(MountainCar::new(params))
             } else {
@@ -438,11 +437,7 @@ pub fn plant(p: &Profile) -> Result<Plant, HostError> {
             }
         }
         EnvironmentKind::CartPole => {
-            let params = p
-                .cartpole
-                .as_ref()
-                .ok_or_else(|| missing("cartpole"))?
-                .params();
+            let params = p.cartpole.ok_or_else(|| missing("cartpole"))?;
             if std {
                 Plant::CartPoleStd(CartPole::new(params).map_err(|e| refused("cartpole", e))?)
             } else {
@@ -450,11 +445,7 @@ pub fn plant(p: &Profile) -> Result<Plant, HostError> {
             }
         }
         EnvironmentKind::Acrobot => {
-            let params = p
-                .acrobot
-                .as_ref()
-                .ok_or_else(|| missing("acrobot"))?
-                .params();
+            let params = p.acrobot.ok_or_else(|| missing("acrobot"))?;
             if std {
                 Plant::AcrobotStd(Acrobot::new(params).map_err(|e| refused("acrobot", e))?)
             } else {

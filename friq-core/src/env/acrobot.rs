@@ -7,12 +7,18 @@
 //! `sin`/`cos` grows to a different quantized state within a few hundred steps (spec §F).
 
 use super::{check_state, Environment, Transition, Trig};
-use crate::error::{Error, Result};
+use crate::check::{self, Check, Count, Invalid, Real};
+use crate::error::Result;
 use core::f64::consts::PI;
 use core::marker::PhantomData;
 
-/// Constants of the plant and its reward.
+/// Constants of the plant and its reward; a profile's `[acrobot]` table, key for key.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Deserialize),
+    serde(deny_unknown_fields)
+)]
 pub struct AcrobotParams {
     /// Mass of link 1 (1).
     pub mass1: f64,
@@ -76,47 +82,34 @@ impl Default for AcrobotParams {
 }
 
 impl AcrobotParams {
-    /// Checks that every constant is finite, the physical ones and the limits positive, and
-    /// that there is at least one sub-step.
+    /// The bounds of every constant: all finite; the physical ones and the limits positive; at
+    /// least one sub-step.
+    pub const CHECKS: &'static [Check<Self>] = &[
+        Check::real("mass1", |p| p.mass1, Real::Positive),
+        Check::real("mass2", |p| p.mass2, Real::Positive),
+        Check::real("length1", |p| p.length1, Real::Positive),
+        Check::real("length2", |p| p.length2, Real::Positive),
+        Check::real("com1", |p| p.com1, Real::Positive),
+        Check::real("com2", |p| p.com2, Real::Positive),
+        Check::real("inertia1", |p| p.inertia1, Real::Positive),
+        Check::real("inertia2", |p| p.inertia2, Real::Positive),
+        Check::real("dt", |p| p.dt, Real::Positive),
+        Check::real("max_speed1", |p| p.max_speed1, Real::Positive),
+        Check::real("max_speed2", |p| p.max_speed2, Real::Positive),
+        Check::real("angle_limit", |p| p.angle_limit, Real::Positive),
+        Check::real("gravity", |p| p.gravity, Real::Finite),
+        Check::real("goal_height", |p| p.goal_height, Real::Finite),
+        Check::real("goal_reward", |p| p.goal_reward, Real::Finite),
+        Check::real("step_reward", |p| p.step_reward, Real::Finite),
+        Check::count("substeps", |p| p.substeps.into(), Count::AtLeast(1)),
+    ];
+
+    /// Checks every constant against [`AcrobotParams::CHECKS`].
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`] naming the first bad constant.
-    pub fn validate(&self) -> Result<()> {
-        for (name, value) in [
-            ("mass1", self.mass1),
-            ("mass2", self.mass2),
-            ("length1", self.length1),
-            ("length2", self.length2),
-            ("com1", self.com1),
-            ("com2", self.com2),
-            ("inertia1", self.inertia1),
-            ("inertia2", self.inertia2),
-            ("dt", self.dt),
-            ("max_speed1", self.max_speed1),
-            ("max_speed2", self.max_speed2),
-            ("angle_limit", self.angle_limit),
-        ] {
-            if !(value.is_finite() && value > 0.0) {
-                return Err(Error::InvalidParameter { name, value });
-            }
-        }
-        for (name, value) in [
-            ("gravity", self.gravity),
-            ("goal_height", self.goal_height),
-            ("goal_reward", self.goal_reward),
-            ("step_reward", self.step_reward),
-        ] {
-            if !value.is_finite() {
-                return Err(Error::InvalidParameter { name, value });
-            }
-        }
-        if self.substeps == 0 {
-            return Err(Error::InvalidParameter {
-                name: "substeps",
-                value: 0.0,
-            });
-        }
-        Ok(())
+    /// [`Invalid`] naming the first bad constant.
+    pub fn validate(&self) -> core::result::Result<(), Invalid> {
+        check::run(Self::CHECKS, self)
     }
 }
 
@@ -203,7 +196,7 @@ impl<T: Trig> Acrobot<T> {
     /// A plant hanging at rest, `(0, 0, 0, 0)`.
     ///
     /// # Errors
-    /// As [`AcrobotParams::validate`].
+    /// [`crate::Error::InvalidParameter`] for a constant [`AcrobotParams::validate`] refuses.
     pub fn new(params: AcrobotParams) -> Result<Self> {
         params.validate()?;
         let state = [0.0; 4];

@@ -7,11 +7,18 @@
 //! therefore the episode totals agree bit for bit with the reference given the same `sin`/`cos`.
 
 use super::{check_state, Environment, Quantizer, Transition, Trig};
+use crate::check::{self, Check, Invalid, Real};
 use crate::error::{Error, Result};
 use core::marker::PhantomData;
 
-/// Constants of the plant, its reward and its failure test.
+/// Constants of the plant, its reward and its failure test; a profile's `[cartpole]` table, key
+/// for key.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Deserialize),
+    serde(deny_unknown_fields)
+)]
 pub struct CartPoleParams {
     /// Gravity g (9.8).
     pub gravity: f64,
@@ -71,41 +78,35 @@ impl Default for CartPoleParams {
 }
 
 impl CartPoleParams {
-    /// Checks that every constant is finite and the masses, length, step and limits positive.
+    /// The bounds of every constant: all finite; the masses, length, step and limits positive.
+    pub const CHECKS: &'static [Check<Self>] = &[
+        Check::real("cart_mass", |p| p.cart_mass, Real::Positive),
+        Check::real("pole_mass", |p| p.pole_mass, Real::Positive),
+        Check::real("half_length", |p| p.half_length, Real::Positive),
+        Check::real("tau", |p| p.tau, Real::Positive),
+        Check::real("x_limit", |p| p.x_limit, Real::Positive),
+        Check::real("theta_limit", |p| p.theta_limit, Real::Positive),
+        Check::real("gravity", |p| p.gravity, Real::Finite),
+        Check::real("force_mag", |p| p.force_mag, Real::Finite),
+        Check::real("failure_reward", |p| p.failure_reward, Real::Finite),
+        Check::real("failure_x_weight", |p| p.failure_x_weight, Real::Finite),
+        Check::real(
+            "failure_theta_weight",
+            |p| p.failure_theta_weight,
+            Real::Finite,
+        ),
+        Check::real("base_reward", |p| p.base_reward, Real::Finite),
+        Check::real("theta_weight", |p| p.theta_weight, Real::Finite),
+        Check::real("x_weight", |p| p.x_weight, Real::Finite),
+        Check::real("theta_dot_weight", |p| p.theta_dot_weight, Real::Finite),
+    ];
+
+    /// Checks every constant against [`CartPoleParams::CHECKS`].
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`] naming the first bad constant.
-    pub fn validate(&self) -> Result<()> {
-        let positive = [
-            ("cart_mass", self.cart_mass),
-            ("pole_mass", self.pole_mass),
-            ("half_length", self.half_length),
-            ("tau", self.tau),
-            ("x_limit", self.x_limit),
-            ("theta_limit", self.theta_limit),
-        ];
-        for (name, value) in positive {
-            if !(value.is_finite() && value > 0.0) {
-                return Err(Error::InvalidParameter { name, value });
-            }
-        }
-        let finite = [
-            ("gravity", self.gravity),
-            ("force_mag", self.force_mag),
-            ("failure_reward", self.failure_reward),
-            ("failure_x_weight", self.failure_x_weight),
-            ("failure_theta_weight", self.failure_theta_weight),
-            ("base_reward", self.base_reward),
-            ("theta_weight", self.theta_weight),
-            ("x_weight", self.x_weight),
-            ("theta_dot_weight", self.theta_dot_weight),
-        ];
-        for (name, value) in finite {
-            if !value.is_finite() {
-                return Err(Error::InvalidParameter { name, value });
-            }
-        }
-        Ok(())
+    /// [`Invalid`] naming the first bad constant.
+    pub fn validate(&self) -> core::result::Result<(), Invalid> {
+        check::run(Self::CHECKS, self)
     }
 }
 
@@ -124,7 +125,7 @@ impl<T: Trig> CartPole<T> {
     /// A plant at FRIRL's default state `(1, 0, 0, 0)`.
     ///
     /// # Errors
-    /// As [`CartPoleParams::validate`].
+    /// [`Error::InvalidParameter`] for a constant [`CartPoleParams::validate`] refuses.
     pub fn new(params: CartPoleParams) -> Result<Self> {
         params.validate()?;
         Ok(Self {
@@ -217,7 +218,14 @@ impl<T: Trig> Environment for CartPole<T> {
 /// * `θ` → `floor(θ / angle_step) · angle_step`, clamped to `[−angle_limit, angle_limit]` — these
 ///   are *not* the grid literals, but FIVE sees them through universe indices, which coincide;
 /// * `θ̇` → its sign.
+///
+/// Its constants are a profile's `[cartpole_quantizer]` table, key for key.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Deserialize),
+    serde(deny_unknown_fields)
+)]
 pub struct CartPoleQuantizer {
     /// Clamp of the rounded cart velocity (1.0).
     pub velocity_limit: f64,
@@ -239,21 +247,19 @@ impl Default for CartPoleQuantizer {
 }
 
 impl CartPoleQuantizer {
-    /// Checks that the three constants are finite and positive.
+    /// The bounds of the three constants: finite and positive.
+    pub const CHECKS: &'static [Check<Self>] = &[
+        Check::real("velocity_limit", |q| q.velocity_limit, Real::Positive),
+        Check::real("angle_step", |q| q.angle_step, Real::Positive),
+        Check::real("angle_limit", |q| q.angle_limit, Real::Positive),
+    ];
+
+    /// Checks the constants against [`CartPoleQuantizer::CHECKS`].
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`] naming the first bad constant.
-    pub fn validate(&self) -> Result<()> {
-        for (name, value) in [
-            ("velocity_limit", self.velocity_limit),
-            ("angle_step", self.angle_step),
-            ("angle_limit", self.angle_limit),
-        ] {
-            if !(value.is_finite() && value > 0.0) {
-                return Err(Error::InvalidParameter { name, value });
-            }
-        }
-        Ok(())
+    /// [`Invalid`] naming the first bad constant.
+    pub fn validate(&self) -> core::result::Result<(), Invalid> {
+        check::run(Self::CHECKS, self)
     }
 
     fn sign(v: f64) -> f64 {

@@ -2,11 +2,17 @@
 //! before the velocity clamp, goal at 0.45, no right wall.
 
 use super::{check_state, Environment, Transition, Trig};
+use crate::check::{self, Check, Invalid, Real};
 use crate::error::Result;
 use core::marker::PhantomData;
 
-/// Constants of the plant and its reward.
+/// Constants of the plant and its reward; a profile's `[mountain_car]` table, key for key.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Deserialize),
+    serde(deny_unknown_fields)
+)]
 pub struct MountainCarParams {
     /// Velocity change per unit of action (0.001).
     pub force: f64,
@@ -41,6 +47,29 @@ impl Default for MountainCarParams {
             goal_reward: 1000.0,
             step_reward: -10.0,
         }
+    }
+}
+
+impl MountainCarParams {
+    /// The bounds of every constant: finite.
+    pub const CHECKS: &'static [Check<Self>] = &[
+        Check::real("force", |p| p.force, Real::Finite),
+        Check::real("gravity", |p| p.gravity, Real::Finite),
+        Check::real("hill_frequency", |p| p.hill_frequency, Real::Finite),
+        Check::real("friction", |p| p.friction, Real::Finite),
+        Check::real("max_speed", |p| p.max_speed, Real::Finite),
+        Check::real("min_position", |p| p.min_position, Real::Finite),
+        Check::real("goal_position", |p| p.goal_position, Real::Finite),
+        Check::real("goal_reward", |p| p.goal_reward, Real::Finite),
+        Check::real("step_reward", |p| p.step_reward, Real::Finite),
+    ];
+
+    /// Checks every constant against [`MountainCarParams::CHECKS`].
+    ///
+    /// # Errors
+    /// [`Invalid`] naming the first bad constant.
+    pub fn validate(&self) -> core::result::Result<(), Invalid> {
+        check::run(Self::CHECKS, self)
     }
 }
 

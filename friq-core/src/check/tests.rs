@@ -1,0 +1,153 @@
+extern crate std;
+use std::string::{String, ToString};
+
+use super::*;
+use crate::Error;
+
+struct Item {
+    low: f64,
+    high: f64,
+    step: f64,
+    steps: u32,
+    points: Option<usize>,
+}
+
+const GOOD: Item = Item {
+    low: -1.0,
+    high: 1.0,
+    step: 0.1,
+    steps: 4,
+    points: None,
+};
+
+const TABLE: &[Check<Item>] = &[
+    Check::real(
+        "high",
+        |i| i.high,
+        Real::Within(Interval::left_open(0.0, 1.0)),
+    ),
+    Check::real("low", |i| i.low, Real::NotAbove("high")),
+    Check::real("step", |i| i.step, Real::NormalPositive),
+    Check::count("steps", |i| i.steps.into(), Count::AtLeast(1)),
+    Check::optional_count(
+        "points",
+        |i| i.points.map(|n| n as u64),
+        Count::Within { min: 2, max: 8 },
+    ),
+];
+
+fn first_error(item: Item) -> (&'static str, String) {
+    let e = run(TABLE, &item).unwrap_err();
+    (e.key, e.problem.to_string())
+}
+
+#[test]
+fn a_good_item_passes_every_row() {
+    assert_eq!(run(TABLE, &GOOD), Ok(()));
+    assert_eq!(
+        run(
+            TABLE,
+            &Item {
+                points: Some(8),
+                ..GOOD
+            }
+        ),
+        Ok(())
+    );
+}
+
+#[test]
+fn each_rule_names_the_key_and_the_value() {
+    let cases = [
+        (Item { high: 0.0, ..GOOD }, "high", "0 is outside (0, 1]"),
+        (
+            Item {
+                high: f64::NAN,
+                ..GOOD
+            },
+            "high",
+            "NaN is not a finite number",
+        ),
+        (
+            Item {
+                low: 2.0,
+                high: 0.5,
+                ..GOOD
+            },
+            "low",
+            "2 is above high = 0.5",
+        ),
+        (
+            Item {
+                low: f64::INFINITY,
+                ..GOOD
+            },
+            "low",
+            "inf is not a finite number",
+        ),
+        (Item { step: -0.5, ..GOOD }, "step", "-0.5 is not positive"),
+        (Item { step: 0.0, ..GOOD }, "step", "0 is not positive"),
+        (
+            Item {
+                step: 5e-324,
+                ..GOOD
+            },
+            "step",
+            "5e-324 is subnormal (below 2.2250738585072014e-308)",
+        ),
+        (Item { steps: 0, ..GOOD }, "steps", "must be at least 1"),
+        (
+            Item {
+                points: Some(1),
+                ..GOOD
+            },
+            "points",
+            "1 is outside 2..=8",
+        ),
+        (
+            Item {
+                points: Some(9),
+                ..GOOD
+            },
+            "points",
+            "9 is outside 2..=8",
+        ),
+    ];
+    for (item, key, message) in cases {
+        assert_eq!(first_error(item), (key, message.to_string()));
+    }
+}
+
+#[test]
+fn interval_ends_follow_their_openness() {
+    let closed = Interval::closed(0.0, 1.0);
+    assert!(closed.contains(0.0) && closed.contains(1.0) && !closed.contains(f64::NAN));
+    let right = Interval::right_open(0.0, 1.0);
+    assert!(right.contains(0.0) && !right.contains(1.0));
+    assert_eq!(right.to_string(), "[0, 1)");
+    assert!(!Interval::left_open(0.0, 1.0).contains(0.0));
+}
+
+#[test]
+fn a_relation_to_a_missing_key_is_refused() {
+    const BROKEN: &[Check<Item>] = &[Check::real("low", |i| i.low, Real::NotAbove("top"))];
+    let e = run(BROKEN, &GOOD).unwrap_err();
+    assert_eq!(e.problem, Problem::UnknownKey("top"));
+    assert_eq!(
+        real(1.0, Real::NotAbove("top")),
+        Err(Problem::UnknownKey("top"))
+    );
+}
+
+#[test]
+fn a_refusal_becomes_the_cores_invalid_parameter() {
+    let e = run(TABLE, &Item { steps: 0, ..GOOD }).unwrap_err();
+    assert_eq!(
+        Error::from(e),
+        Error::InvalidParameter {
+            name: "steps",
+            value: 0.0
+        }
+    );
+    assert_eq!(e.to_string(), "`steps`: must be at least 1");
+}

@@ -1,0 +1,355 @@
+//! A profile's bounds: a check table per section ([`friq_core::check`]), the plants' and the
+//! quantizer's from the core, run by a short driver; then the named checks that span keys
+//! (which keys go together, lists sorted and inside their universes, counts that must match).
+
+use super::EnvironmentKind;
+use super::{universe_range, ActionDim, Learning, Profile, QuantizerKind, RunSettings, StateDim};
+use crate::error::HostError;
+use friq_core::check::{self, Check, Count, Interval, Invalid, Real};
+use friq_core::env::acrobot::AcrobotParams;
+use friq_core::env::cartpole::{CartPoleParams, CartPoleQuantizer};
+use friq_core::env::mountain_car::MountainCarParams;
+
+/// The most points a universe or grid may have: the compiled universe capacity.
+const MOST_POINTS: u64 = crate::UNIVERSE_CAPACITY as u64;
+
+/// `[learning]`.
+const LEARNING: &[Check<Learning>] = &[
+    Check::real(
+        "alpha",
+        |l| l.alpha,
+        Real::Within(Interval::left_open(0.0, 1.0)),
+    ),
+    Check::real(
+        "gamma",
+        |l| l.gamma,
+        Real::Within(Interval::closed(0.0, 1.0)),
+    ),
+    Check::real("insert_above", |l| l.insert_above, Real::Finite),
+    Check::real(
+        "insert_below",
+        |l| l.insert_below,
+        Real::NotAbove("insert_above"),
+    ),
+    Check::real(
+        "weight_threshold",
+        |l| l.weight_threshold,
+        Real::Within(Interval::right_open(0.0, 1.0)),
+    ),
+    Check::real(
+        "epsilon",
+        |l| l.epsilon,
+        Real::Within(Interval::closed(0.0, 1.0)),
+    ),
+];
+
+/// `[run]` (its capacity and start depend on the state dimensions: [`Profile::validate_run`]).
+const RUN: &[Check<RunSettings>] = &[
+    Check::count("max_steps", |r| r.max_steps.into(), Count::AtLeast(1)),
+    Check::count("max_episodes", |r| r.max_episodes.into(), Count::AtLeast(1)),
+    Check::real("stop_reward_above", |r| r.stop_reward_above, Real::Finite),
+    Check::real("stop_q_tolerance", |r| r.stop_q_tolerance, Real::Finite),
+];
+
+/// Each `[[state]]`.
+const STATE: &[Check<StateDim>] = &[
+    Check::optional_count(
+        "grid_points",
+        |d| d.grid_points.map(|n| n as u64),
+        Count::Within {
+            min: 1,
+            max: MOST_POINTS,
+        },
+    ),
+    Check::real("step", |d| d.step, Real::Positive),
+    Check::real("steepness", |d| d.steepness, Real::Positive),
+    Check::count(
+        "universe_points",
+        |d| d.universe_points as u64,
+        Count::Within {
+            min: 2,
+            max: MOST_POINTS,
+        },
+    ),
+    Check::real("universe_step", |d| d.universe_step, Real::NormalPositive),
+];
+
+/// `[action]`.
+const ACTION: &[Check<ActionDim>] = &[
+    Check::optional_count(
+        "count",
+        |a| a.count.map(|n| n as u64),
+        Count::Within {
+            min: 1,
+            max: MOST_POINTS,
+        },
+    ),
+    Check::real("step", |a| a.step, Real::Positive),
+    Check::count(
+        "universe_points",
+        |a| a.universe_points as u64,
+        Count::Within {
+            min: 2,
+            max: MOST_POINTS,
+        },
+    ),
+    Check::real("universe_step", |a| a.universe_step, Real::NormalPositive),
+];
+
+impl Profile {
+    /// Checks every bound; the first failure is an error at its key.
+    pub(super) fn validate(&self) -> Result<(), HostError> {
+        self.table("learning", LEARNING, &self.learning)?;
+        self.table("run", RUN, &self.run)?;
+        self.validate_run()?;
+        self.validate_states()?;
+        self.validate_action()?;
+        self.validate_environment()?;
+        self.validate_quantizer()
+    }
+
+    /// Runs `table` against the section `item` at `prefix`.
+    fn table<T>(&self, prefix: &str, table: &[Check<T>], item: &T) -> Result<(), HostError> {
+        check::run(table, item).map_err(|e| self.refused(prefix, e))
+    }
+
+    /// The error of a refused row of the section at `prefix`, located at its key.
+    fn refused(&self, prefix: &str, e: Invalid) -> HostError {
+        self.invalid(&format!("{prefix}.{}", e.key), e.problem.to_string())
+    }
+
+    /// The capacity holds the corner rules; the start has one finite value per state.
+    fn validate_run(&self) -> Result<(), HostError> {
+        let r = &self.run;
+        let corners = 1usize << self.antecedents();
+        if r.capacity < corners {
+            return Err(self.invalid(
+                "run.capacity",
+                format!("{} cannot even hold the {corners} corner rules", r.capacity),
+            ));
+        }
+        if r.start.len() != self.state.len() {
+            return Err(self.invalid(
+                "run.start",
+                format!(
+                    "has {} components but the profile has {} state dimensions",
+                    r.start.len(),
+                    self.state.len()
+                ),
+            ));
+        }
+        for &v in &r.start {
+            check::real(v, Real::Finite).map_err(|e| self.invalid("run.start", e.to_string()))?;
+        }
+        Ok(())
+    }
+
+    /// Each state dimension: its table, then its grid, scaling and terms.
+    fn validate_states(&self) -> Result<(), HostError> {
+        if self.state.is_empty() {
+            return Err(self.invalid("state", "at least one [[state]] dimension is needed"));
+        }
+        for (k, dim) in self.state.iter().enumerate() {
+            let key = |field: &str| format!("state[{k}].{field}");
+            self.table(&format!("state[{k}]"), STATE, dim)?;
+            self.either(
+                (&key("grid"), dim.grid.is_some()),
+                (&key("grid_points"), dim.grid_points.is_some()),
+            )?;
+            let grid = self.grid(k);
+            self.sorted(&key("grid"), &grid)?;
+            if let Some(points) = &dim.scaling {
+                self.scaling(&key("scaling"), points)?;
+            }
+            self.inside(&key("grid"), &grid, dim.universe_points, dim.universe_step)?;
+            self.terms(&key("terms"), dim.terms.len(), grid.len(), "grid points")?;
+        }
+        Ok(())
+    }
+
+    /// The action dimension: its table, then its values, scaling and terms.
+    fn validate_action(&self) -> Result<(), HostError> {
+        let a = &self.action;
+        self.table("action", ACTION, a)?;
+        self.either(
+            ("action.values", a.values.is_some()),
+            ("action.count", a.count.is_some()),
+        )?;
+        let actions = self.actions();
+        self.sorted("action.values", &actions)?;
+        match &a.scaling {
+            Some(points) => self.scaling("action.scaling", points)?,
+            None if actions.len() == 2 => {
+                return Err(self.invalid(
+                    "action.values",
+                    "FRIRL's action scaling has slope (2-1)/2 = 0 for two actions; give `action.scaling`",
+                ))
+            }
+            None => {}
+        }
+        self.inside(
+            "action.values",
+            &actions,
+            a.universe_points,
+            a.universe_step,
+        )?;
+        self.terms("action.terms", a.terms.len(), actions.len(), "actions")
+    }
+
+    /// Exactly one of a literal list and a generated count, each `(key, given)`.
+    fn either(&self, list: (&str, bool), count: (&str, bool)) -> Result<(), HostError> {
+        let name = |key: &str| key.rsplit('.').next().unwrap_or(key).to_string();
+        match (list.1, count.1) {
+            (true, true) => Err(self.invalid(
+                count.0,
+                format!(
+                    "give either `{}` or `{}`, not both",
+                    name(list.0),
+                    name(count.0)
+                ),
+            )),
+            (false, false) => {
+                Err(self.invalid(list.0, format!("missing (or give `{}`)", name(count.0))))
+            }
+            _ => Ok(()),
+        }
+    }
+
+    /// A non-empty list of finite values in strictly increasing order.
+    fn sorted(&self, key: &str, values: &[f64]) -> Result<(), HostError> {
+        if values.is_empty() {
+            return Err(self.invalid(key, "is empty"));
+        }
+        for (i, &v) in values.iter().enumerate() {
+            if !v.is_finite() {
+                return Err(self.invalid(key, format!("value {i} ({v}) is not finite")));
+            }
+            if let Some(&before) = i.checked_sub(1).and_then(|j| values.get(j)) {
+                if before >= v {
+                    return Err(self.invalid(
+                        key,
+                        format!(
+                            "value {i} ({v}) is not greater than value {} ({before})",
+                            i - 1
+                        ),
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Explicit scaling points: finite, positive slopes, strictly increasing positions.
+    fn scaling(&self, key: &str, points: &[[f64; 3]]) -> Result<(), HostError> {
+        if points.is_empty() {
+            return Err(self.invalid(key, "is empty"));
+        }
+        for (i, &[x, left, right]) in points.iter().enumerate() {
+            if !(x.is_finite() && left.is_finite() && right.is_finite()) {
+                return Err(self.invalid(key, format!("point {i} has a non-finite entry")));
+            }
+            if left <= 0.0 || right <= 0.0 {
+                return Err(
+                    self.invalid(key, format!("point {i} has a slope that is not positive"))
+                );
+            }
+            if i > 0 && points[i - 1][0] >= x {
+                return Err(self.invalid(
+                    key,
+                    format!("point {i} ({x}) is not greater than the one before"),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Every value lies inside the universe of `points` points `step` apart.
+    fn inside(&self, key: &str, values: &[f64], points: usize, step: f64) -> Result<(), HostError> {
+        let (lo, hi) = universe_range(points, step);
+        match values.iter().enumerate().find(|&(_, &v)| v < lo || v > hi) {
+            Some((i, v)) => Err(self.invalid(
+                key,
+                format!("value {i} ({v}) lies outside the universe [{lo}, {hi}]"),
+            )),
+            None => Ok(()),
+        }
+    }
+
+    /// Terms are optional, but if given there is one per value.
+    fn terms(&self, key: &str, terms: usize, values: usize, what: &str) -> Result<(), HostError> {
+        if terms != 0 && terms != values {
+            return Err(self.invalid(key, format!("{terms} terms for {values} {what}")));
+        }
+        Ok(())
+    }
+
+    /// The plant has its state dimensions and its own table, and its constants pass the
+    /// plant's table.
+    fn validate_environment(&self) -> Result<(), HostError> {
+        let env = self.environment;
+        if self.state.len() != env.state_dims() {
+            return Err(self.invalid(
+                "state",
+                format!(
+                    "{} has exactly {} state dimensions, the profile gives {}",
+                    env.name(),
+                    env.state_dims(),
+                    self.state.len()
+                ),
+            ));
+        }
+        // Exactly the plant's own table: a table of another plant is a mistake, not a no-op.
+        for (given, wanted) in [
+            (self.mountain_car.is_some(), EnvironmentKind::MountainCar),
+            (self.cartpole.is_some(), EnvironmentKind::CartPole),
+            (self.acrobot.is_some(), EnvironmentKind::Acrobot),
+        ] {
+            let table = wanted.name();
+            if given && env != wanted {
+                return Err(self.invalid(
+                    table,
+                    format!("[{table}] is given but `environment = \"{}\"`", env.name()),
+                ));
+            }
+            if !given && env == wanted {
+                return Err(
+                    self.invalid("environment", format!("`{table}` needs a [{table}] table"))
+                );
+            }
+        }
+        if let Some(p) = &self.mountain_car {
+            self.table("mountain_car", MountainCarParams::CHECKS, p)?;
+        }
+        if let Some(p) = &self.cartpole {
+            self.table("cartpole", CartPoleParams::CHECKS, p)?;
+        }
+        if let Some(p) = &self.acrobot {
+            self.table("acrobot", AcrobotParams::CHECKS, p)?;
+        }
+        Ok(())
+    }
+
+    /// The cart-pole quantizer has its table and four state dimensions; the grid one neither.
+    fn validate_quantizer(&self) -> Result<(), HostError> {
+        match (self.quantizer, &self.cartpole_quantizer) {
+            (QuantizerKind::Grid, None) => Ok(()),
+            (QuantizerKind::Grid, Some(_)) => Err(self.invalid(
+                "cartpole_quantizer",
+                "[cartpole_quantizer] is given but `quantizer = \"grid\"`",
+            )),
+            (QuantizerKind::CartPole, None) => {
+                Err(self.invalid("quantizer", "`cartpole` needs a [cartpole_quantizer] table"))
+            }
+            (QuantizerKind::CartPole, Some(_)) if self.state.len() != 4 => Err(self.invalid(
+                "quantizer",
+                format!(
+                    "the cartpole quantizer needs 4 state dimensions, the profile gives {}",
+                    self.state.len()
+                ),
+            )),
+            (QuantizerKind::CartPole, Some(q)) => {
+                self.table("cartpole_quantizer", CartPoleQuantizer::CHECKS, q)
+            }
+        }
+    }
+}
