@@ -59,9 +59,8 @@ fn explicit_scaling(list: &[[f64; 3]]) -> Vec<ScalingPoint<f64>> {
         .collect()
 }
 
-/// The space of a profile with `D` antecedents, boxed: built straight into its heap allocation
-/// (a host space is 67 KiB for the mountain car, and a value that large on the stack costs a
-/// page fault per 4 KiB of frame).
+/// The space of a profile with `D` antecedents, boxed: built straight into its heap allocation,
+/// since a space of the host's universe capacity is too large to pass through the stack.
 ///
 /// # Errors
 /// [`HostError::Config`] naming the key whose value the core refused.
@@ -74,7 +73,7 @@ pub fn space<const D: usize>(
 }
 
 /// [`space`], built into `space` where it is: a host space holds `D + 2` vectors of the universe
-/// capacity (67 KiB for the mountain car), and each move of a new one copies all of it.
+/// capacity, and each move of a new one copies all of it.
 ///
 /// # Errors
 /// As [`space`]; `space` is then the placeholder.
@@ -186,7 +185,7 @@ pub fn learner<const D: usize>(
 }
 
 /// [`learner`], built into `learner` where it is: a host learner holds `D` grids of the universe
-/// capacity (24 KiB for the mountain car), and each move of a new one copies all of it.
+/// capacity, and each move of a new one copies all of it.
 ///
 /// # Errors
 /// As [`learner`]; `learner` is then the placeholder.
@@ -282,9 +281,8 @@ pub fn agent<const D: usize>(
             ),
         ));
     }
-    // Written straight into the heap allocation: the rule base's unused capacity (about 2 MiB)
-    // is then never copied, zeroed or even touched, so it costs no page faults. The space and
-    // the learner too are built there, from placeholders, rather than moved in.
+    // Built in its heap allocation, the space and learner from placeholders: the rule base's
+    // unused capacity is then never copied, zeroed or touched.
     let mut agent = Box::write(
         Box::new_uninit(),
         HostAgent::<D> {
@@ -308,7 +306,7 @@ pub fn agent<const D: usize>(
 }
 
 /// The round-to-grid quantizer of a profile's state grids, boxed: built straight into its heap
-/// allocation (its grids have the universe capacity, 8 KiB each, and a move copies all of them).
+/// allocation (its grids have the universe capacity, and a move copies all of them).
 ///
 /// # Errors
 /// [`HostError::Config`] for a grid the core refuses.

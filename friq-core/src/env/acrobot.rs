@@ -118,10 +118,8 @@ impl AcrobotParams {
 pub struct Acrobot<T> {
     params: AcrobotParams,
     state: [f64; 4],
-    /// What the next step needs of the state alone, computed as soon as the state is known (at
-    /// the end of a step, or at a reset), not when the step starts: its four `sin`/`cos` then run
-    /// while the agent chooses the action, where they would otherwise start only once the choice
-    /// is made and lengthen every step's chain of dependent work.
+    /// What the next step needs of the state alone, computed as soon as the state is known (end
+    /// of a step, reset), so that its `sin`/`cos` overlap the agent's choice of the action.
     ahead: Ahead,
     trig: PhantomData<T>,
 }

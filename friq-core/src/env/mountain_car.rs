@@ -78,10 +78,8 @@ impl MountainCarParams {
 pub struct MountainCar<T> {
     params: MountainCarParams,
     state: [f64; 2],
-    /// The hill's pull at the current position, `slope_at(x)`. It is computed as soon as the
-    /// position is known, at the end of a step, not when the next step needs it: the `cos` then
-    /// runs while the agent chooses the next action, where it would otherwise start only once the
-    /// choice is made and lengthen every step's chain of dependent work.
+    /// The hill's pull at the current position, `slope_at(x)`, computed at the end of a step so
+    /// that its `cos` overlaps the agent's choice of the next action instead of following it.
     slope: f64,
     trig: PhantomData<T>,
 }

@@ -353,3 +353,98 @@ impl Profile {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::config::BUILTIN_PROFILES;
+    use crate::error::locate_key;
+
+    /// The keys of a table's rows, with the profile table they belong to.
+    fn keys<T>(prefix: &'static str, table: &[Check<T>]) -> Vec<(&'static str, &'static str)> {
+        table.iter().map(|row| (prefix, row.key)).collect()
+    }
+
+    #[test]
+    fn every_row_names_a_key_of_a_builtin_profile() {
+        let rows = [
+            keys("learning", LEARNING),
+            keys("run", RUN),
+            keys("state[0]", STATE),
+            keys("action", ACTION),
+            keys("mountain_car", MountainCarParams::CHECKS),
+            keys("cartpole", CartPoleParams::CHECKS),
+            keys("acrobot", AcrobotParams::CHECKS),
+            keys("cartpole_quantizer", CartPoleQuantizer::CHECKS),
+        ];
+        for (prefix, key) in rows.concat() {
+            // Located at a line `key = …` of some built-in profile, not at its table's header.
+            let found = BUILTIN_PROFILES.iter().any(|(_, text)| {
+                locate_key(text, &format!("{prefix}.{key}")).is_some_and(|(line, _)| {
+                    let line = text.lines().nth(line - 1).unwrap_or("").trim_start();
+                    line.strip_prefix(key)
+                        .is_some_and(|rest| rest.trim_start().starts_with('='))
+                })
+            });
+            assert!(found, "`{prefix}.{key}` is in no built-in profile");
+        }
+    }
+
+    #[test]
+    fn builtin_plant_tables_are_the_cores_defaults() {
+        // The paper rewards the goal with 100, the C reference with 1000.
+        let paper = MountainCarParams {
+            goal_reward: 100.0,
+            ..MountainCarParams::default()
+        };
+        let builtin = |name| Profile::builtin(name).unwrap();
+        assert_eq!(
+            builtin("reference").mountain_car,
+            Some(MountainCarParams::default())
+        );
+        assert_eq!(builtin("paper").mountain_car, Some(paper));
+        assert_eq!(
+            builtin("cartpole").cartpole,
+            Some(CartPoleParams::default())
+        );
+        assert_eq!(
+            builtin("cartpole").cartpole_quantizer,
+            Some(CartPoleQuantizer::default())
+        );
+        assert_eq!(builtin("acrobot").acrobot, Some(AcrobotParams::default()));
+    }
+
+    /// The fields serde knows for a plant's table, from its unknown-field error.
+    fn fields<T: serde::de::DeserializeOwned + std::fmt::Debug>() -> Vec<String> {
+        let e = toml::from_str::<T>("no_such_key = 1")
+            .unwrap_err()
+            .to_string();
+        let list = e
+            .split("expected one of")
+            .nth(1)
+            .unwrap_or_else(|| panic!("{e}"));
+        list.split(',')
+            .map(|f| f.trim().trim_matches('`').to_string())
+            .filter(|f| !f.is_empty())
+            .collect()
+    }
+
+    fn sorted_keys<T>(table: &[Check<T>]) -> Vec<String> {
+        let mut keys: Vec<String> = table.iter().map(|row| row.key.to_string()).collect();
+        keys.sort();
+        keys
+    }
+
+    #[test]
+    fn every_constant_of_a_plant_has_exactly_one_row() {
+        fn same<T: serde::de::DeserializeOwned + std::fmt::Debug>(table: &[Check<T>]) {
+            let mut fields = fields::<T>();
+            fields.sort();
+            assert_eq!(sorted_keys(table), fields);
+        }
+        same(MountainCarParams::CHECKS);
+        same(CartPoleParams::CHECKS);
+        same(AcrobotParams::CHECKS);
+        same(CartPoleQuantizer::CHECKS);
+    }
+}
