@@ -4,7 +4,8 @@
 //! One table per parameter struct is the single statement of its bounds, so a profile read on
 //! the host and the same numbers elsewhere (a model, a device) are held to the same rules, and
 //! every refusal names the key and the value. Relations between keys of one table (a threshold
-//! below another) are rows too.
+//! below another) are rows too; lists (grids, actions, scaling points) have the checks of
+//! [`list`].
 //!
 //! ```
 //! use friq_core::check::{self, Check, Count, Interval, Problem, Real};
@@ -23,6 +24,8 @@
 //! ```
 
 use core::fmt;
+
+pub mod list;
 
 /// An interval of reals, each end closed or open.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -151,3 +151,47 @@ fn a_refusal_becomes_the_cores_invalid_parameter() {
     );
     assert_eq!(e.to_string(), "`steps`: must be at least 1");
 }
+
+#[test]
+fn lists_name_the_first_bad_element() {
+    use list::{increasing, inside, scaling, ListProblem};
+    assert_eq!(increasing(&[-1.0, 0.0, 2.0]), Ok(()));
+    let cases = [
+        (increasing(&[]), "is empty"),
+        (increasing(&[0.0, f64::NAN]), "value 1 (NaN) is not finite"),
+        (
+            increasing(&[-0.1571, -0.2094]),
+            "value 1 (-0.2094) is not greater than value 0 (-0.1571)",
+        ),
+        (
+            increasing(&[1.0, 1.0]),
+            "value 1 (1) is not greater than value 0 (1)",
+        ),
+        (
+            inside(&[0.0, -9.5], -4.0, 4.0),
+            "value 1 (-9.5) lies outside the universe [-4, 4]",
+        ),
+        (scaling(&[]), "is empty"),
+        (
+            scaling(&[[0.0, f64::NAN, 1.0]]),
+            "point 0 has a non-finite entry",
+        ),
+        (
+            scaling(&[[0.0, 1.0, 1.0], [1.0, 0.0, 1.0]]),
+            "point 1 has a slope that is not positive",
+        ),
+        (
+            scaling(&[[1.0, 1.0, 1.0], [0.0, 1.0, 1.0]]),
+            "point 1 (0) is not greater than the one before",
+        ),
+    ];
+    for (result, message) in cases {
+        assert_eq!(result.map_err(|e| e.to_string()), Err(message.to_string()));
+    }
+    assert_eq!(inside(&[-4.0, 4.0], -4.0, 4.0), Ok(()));
+    assert_eq!(scaling(&[[0.0, 1.0, 2.0], [1.0, 3.0, 4.0]]), Ok(()));
+    assert!(matches!(
+        increasing(&[2.0, 1.0]),
+        Err(ListProblem::NotIncreasing { index: 1, .. })
+    ));
+}

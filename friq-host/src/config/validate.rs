@@ -1,10 +1,11 @@
 //! A profile's bounds: a check table per section ([`friq_core::check`]), the plants' and the
-//! quantizer's from the core, run by a short driver; then the named checks that span keys
-//! (which keys go together, lists sorted and inside their universes, counts that must match).
+//! quantizer's from the core, run by a short driver; then the core's list checks and the named
+//! checks that span keys (which keys go together, counts that must match).
 
 use super::EnvironmentKind;
 use super::{universe_range, ActionDim, Learning, Profile, QuantizerKind, RunSettings, StateDim};
 use crate::error::HostError;
+use friq_core::check::list::{self, ListProblem};
 use friq_core::check::{self, Check, Count, Interval, Invalid, Real};
 use friq_core::env::acrobot::AcrobotParams;
 use friq_core::env::cartpole::{CartPoleParams, CartPoleQuantizer};
@@ -12,38 +13,36 @@ use friq_core::env::mountain_car::MountainCarParams;
 
 /// The most points a universe or grid may have: the compiled universe capacity.
 const MOST_POINTS: u64 = crate::UNIVERSE_CAPACITY as u64;
+/// A universe's points: two at least, to have a step.
+const UNIVERSE_POINTS: Count = Count::Within {
+    min: 2,
+    max: MOST_POINTS,
+};
+/// Generated grid points or actions.
+const GENERATED: Count = Count::Within {
+    min: 1,
+    max: MOST_POINTS,
+};
+/// A probability or a share: `[0, 1]`.
+const UNIT: Real = Real::Within(Interval::closed(0.0, 1.0));
+/// A weight threshold: `[0, 1)`.
+const BELOW_ONE: Real = Real::Within(Interval::right_open(0.0, 1.0));
+
+// The tables below keep one row a line (`rustfmt::skip`), to read as tables.
 
 /// `[learning]`.
+#[rustfmt::skip]
 const LEARNING: &[Check<Learning>] = &[
-    Check::real(
-        "alpha",
-        |l| l.alpha,
-        Real::Within(Interval::left_open(0.0, 1.0)),
-    ),
-    Check::real(
-        "gamma",
-        |l| l.gamma,
-        Real::Within(Interval::closed(0.0, 1.0)),
-    ),
+    Check::real("alpha", |l| l.alpha, Real::Within(Interval::left_open(0.0, 1.0))),
+    Check::real("gamma", |l| l.gamma, UNIT),
     Check::real("insert_above", |l| l.insert_above, Real::Finite),
-    Check::real(
-        "insert_below",
-        |l| l.insert_below,
-        Real::NotAbove("insert_above"),
-    ),
-    Check::real(
-        "weight_threshold",
-        |l| l.weight_threshold,
-        Real::Within(Interval::right_open(0.0, 1.0)),
-    ),
-    Check::real(
-        "epsilon",
-        |l| l.epsilon,
-        Real::Within(Interval::closed(0.0, 1.0)),
-    ),
+    Check::real("insert_below", |l| l.insert_below, Real::NotAbove("insert_above")),
+    Check::real("weight_threshold", |l| l.weight_threshold, BELOW_ONE),
+    Check::real("epsilon", |l| l.epsilon, UNIT),
 ];
 
 /// `[run]` (its capacity and start depend on the state dimensions: [`Profile::validate_run`]).
+#[rustfmt::skip]
 const RUN: &[Check<RunSettings>] = &[
     Check::count("max_steps", |r| r.max_steps.into(), Count::AtLeast(1)),
     Check::count("max_episodes", |r| r.max_episodes.into(), Count::AtLeast(1)),
@@ -52,47 +51,21 @@ const RUN: &[Check<RunSettings>] = &[
 ];
 
 /// Each `[[state]]`.
+#[rustfmt::skip]
 const STATE: &[Check<StateDim>] = &[
-    Check::optional_count(
-        "grid_points",
-        |d| d.grid_points.map(|n| n as u64),
-        Count::Within {
-            min: 1,
-            max: MOST_POINTS,
-        },
-    ),
+    Check::optional_count("grid_points", |d| d.grid_points.map(|n| n as u64), GENERATED),
     Check::real("step", |d| d.step, Real::Positive),
     Check::real("steepness", |d| d.steepness, Real::Positive),
-    Check::count(
-        "universe_points",
-        |d| d.universe_points as u64,
-        Count::Within {
-            min: 2,
-            max: MOST_POINTS,
-        },
-    ),
+    Check::count("universe_points", |d| d.universe_points as u64, UNIVERSE_POINTS),
     Check::real("universe_step", |d| d.universe_step, Real::NormalPositive),
 ];
 
 /// `[action]`.
+#[rustfmt::skip]
 const ACTION: &[Check<ActionDim>] = &[
-    Check::optional_count(
-        "count",
-        |a| a.count.map(|n| n as u64),
-        Count::Within {
-            min: 1,
-            max: MOST_POINTS,
-        },
-    ),
+    Check::optional_count("count", |a| a.count.map(|n| n as u64), GENERATED),
     Check::real("step", |a| a.step, Real::Positive),
-    Check::count(
-        "universe_points",
-        |a| a.universe_points as u64,
-        Count::Within {
-            min: 2,
-            max: MOST_POINTS,
-        },
-    ),
+    Check::count("universe_points", |a| a.universe_points as u64, UNIVERSE_POINTS),
     Check::real("universe_step", |a| a.universe_step, Real::NormalPositive),
 ];
 
@@ -157,9 +130,9 @@ impl Profile {
                 (&key("grid_points"), dim.grid_points.is_some()),
             )?;
             let grid = self.grid(k);
-            self.sorted(&key("grid"), &grid)?;
+            self.list(&key("grid"), list::increasing(&grid))?;
             if let Some(points) = &dim.scaling {
-                self.scaling(&key("scaling"), points)?;
+                self.list(&key("scaling"), list::scaling(points))?;
             }
             self.inside(&key("grid"), &grid, dim.universe_points, dim.universe_step)?;
             self.terms(&key("terms"), dim.terms.len(), grid.len(), "grid points")?;
@@ -176,9 +149,9 @@ impl Profile {
             ("action.count", a.count.is_some()),
         )?;
         let actions = self.actions();
-        self.sorted("action.values", &actions)?;
+        self.list("action.values", list::increasing(&actions))?;
         match &a.scaling {
-            Some(points) => self.scaling("action.scaling", points)?,
+            Some(points) => self.list("action.scaling", list::scaling(points))?,
             None if actions.len() == 2 => {
                 return Err(self.invalid(
                     "action.values",
@@ -215,64 +188,15 @@ impl Profile {
         }
     }
 
-    /// A non-empty list of finite values in strictly increasing order.
-    fn sorted(&self, key: &str, values: &[f64]) -> Result<(), HostError> {
-        if values.is_empty() {
-            return Err(self.invalid(key, "is empty"));
-        }
-        for (i, &v) in values.iter().enumerate() {
-            if !v.is_finite() {
-                return Err(self.invalid(key, format!("value {i} ({v}) is not finite")));
-            }
-            if let Some(&before) = i.checked_sub(1).and_then(|j| values.get(j)) {
-                if before >= v {
-                    return Err(self.invalid(
-                        key,
-                        format!(
-                            "value {i} ({v}) is not greater than value {} ({before})",
-                            i - 1
-                        ),
-                    ));
-                }
-            }
-        }
-        Ok(())
-    }
-
-    /// Explicit scaling points: finite, positive slopes, strictly increasing positions.
-    fn scaling(&self, key: &str, points: &[[f64; 3]]) -> Result<(), HostError> {
-        if points.is_empty() {
-            return Err(self.invalid(key, "is empty"));
-        }
-        for (i, &[x, left, right]) in points.iter().enumerate() {
-            if !(x.is_finite() && left.is_finite() && right.is_finite()) {
-                return Err(self.invalid(key, format!("point {i} has a non-finite entry")));
-            }
-            if left <= 0.0 || right <= 0.0 {
-                return Err(
-                    self.invalid(key, format!("point {i} has a slope that is not positive"))
-                );
-            }
-            if i > 0 && points[i - 1][0] >= x {
-                return Err(self.invalid(
-                    key,
-                    format!("point {i} ({x}) is not greater than the one before"),
-                ));
-            }
-        }
-        Ok(())
+    /// The error of a refused list at `key`.
+    fn list(&self, key: &str, checked: Result<(), ListProblem>) -> Result<(), HostError> {
+        checked.map_err(|e| self.invalid(key, e.to_string()))
     }
 
     /// Every value lies inside the universe of `points` points `step` apart.
     fn inside(&self, key: &str, values: &[f64], points: usize, step: f64) -> Result<(), HostError> {
-        let (lo, hi) = universe_range(points, step);
-        match values.iter().enumerate().find(|&(_, &v)| v < lo || v > hi) {
-            Some((i, v)) => Err(self.invalid(
-                key,
-                format!("value {i} ({v}) lies outside the universe [{lo}, {hi}]"),
-            )),
-            None => Ok(()),
-        }
+        let (min, max) = universe_range(points, step);
+        self.list(key, list::inside(values, min, max))
     }
 
     /// Terms are optional, but if given there is one per value.

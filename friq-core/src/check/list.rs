@@ -1,0 +1,162 @@
+//! Checks of lists of values (grids, actions, scaling points), which a row of a table cannot
+//! state: each element finite, the list strictly increasing, inside a universe.
+
+use core::fmt;
+
+/// What is wrong with a list. The messages name the element, not the key.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ListProblem {
+    /// The list has no element.
+    Empty,
+    /// An element is NaN or infinite.
+    NotFinite {
+        /// Its index.
+        index: usize,
+        /// Its value.
+        value: f64,
+    },
+    /// An element is not greater than the one before.
+    NotIncreasing {
+        /// Its index.
+        index: usize,
+        /// Its value.
+        value: f64,
+        /// The value before it.
+        before: f64,
+    },
+    /// An element lies outside the universe.
+    Outside {
+        /// Its index.
+        index: usize,
+        /// Its value.
+        value: f64,
+        /// The universe's smallest point.
+        min: f64,
+        /// The universe's largest point.
+        max: f64,
+    },
+    /// A scaling point has a non-finite position or slope.
+    PointNotFinite(usize),
+    /// A scaling point has a slope that is not positive.
+    SlopeNotPositive(usize),
+    /// A scaling point's position is not greater than the one before.
+    PointNotIncreasing {
+        /// Its index.
+        index: usize,
+        /// Its position.
+        point: f64,
+    },
+}
+
+/// A non-empty list of finite values in strictly increasing order.
+///
+/// # Errors
+/// The first element that breaks it.
+pub fn increasing(values: &[f64]) -> Result<(), ListProblem> {
+    if values.is_empty() {
+        return Err(ListProblem::Empty);
+    }
+    let mut before = None;
+    for (index, &value) in values.iter().enumerate() {
+        if !value.is_finite() {
+            return Err(ListProblem::NotFinite { index, value });
+        }
+        match before {
+            Some(before) if before >= value => {
+                return Err(ListProblem::NotIncreasing {
+                    index,
+                    value,
+                    before,
+                })
+            }
+            _ => before = Some(value),
+        }
+    }
+    Ok(())
+}
+
+/// Every value lies in `[min, max]`.
+///
+/// # Errors
+/// The first value outside.
+pub fn inside(values: &[f64], min: f64, max: f64) -> Result<(), ListProblem> {
+    match values
+        .iter()
+        .enumerate()
+        .find(|&(_, &v)| v < min || v > max)
+    {
+        Some((index, &value)) => Err(ListProblem::Outside {
+            index,
+            value,
+            min,
+            max,
+        }),
+        None => Ok(()),
+    }
+}
+
+/// Scaling points `[position, left slope, right slope]`: a non-empty list, finite, positive
+/// slopes, strictly increasing positions.
+///
+/// # Errors
+/// The first point that breaks it.
+pub fn scaling(points: &[[f64; 3]]) -> Result<(), ListProblem> {
+    if points.is_empty() {
+        return Err(ListProblem::Empty);
+    }
+    let mut before = None;
+    for (index, &[point, left, right]) in points.iter().enumerate() {
+        if !(point.is_finite() && left.is_finite() && right.is_finite()) {
+            return Err(ListProblem::PointNotFinite(index));
+        }
+        if left <= 0.0 || right <= 0.0 {
+            return Err(ListProblem::SlopeNotPositive(index));
+        }
+        if before.is_some_and(|before| before >= point) {
+            return Err(ListProblem::PointNotIncreasing { index, point });
+        }
+        before = Some(point);
+    }
+    Ok(())
+}
+
+impl fmt::Display for ListProblem {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            ListProblem::Empty => write!(f, "is empty"),
+            ListProblem::NotFinite { index, value } => {
+                write!(f, "value {index} ({value}) is not finite")
+            }
+            ListProblem::NotIncreasing {
+                index,
+                value,
+                before,
+            } => write!(
+                f,
+                "value {index} ({value}) is not greater than value {} ({before})",
+                index.saturating_sub(1)
+            ),
+            ListProblem::Outside {
+                index,
+                value,
+                min,
+                max,
+            } => write!(
+                f,
+                "value {index} ({value}) lies outside the universe [{min}, {max}]"
+            ),
+            ListProblem::PointNotFinite(index) => {
+                write!(f, "point {index} has a non-finite entry")
+            }
+            ListProblem::SlopeNotPositive(index) => {
+                write!(f, "point {index} has a slope that is not positive")
+            }
+            ListProblem::PointNotIncreasing { index, point } => {
+                write!(
+                    f,
+                    "point {index} ({point}) is not greater than the one before"
+                )
+            }
+        }
+    }
+}
