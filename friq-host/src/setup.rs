@@ -59,9 +59,8 @@ fn explicit_scaling(list: &[[f64; 3]]) -> Vec<ScalingPoint<f64>> {
         .collect()
 }
 
-/// The space of a profile with `D` antecedents, boxed: built straight into its heap allocation
-/// (a host space is 67 KiB for the mountain car, and a value that large on the stack costs a
-/// page fault per 4 KiB of frame).
+/// The space of a profile with `D` antecedents, boxed: built straight into its heap allocation,
+/// since a space of the host's universe capacity is too large to pass through the stack.
 ///
 /// # Errors
 /// [`HostError::Config`] naming the key whose value the core refused.
@@ -74,7 +73,7 @@ pub fn space<const D: usize>(
 }
 
 /// [`space`], built into `space` where it is: a host space holds `D + 2` vectors of the universe
-/// capacity (67 KiB for the mountain car), and each move of a new one copies all of it.
+/// capacity, and each move of a new one copies all of it.
 ///
 /// # Errors
 /// As [`space`]; `space` is then the placeholder.
@@ -186,7 +185,7 @@ pub fn learner<const D: usize>(
 }
 
 /// [`learner`], built into `learner` where it is: a host learner holds `D` grids of the universe
-/// capacity (24 KiB for the mountain car), and each move of a new one copies all of it.
+/// capacity, and each move of a new one copies all of it.
 ///
 /// # Errors
 /// As [`learner`]; `learner` is then the placeholder.
@@ -282,9 +281,8 @@ pub fn agent<const D: usize>(
             ),
         ));
     }
-    // Written straight into the heap allocation: the rule base's unused capacity (about 2 MiB)
-    // is then never copied, zeroed or even touched, so it costs no page faults. The space and
-    // the learner too are built there, from placeholders, rather than moved in.
+    // Built in its heap allocation, the space and learner from placeholders: the rule base's
+    // unused capacity is then never copied, zeroed or touched.
     let mut agent = Box::write(
         Box::new_uninit(),
         HostAgent::<D> {
@@ -308,7 +306,7 @@ pub fn agent<const D: usize>(
 }
 
 /// The round-to-grid quantizer of a profile's state grids, boxed: built straight into its heap
-/// allocation (its grids have the universe capacity, 8 KiB each, and a move copies all of them).
+/// allocation (its grids have the universe capacity, and a move copies all of them).
 ///
 /// # Errors
 /// [`HostError::Config`] for a grid the core refuses.
@@ -359,10 +357,13 @@ pub fn quantizer(p: &Profile) -> Result<HostQuantizer, HostError> {
     match (p.quantizer, &p.cartpole_quantizer) {
         (QuantizerKind::Grid, _) => Ok(HostQuantizer::Grid(grid_quantizer(p)?)),
         (QuantizerKind::CartPole, Some(q)) => {
-            let q = q.quantizer();
-            q.validate()
-                .map_err(|e| p.invalid("cartpole_quantizer", e.to_string()))?;
-            Ok(HostQuantizer::CartPole(q))
+            q.validate().map_err(|e| {
+                p.invalid(
+                    &format!("cartpole_quantizer.{}", e.key),
+                    e.problem.to_string(),
+                )
+            })?;
+            Ok(HostQuantizer::CartPole(*q))
         }
         (QuantizerKind::CartPole, None) => {
             Err(p.invalid("quantizer", "`cartpole` needs a [cartpole_quantizer] table"))
@@ -426,11 +427,7 @@ pub fn plant(p: &Profile) -> Result<Plant, HostError> {
     let std = p.trig == TrigSource::Std;
     Ok(match p.environment {
         EnvironmentKind::MountainCar => {
-            let params = p
-                .mountain_car
-                .as_ref()
-                .ok_or_else(|| missing("mountain_car"))?
-                .params();
+            let params = p.mountain_car.ok_or_else(|| missing("mountain_car"))?;
             if std {
                 Plant::MountainCarStd(MountainCar::new(params))
             } else {
@@ -438,11 +435,7 @@ pub fn plant(p: &Profile) -> Result<Plant, HostError> {
             }
         }
         EnvironmentKind::CartPole => {
-            let params = p
-                .cartpole
-                .as_ref()
-                .ok_or_else(|| missing("cartpole"))?
-                .params();
+            let params = p.cartpole.ok_or_else(|| missing("cartpole"))?;
             if std {
                 Plant::CartPoleStd(CartPole::new(params).map_err(|e| refused("cartpole", e))?)
             } else {
@@ -450,11 +443,7 @@ pub fn plant(p: &Profile) -> Result<Plant, HostError> {
             }
         }
         EnvironmentKind::Acrobot => {
-            let params = p
-                .acrobot
-                .as_ref()
-                .ok_or_else(|| missing("acrobot"))?
-                .params();
+            let params = p.acrobot.ok_or_else(|| missing("acrobot"))?;
             if std {
                 Plant::AcrobotStd(Acrobot::new(params).map_err(|e| refused("acrobot", e))?)
             } else {

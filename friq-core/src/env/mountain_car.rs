@@ -2,11 +2,17 @@
 //! before the velocity clamp, goal at 0.45, no right wall.
 
 use super::{check_state, Environment, Transition, Trig};
+use crate::check::{self, Check, Invalid, Real};
 use crate::error::Result;
 use core::marker::PhantomData;
 
-/// Constants of the plant and its reward.
+/// Constants of the plant and its reward; a profile's `[mountain_car]` table, key for key.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Deserialize),
+    serde(deny_unknown_fields)
+)]
 pub struct MountainCarParams {
     /// Velocity change per unit of action (0.001).
     pub force: f64,
@@ -44,15 +50,36 @@ impl Default for MountainCarParams {
     }
 }
 
+impl MountainCarParams {
+    /// The bounds of every constant: finite.
+    pub const CHECKS: &'static [Check<Self>] = &[
+        Check::real("force", |p| p.force, Real::Finite),
+        Check::real("gravity", |p| p.gravity, Real::Finite),
+        Check::real("hill_frequency", |p| p.hill_frequency, Real::Finite),
+        Check::real("friction", |p| p.friction, Real::Finite),
+        Check::real("max_speed", |p| p.max_speed, Real::Finite),
+        Check::real("min_position", |p| p.min_position, Real::Finite),
+        Check::real("goal_position", |p| p.goal_position, Real::Finite),
+        Check::real("goal_reward", |p| p.goal_reward, Real::Finite),
+        Check::real("step_reward", |p| p.step_reward, Real::Finite),
+    ];
+
+    /// Checks every constant against [`MountainCarParams::CHECKS`].
+    ///
+    /// # Errors
+    /// [`Invalid`] naming the first bad constant.
+    pub fn validate(&self) -> core::result::Result<(), Invalid> {
+        check::run(Self::CHECKS, self)
+    }
+}
+
 /// The mountain-car plant, generic over the `cos` it uses.
 #[derive(Clone, Debug)]
 pub struct MountainCar<T> {
     params: MountainCarParams,
     state: [f64; 2],
-    /// The hill's pull at the current position, `slope_at(x)`. It is computed as soon as the
-    /// position is known, at the end of a step, not when the next step needs it: the `cos` then
-    /// runs while the agent chooses the next action, where it would otherwise start only once the
-    /// choice is made and lengthen every step's chain of dependent work.
+    /// The hill's pull at the current position, `slope_at(x)`, computed at the end of a step so
+    /// that its `cos` overlaps the agent's choice of the next action instead of following it.
     slope: f64,
     trig: PhantomData<T>,
 }
