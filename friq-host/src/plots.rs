@@ -138,7 +138,7 @@ fn learning<DB: DrawingBackend>(
     root.present().map_err(|e| e.to_string())
 }
 
-/// The legend of the study's sweep and of the cost plot: upper left, on a light background.
+/// The legend of the study's sweep: upper left, on a light background.
 fn upper_left_legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
     chart: &mut ChartContext<'a, DB, CT>,
     font_size: u32,
