@@ -87,7 +87,6 @@ pub mod fixed_point;
 pub mod learner;
 pub mod model;
 pub mod policy;
-mod relative;
 pub mod rule;
 pub mod rulebase;
 pub mod run;

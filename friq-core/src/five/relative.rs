@@ -7,7 +7,7 @@
 //! [`Scalar::Wide`]. Two passes over the rules per conclusion (the first finds `ss_min`). The
 //! float types never take this path, so their arithmetic is that of [`crate::five`].
 
-use crate::five::Conclusion;
+use super::outcome::Conclusion;
 use crate::rulebase::RuleBase;
 use crate::scalar::Scalar;
 use crate::space::{Located, Space};
