@@ -71,23 +71,23 @@ fn bench_type<S: Scalar>(c: &mut Criterion, name: &str) {
         let mut g = c.benchmark_group(format!("{name}/conclusion"));
         g.throughput(Throughput::Elements(n as u64));
         g.bench_with_input(BenchmarkId::new("exact", n), &n, |b, _| {
-            b.iter(|| five::conclusion(&space, &rb, black_box(&hit)).unwrap())
+            b.iter(|| Five::new(&space, &rb).conclusion(black_box(&hit)).unwrap())
         });
         g.bench_with_input(BenchmarkId::new("interpolated", n), &n, |b, _| {
-            b.iter(|| five::conclusion(&space, &rb, black_box(&[off[0], off[1], S::ZERO])).unwrap())
+            b.iter(|| {
+                Five::new(&space, &rb)
+                    .conclusion(black_box(&[off[0], off[1], S::ZERO]))
+                    .unwrap()
+            })
         });
         g.finish();
         let mut g = c.benchmark_group(format!("{name}/weights"));
         g.throughput(Throughput::Elements(n as u64));
         g.bench_with_input(BenchmarkId::new("interpolated", n), &n, |b, _| {
             b.iter(|| {
-                five::weights(
-                    &space,
-                    &rb,
-                    black_box(&[off[0], off[1], S::ZERO]),
-                    &mut weights,
-                )
-                .unwrap()
+                Five::new(&space, &rb)
+                    .weights(black_box(&[off[0], off[1], S::ZERO]), &mut weights)
+                    .unwrap()
             })
         });
         g.finish();
@@ -106,10 +106,14 @@ fn bench_type<S: Scalar>(c: &mut Criterion, name: &str) {
         let mut g = c.benchmark_group(format!("{name}/best_action"));
         g.throughput(Throughput::Elements(3 * n as u64));
         g.bench_with_input(BenchmarkId::new("exact", n), &n, |b, _| {
-            b.iter(|| five::best_action(&space, &every_action, black_box(&all_hit)).unwrap())
+            b.iter(|| {
+                Five::new(&space, &every_action)
+                    .best_action(black_box(&all_hit))
+                    .unwrap()
+            })
         });
         g.bench_with_input(BenchmarkId::new("interpolated", n), &n, |b, _| {
-            b.iter(|| five::best_action(&space, &rb, black_box(&off)).unwrap())
+            b.iter(|| Five::new(&space, &rb).best_action(black_box(&off)).unwrap())
         });
         g.finish();
     }

@@ -393,7 +393,8 @@ pub fn expert_action_located<S: Scalar, const D: usize, const N: usize, const P:
 mod tests {
     extern crate std;
     use super::*;
-    use crate::policy::{choose, Policy};
+    use crate::five::{Five, NoCache};
+    use crate::policy::Policy;
     use crate::space::{PowerMode, Shepard};
     use crate::universe::Universe;
     use proptest::prelude::*;
@@ -658,10 +659,21 @@ mod tests {
         .unwrap();
         let mut rng = rand_pcg::Pcg64Mcg::new(1);
         let off = [0.1, 0.03];
-        let h = choose(&Policy::Heuristic, &s, &rules, &off, &mut rng).unwrap();
-        let g = choose(&Policy::Greedy, &s, &rules, &off, &mut rng).unwrap();
+        let h = Policy::Heuristic
+            .choose(Five::new(&s, &rules), &off, &mut NoCache, &mut rng)
+            .unwrap();
+        let g = Policy::Greedy
+            .choose(Five::new(&s, &rules), &off, &mut NoCache, &mut rng)
+            .unwrap();
         assert_eq!(h, g);
-        let on = choose(&Policy::Heuristic, &s, &rules, &[-0.49, 0.001], &mut rng).unwrap();
+        let on = Policy::Heuristic
+            .choose(
+                Five::new(&s, &rules),
+                &[-0.49, 0.001],
+                &mut NoCache,
+                &mut rng,
+            )
+            .unwrap();
         assert_eq!(on.action, 1);
         assert!(rel(on.value, 7500.0) < 1e-9);
     }
@@ -693,7 +705,7 @@ mod tests {
                     .iter()
                     .find(|f| s.locate_state(&f.antecedents[..2]).unwrap().index[..2] == here[..2])
                     .unwrap();
-                let c = choose(&Policy::Heuristic, &s, &rules, &state, &mut rng).unwrap();
+                let c = Policy::Heuristic.choose(Five::new(&s, &rules), &state, &mut NoCache, &mut rng).unwrap();
                 prop_assert_eq!(s.actions()[c.action], first.antecedents[2]);
                 prop_assert!(!c.explored);
             }

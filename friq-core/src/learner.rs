@@ -2,10 +2,7 @@
 //! (paper eq. (4)–(6); spec §4.13–4.14).
 
 use crate::error::{Error, Result};
-use crate::five::{
-    cached_weights, conclusion_cached_hit, conclusion_located, distance, Conclusion, LaneSum,
-    NoCache, WeightCache,
-};
+use crate::five::{conclusion_cached, distance, Conclusion, Five, LaneSum, NoCache, WeightCache};
 use crate::rule::{Provenance, Rule};
 use crate::rulebase::RuleBase;
 use crate::scalar::{Scalar, ScalarKind};
@@ -273,6 +270,63 @@ pub struct Update<S> {
     pub kind: UpdateKind,
 }
 
+/// One transition to learn from: `prev = (s, a)`, the reward, `next = (s', a')` (antecedent
+/// vectors, states then the action value).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Experience<'a, S> {
+    /// `(s, a)`.
+    pub prev: &'a [S],
+    /// The reward of the transition.
+    pub reward: S,
+    /// `(s', a')`.
+    pub next: &'a [S],
+}
+
+/// What the caller already knows of an [`Experience`], which spares the learner work; the results
+/// are the same bits. [`Known::default`] knows nothing.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Known<'a, S, const D: usize> {
+    q_next: Option<S>,
+    prev: Option<(&'a Located<S, D>, Option<usize>)>,
+    q_now: Option<Conclusion<S>>,
+}
+
+impl<S, const D: usize> Default for Known<'_, S, D> {
+    fn default() -> Self {
+        Self {
+            q_next: None,
+            prev: None,
+            q_now: None,
+        }
+    }
+}
+
+impl<'a, S, const D: usize> Known<'a, S, D> {
+    /// `Q(s', a')`, as the greedy choice computed it (with the same bits).
+    pub fn q_next(self, q: S) -> Self {
+        Self {
+            q_next: Some(q),
+            ..self
+        }
+    }
+
+    /// `prev` located (as the greedy choice that picked its action located it), and the rule on
+    /// its cell if an earlier [`RuleBase::exact`] of that cell found one (`None` looks it up).
+    pub fn prev_located(self, located: &'a Located<S, D>, hit: Option<usize>) -> Self {
+        Self {
+            prev: Some((located, hit)),
+            ..self
+        }
+    }
+
+    /// `Q(s, a)`, where known: the conclusion at the located `prev` exactly as
+    /// `five::conclusion_cached` gives it against the current rule base and cache (the greedy
+    /// step's, when its state shares the cell).
+    pub(crate) fn q_now(self, now: Option<Conclusion<S>>) -> Self {
+        Self { q_now: now, ..self }
+    }
+}
+
 /// The FRIQ learner: parameters, per-dimension possible rule positions, and the state FRIRL keeps
 /// across steps and episodes (whether the newest rule is excluded from updates).
 #[derive(Clone, Debug)]
@@ -366,9 +420,7 @@ impl<S: Scalar, const D: usize, const P: usize> Learner<S, D, P> {
         self.newest_excluded
     }
 
-    /// One learning step from `prev = (s, a)` with reward `reward` to `next = (s', a')`
-    /// (antecedent vectors, states then action value). `q_next` may pass `Q(s', a')` when the
-    /// caller already has it (the greedy choice computes it with the same bits).
+    /// One learning step from the transition `t`, with what the caller already knows of it (`known`).
     ///
     /// # Errors
     /// Location errors of the antecedents, [`Error::EmptyRuleBase`], a non-finite reward
@@ -377,112 +429,44 @@ impl<S: Scalar, const D: usize, const P: usize> Learner<S, D, P> {
         &mut self,
         space: &Space<S, D, P>,
         rules: &mut RuleBase<S, D, N>,
-        prev: &[S],
-        reward: S,
-        next: &[S],
-        q_next: Option<S>,
+        t: Experience<'_, S>,
+        known: Known<'_, S, D>,
     ) -> Result<Update<S>> {
-        self.update_observed(space, rules, prev, reward, next, q_next, &mut |_| {})
+        self.update_with(space, rules, t, known, &mut NoCache, |_| {})
     }
 
-    /// [`Learner::update`], calling `on_weighted(r)` for every rule a weighted update changes.
+    /// [`Learner::update`] with memoised Shepard weights (see [`WeightCache`]; the results are
+    /// the same bits), calling `on_weighted(r)` for every rule a weighted update changes.
     ///
     /// # Errors
     /// As [`Learner::update`].
-    #[allow(clippy::too_many_arguments)]
-    pub fn update_observed<const N: usize>(
+    pub fn update_with<C: WeightCache<S>, const N: usize>(
         &mut self,
         space: &Space<S, D, P>,
         rules: &mut RuleBase<S, D, N>,
-        prev: &[S],
-        reward: S,
-        next: &[S],
-        q_next: Option<S>,
-        on_weighted: &mut impl FnMut(usize),
-    ) -> Result<Update<S>> {
-        self.update_located(
-            space,
-            rules,
-            prev,
-            None,
-            reward,
-            next,
-            q_next,
-            on_weighted,
-            &mut NoCache,
-        )
-    }
-
-    /// [`Learner::update_observed`] with `prev` already located (as the greedy choice that
-    /// picked its action located it; `None` locates it here), together with the rule on its cell
-    /// if an earlier [`RuleBase::exact`] of that cell found one (which saves the lookup; `None`
-    /// looks it up), and memoised Shepard weights (see [`WeightCache`]; the results are the same
-    /// bits).
-    ///
-    /// # Errors
-    /// As [`Learner::update`].
-    #[allow(clippy::too_many_arguments)]
-    pub fn update_located<C: WeightCache<S>, const N: usize>(
-        &mut self,
-        space: &Space<S, D, P>,
-        rules: &mut RuleBase<S, D, N>,
-        prev: &[S],
-        prev_located: Option<(&Located<S, D>, Option<usize>)>,
-        reward: S,
-        next: &[S],
-        q_next: Option<S>,
-        on_weighted: &mut impl FnMut(usize),
+        t: Experience<'_, S>,
+        known: Known<'_, S, D>,
         cache: &mut C,
+        mut on_weighted: impl FnMut(usize),
     ) -> Result<Update<S>> {
-        self.update_concluded(
-            space,
-            rules,
-            prev,
-            prev_located,
-            None,
-            reward,
-            next,
-            q_next,
-            on_weighted,
-            cache,
-        )
-    }
-
-    /// [`Learner::update_located`] with `Q(s, a)` perhaps known: `now`, the conclusion at
-    /// `prev_located` as [`crate::five::conclusion_cached`] gives it against the current rule
-    /// base and cache (the greedy step's, when its state shares the cell), or `None` to compute
-    /// it here.
-    #[allow(clippy::too_many_arguments)]
-    pub(crate) fn update_concluded<C: WeightCache<S>, const N: usize>(
-        &mut self,
-        space: &Space<S, D, P>,
-        rules: &mut RuleBase<S, D, N>,
-        prev: &[S],
-        prev_located: Option<(&Located<S, D>, Option<usize>)>,
-        now: Option<Conclusion<S>>,
-        reward: S,
-        next: &[S],
-        q_next: Option<S>,
-        on_weighted: &mut impl FnMut(usize),
-        cache: &mut C,
-    ) -> Result<Update<S>> {
+        let Experience { prev, reward, next } = t;
         if !reward.is_finite() {
             return Err(Error::NotFinite {
                 dim: D as u8,
                 value: reward.to_f64(),
             });
         }
-        let q_p = match q_next {
+        let q_p = match known.q_next {
             Some(q) => q,
-            None => conclusion_located(space, rules, &space.locate(next)?)?.value,
+            None => Five::new(space, rules).conclusion(next)?.value,
         };
-        let (here, hit) = match prev_located {
+        let (here, hit) = match known.prev {
             Some((l, hit)) => (*l, hit),
             None => (space.locate(prev)?, None),
         };
-        let now = match now {
+        let now = match known.q_now {
             Some(now) => now,
-            None => conclusion_cached_hit(space, rules, &here, hit, cache)?,
+            None => conclusion_cached(space, rules, &here, hit, cache)?,
         };
         let cfg = self.config;
         let dq = cfg.alpha * ((reward + cfg.gamma * q_p) - now.value);
@@ -511,7 +495,7 @@ impl<S: Scalar, const D: usize, const P: usize> Learner<S, D, P> {
             let found = if cand.as_slice() == prev {
                 now
             } else {
-                conclusion_located(space, rules, &space.locate(&cand)?)?
+                Five::new(space, rules).conclusion(&cand)?
             };
             match found.hit {
                 None if rules.len() < cfg.capacity.min(N) => {
@@ -538,16 +522,12 @@ impl<S: Scalar, const D: usize, const P: usize> Learner<S, D, P> {
             // The most recent large-ΔQ event appended nothing.
             self.newest_excluded = false;
         }
-        let kind = self.update_rules(
-            rules,
-            space,
-            &here,
-            now.value,
+        let target = Target {
+            here: &here,
+            now,
             dq,
-            now.hit,
-            on_weighted,
-            cache,
-        );
+        };
+        let kind = self.update_rules(rules, space, target, &mut on_weighted, cache);
         Ok(Update {
             q_now: now.value,
             q_next: q_p,
@@ -557,18 +537,18 @@ impl<S: Scalar, const D: usize, const P: usize> Learner<S, D, P> {
         })
     }
 
-    #[allow(clippy::too_many_arguments)]
+    /// Takes the target's `dq` up into the consequents: the exact hit's, or every rule's whose
+    /// normalised weight at `here` is above the threshold.
     fn update_rules<C: WeightCache<S>, const N: usize>(
         &self,
         rules: &mut RuleBase<S, D, N>,
         space: &Space<S, D, P>,
-        here: &Located<S, D>,
-        q_now: S,
-        dq: S,
-        hit: Option<usize>,
+        target: Target<'_, S, D>,
         on_weighted: &mut impl FnMut(usize),
         cache: &mut C,
     ) -> UpdateKind {
+        let Target { here, now, dq } = target;
+        let (q_now, hit) = (now.value, now.hit);
         let n = rules.len();
         let limit = if self.config.exclude_newest && self.newest_excluded {
             n.saturating_sub(1)
@@ -589,7 +569,10 @@ impl<S: Scalar, const D: usize, const P: usize> Learner<S, D, P> {
             return UpdateKind::Exact(h);
         }
         let threshold = self.config.weight_threshold;
-        if let Some((w, den)) = cached_weights(space, rules, here, cache) {
+        if let Some((w, den)) = Five::new(space, rules)
+            .with_cache(cache)
+            .weight_column(here)
+        {
             let skip_below = certainly_at_most(threshold, den);
             let q = rules.q_mut();
             let m = limit.min(w.len()).min(q.len());
@@ -656,6 +639,13 @@ impl<S: Scalar, const D: usize, const P: usize> Learner<S, D, P> {
         }
         UpdateKind::Weighted { limit, updated }
     }
+}
+
+/// Where an update lands: the located `(s, a)`, its conclusion `Q(s, a)` and `ΔQ`.
+struct Target<'a, S, const D: usize> {
+    here: &'a Located<S, D>,
+    now: Conclusion<S>,
+    dq: S,
 }
 
 /// A bound below which a weight `w` certainly normalises to at most `threshold`:

@@ -10,7 +10,7 @@
 //! | [`universe`] | universes, scaling functions, vague environments, index lookup | eq. (3) |
 //! | [`space`] | the antecedent space: universes, actions, Shepard weighting | eq. (2) |
 //! | [`rule`], [`rulebase`] | rules with provenance; the fixed-capacity rule base | eq. (1) |
-//! | [`five`] | conclusion, weights, exact hits, greedy action | eq. (2), (7) |
+//! | [`five`] | [`five::Five`]: conclusion, weights, action values, greedy action | eq. (2), (7) |
 //! | [`policy`] | greedy, ε-greedy with an injected RNG, heuristic | eq. (7), (9) |
 //! | [`expert`] | expert production rules, `Q_init`, the merge, the heuristic's expert action | eq. (8)–(14) |
 //! | [`learner`] | ΔQ, consequent updates, rule insertion, possible-rule grids | eq. (4)–(6) |
@@ -35,13 +35,14 @@
 //! for (s, a, q) in [(-1.0, -1.0, 0.0), (-1.0, 1.0, 1.0), (1.0, -1.0, 2.0), (1.0, 1.0, 4.0)] {
 //!     rules.push(&space, Rule { antecedents: [s, a], q, provenance: Provenance::Corner })?;
 //! }
+//! let five = Five::new(&space, &rules);
 //! // An exact hit returns the rule's consequent ...
-//! assert_eq!(five::conclusion(&space, &rules, &[1.0, 1.0])?.value, 4.0);
+//! assert_eq!(five.conclusion(&[1.0, 1.0])?.value, 4.0);
 //! // ... elsewhere Shepard interpolation lies between the consequents.
-//! let q = five::conclusion(&space, &rules, &[0.0, 1.0])?.value;
+//! let q = five.conclusion(&[0.0, 1.0])?.value;
 //! assert!(q > 1.0 && q < 4.0);
 //! // The greedy action at s = 0.5 is +1 (index 1).
-//! assert_eq!(five::best_action(&space, &rules, &[0.5])?.action, 1);
+//! assert_eq!(five.best_action(&[0.5])?.action, 1);
 //! # Ok(())
 //! # }
 //! ```
@@ -103,7 +104,7 @@ pub use scalar::{Scalar, ScalarKind};
 pub mod prelude {
     pub use crate::env::{Environment, GridQuantizer, ObservationGrid, Quantizer, Trig};
     pub use crate::expert::{ExpertRule, QInit};
-    pub use crate::five;
+    pub use crate::five::{self, Five};
     pub use crate::learner::{Grid, Learner, LearnerConfig, UpdateMode};
     pub use crate::policy::Policy;
     pub use crate::rule::{Provenance, Rule};

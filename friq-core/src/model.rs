@@ -52,7 +52,7 @@
 
 use crate::env::{Environment, ObservationGrid};
 use crate::error::Error;
-use crate::five::{self, Greedy};
+use crate::five::{Five, Greedy};
 use crate::rule::{Provenance, Rule};
 use crate::rulebase::RuleBase;
 use crate::scalar::{Scalar, ScalarKind};
@@ -1117,7 +1117,7 @@ impl<S: ModelScalar, const D: usize, const N: usize, const P: usize> Controller<
     /// (ties to the lowest action index).
     ///
     /// # Errors
-    /// As [`Controller::quantize`] and [`five::best_action`] (a quantized state outside a
+    /// As [`Controller::quantize`] and [`Five::best_action`] (a quantized state outside a
     /// universe gives [`Error::OutsideUniverse`]).
     pub fn best_action(&self, observation: &[f64]) -> Result<Greedy<S>, Error> {
         let state = self.quantize(observation)?;
@@ -1128,19 +1128,19 @@ impl<S: ModelScalar, const D: usize, const N: usize, const P: usize> Controller<
     /// quantization.
     ///
     /// # Errors
-    /// As [`five::best_action`]; [`Error::EmptyRuleBase`] before a model is loaded.
+    /// As [`Five::best_action`]; [`Error::EmptyRuleBase`] before a model is loaded.
     pub fn best_action_state(&self, state: &[S]) -> Result<Greedy<S>, Error> {
         let space = self.space().ok_or(Error::EmptyRuleBase)?;
-        five::best_action(space, &self.rules, state)
+        Five::new(space, &self.rules).best_action(state)
     }
 
     /// `Q(s, a)` of every action at a state (no quantization), into `out`.
     ///
     /// # Errors
-    /// As [`five::action_values`]; [`Error::EmptyRuleBase`] before a model is loaded.
+    /// As [`Five::action_values`]; [`Error::EmptyRuleBase`] before a model is loaded.
     pub fn action_values_state(&self, state: &[S], out: &mut [S]) -> Result<(), Error> {
         let space = self.space().ok_or(Error::EmptyRuleBase)?;
-        five::action_values(space, &self.rules, state, out)
+        Five::new(space, &self.rules).action_values(state, out)
     }
 
     /// The value of action `a` as the plant takes it.

@@ -3,9 +3,9 @@
 
 use crate::error::{Error, Result};
 use crate::expert::expert_action_located;
-use crate::five::{
-    best_action_hit, conclusion_located, Conclusion, GreedyMemo, NoCache, WeightCache,
-};
+#[cfg(doc)]
+use crate::five::NoCache;
+use crate::five::{best_action_hit, Conclusion, Five, GreedyMemo, Query, WeightCache};
 use crate::rulebase::RuleBase;
 use crate::scalar::Scalar;
 use crate::space::Located;
@@ -69,84 +69,54 @@ fn unit_interval<R: RngCore>(rng: &mut R) -> f64 {
     (rng.next_u64() >> 11) as f64 * (1.0 / (1u64 << 53) as f64)
 }
 
-/// Chooses an action at `state` (the `D − 1` state antecedents). The returned value is
-/// `Q(state, action)` of the chosen action (for the heuristic policy that of the expert's action,
-/// which the learner then uses as `Q(s', a')`).
-///
-/// # Errors
-/// As [`crate::five::best_action`], [`crate::five::conclusion`] and
-/// [`crate::expert::expert_action`].
-pub fn choose<S: Scalar, R: RngCore, const D: usize, const N: usize, const P: usize>(
-    policy: &Policy,
-    space: &Space<S, D, P>,
-    rules: &RuleBase<S, D, N>,
-    state: &[S],
-    rng: &mut R,
-) -> Result<Choice<S>> {
-    choose_cached(policy, space, rules, state, rng, &mut NoCache)
+impl Policy {
+    /// Chooses an action at the state `state` (the `D − 1` state antecedents, or the state
+    /// located by [`Space::locate_state`]; the chosen action's universe point can then be
+    /// filled into the same [`Located`] for the learner), its greedy values through `cache`
+    /// ([`NoCache`] for none; the same choices either way). The returned value is
+    /// `Q(state, action)` of the chosen action (for the heuristic policy that of the expert's
+    /// action, which the learner then uses as `Q(s', a')`).
+    ///
+    /// # Errors
+    /// As [`Five::best_action`], [`Five::conclusion`] and [`crate::expert::expert_action`].
+    pub fn choose<'q, S, R, C, const D: usize, const N: usize, const P: usize>(
+        &self,
+        five: Five<'_, S, D, N, P>,
+        state: impl Into<Query<'q, S, D>>,
+        cache: &mut C,
+        rng: &mut R,
+    ) -> Result<Choice<S>>
+    where
+        S: Scalar + 'q,
+        R: RngCore,
+        C: WeightCache<S>,
+    {
+        let owned;
+        let state = match state.into() {
+            Query::Raw(x) => {
+                owned = five.space.locate_state(x)?;
+                &owned
+            }
+            Query::Located(l) => l,
+        };
+        choose_remembering(
+            self,
+            five,
+            state,
+            rng,
+            cache,
+            &mut GreedyMemo::default(),
+            None,
+        )
+        .map(|(choice, _)| choice)
+    }
 }
 
-/// [`choose`] with memoised Shepard weights (see [`WeightCache`]); the same choices, bit for bit.
-///
-/// # Errors
-/// As [`choose`].
-pub fn choose_cached<
-    S: Scalar,
-    R: RngCore,
-    C: WeightCache<S>,
-    const D: usize,
-    const N: usize,
-    const P: usize,
->(
-    policy: &Policy,
-    space: &Space<S, D, P>,
-    rules: &RuleBase<S, D, N>,
-    state: &[S],
-    rng: &mut R,
-    cache: &mut C,
-) -> Result<Choice<S>> {
-    let located = space.locate_state(state)?;
-    choose_located(policy, space, rules, &located, rng, cache)
-}
-
-/// [`choose_cached`] at a state already located by [`Space::locate_state`]; the chosen action's
-/// universe point can then be filled into the same [`Located`] for the learner.
-///
-/// # Errors
-/// As [`choose`].
-pub fn choose_located<
-    S: Scalar,
-    R: RngCore,
-    C: WeightCache<S>,
-    const D: usize,
-    const N: usize,
-    const P: usize,
->(
-    policy: &Policy,
-    space: &Space<S, D, P>,
-    rules: &RuleBase<S, D, N>,
-    state: &Located<S, D>,
-    rng: &mut R,
-    cache: &mut C,
-) -> Result<Choice<S>> {
-    choose_remembering(
-        policy,
-        space,
-        rules,
-        state,
-        rng,
-        cache,
-        &mut GreedyMemo::default(),
-        None,
-    )
-    .map(|(choice, _)| choice)
-}
-
-/// [`choose_located`] with the greedy step's memo of the last state it evaluated (see
-/// [`GreedyMemo`]), kept by the caller across the steps of one space and rule base; and, for
-/// action `also`, its conclusion at `state` where the greedy pass computed it as the learner
-/// would (see `five::best_action_hit`; never after an exploration or an expert's action).
-#[allow(clippy::too_many_arguments)]
+/// [`Policy::choose`] at a located state with the greedy step's memo of the last state it
+/// evaluated (see [`GreedyMemo`]), kept by the caller across the steps of one space and rule
+/// base; and, for action `also`, its conclusion at `state` where the greedy pass computed it as
+/// the learner would (see `five::best_action_hit`; never after an exploration or an expert's
+/// action).
 pub(crate) fn choose_remembering<
     S: Scalar,
     R: RngCore,
@@ -156,14 +126,14 @@ pub(crate) fn choose_remembering<
     const P: usize,
 >(
     policy: &Policy,
-    space: &Space<S, D, P>,
-    rules: &RuleBase<S, D, N>,
+    five: Five<'_, S, D, N, P>,
     state: &Located<S, D>,
     rng: &mut R,
     cache: &mut C,
     memo: &mut GreedyMemo<S, D>,
     also: Option<usize>,
 ) -> Result<(Choice<S>, Option<Conclusion<S>>)> {
+    let Five { space, rules } = five;
     if let Policy::EpsilonGreedy { epsilon } = *policy {
         if epsilon > 0.0 && unit_interval(rng) < epsilon {
             let n = space.actions().len() as u64;
@@ -177,14 +147,14 @@ pub(crate) fn choose_remembering<
             return Ok((choice, None));
         }
     }
-    let (g, hit, also) = best_action_hit(space, rules, state, cache, memo, also)?;
+    let step = best_action_hit(space, rules, state, cache, memo, also)?;
     let choice = Choice {
-        action: g.action,
-        value: g.value,
+        action: step.greedy.action,
+        value: step.greedy.value,
         explored: false,
-        hit,
+        hit: step.hit,
     };
-    Ok((choice, also))
+    Ok((choice, step.also))
 }
 
 /// The choice of `action` at `state`, with its conclusion computed directly. Out of line, so
@@ -198,13 +168,13 @@ fn conclude_at<S: Scalar, const D: usize, const N: usize, const P: usize>(
     explored: bool,
 ) -> Result<Choice<S>> {
     let full = with_action(space, state, action)?;
-    let c = conclusion_located(space, rules, &full)?;
+    let c = Five::new(space, rules).conclusion(&full)?;
     Ok(Choice {
         action,
         value: c.value,
         explored,
         // A conclusion's hit can also be a rule elsewhere whose weight overflowed (see
-        // `five::conclusion`); only a rule of this cell is its exact hit, and then its first,
+        // `Five::conclusion`); only a rule of this cell is its exact hit, and then its first,
         // since `RuleBase::exact` would have found it first.
         hit: rules.on_cell(c.hit, &full.index),
     })

@@ -4,8 +4,8 @@
 
 use crate::env::{Environment, Quantizer};
 use crate::error::{Error, Result};
-use crate::five::{BoundGate, GreedyMemo, NoCache, WeightCache};
-use crate::learner::{Learner, Update, UpdateKind};
+use crate::five::{BoundGate, Five, GreedyMemo, NoCache, WeightCache};
+use crate::learner::{Experience, Known, Learner, Update, UpdateKind};
 use crate::policy::{choose_remembering, with_action, Policy};
 use crate::rulebase::RuleBase;
 use crate::scalar::Scalar;
@@ -99,17 +99,37 @@ pub struct EpisodeResult {
     pub capacity_refusals: u32,
 }
 
-/// Runs one episode from the raw state `start` (not quantized, as in FRIRL), learning on every
-/// step.
+/// What a run drives: the plant, the quantizer of its observations, and the raw start state
+/// (not quantized, as in FRIRL).
+#[derive(Debug)]
+pub struct Plant<'a, E, Q> {
+    /// The environment.
+    pub env: &'a mut E,
+    /// Its observations to the agent's states.
+    pub quantizer: &'a Q,
+    /// The state every episode starts from.
+    pub start: &'a [f64],
+}
+
+impl<E, Q> Plant<'_, E, Q> {
+    /// The same plant, borrowed again (for one episode of a run).
+    pub fn reborrow(&mut self) -> Plant<'_, E, Q> {
+        Plant {
+            env: &mut *self.env,
+            quantizer: self.quantizer,
+            start: self.start,
+        }
+    }
+}
+
+/// Runs episode number `episode` (1-based) of at most `max_steps` steps from the plant's start
+/// state, learning on every step.
 ///
 /// # Errors
 /// Any error of the plant, the quantizer, the policy or the learner; the episode stops there.
-#[allow(clippy::too_many_arguments)]
 pub fn run_episode<S, E, Q, R, O, C, const D: usize, const N: usize, const P: usize>(
     agent: &mut Agent<S, D, N, P, C>,
-    env: &mut E,
-    quantizer: &Q,
-    start: &[f64],
+    plant: Plant<'_, E, Q>,
     max_steps: u32,
     episode: u32,
     rng: &mut R,
@@ -123,6 +143,11 @@ where
     O: Observer<S, D>,
     C: WeightCache<S>,
 {
+    let Plant {
+        env,
+        quantizer,
+        start,
+    } = plant;
     let k = D - 1;
     if start.len() != k || env.state_dims() != k {
         return Err(Error::WrongDimensionCount {
@@ -139,8 +164,7 @@ where
     let mut memo = GreedyMemo::with_gate(agent.scratch.gate);
     let (first, _) = choose_remembering(
         &agent.policy,
-        &agent.space,
-        &agent.rules,
+        Five::new(&agent.space, &agent.rules),
         &here,
         rng,
         &mut agent.cache,
@@ -178,8 +202,7 @@ where
         let same_cell = there.index.get(..k) == prev_located.index.get(..k);
         let (choice, now) = choose_remembering(
             &agent.policy,
-            &agent.space,
-            &agent.rules,
+            Five::new(&agent.space, &agent.rules),
             &there,
             rng,
             &mut agent.cache,
@@ -192,17 +215,22 @@ where
         let next_located = with_action(&agent.space, &there, choice.action)?;
         let rules_before = agent.rules.len();
         let written_before = prev_hit.and_then(|h| agent.rules.q().get(h).copied());
-        let update = agent.learner.update_concluded(
+        let experience = Experience {
+            prev: &prev,
+            reward: S::from_f64(t.reward),
+            next: &next,
+        };
+        let known = Known::default()
+            .q_next(choice.value)
+            .prev_located(&prev_located, prev_hit)
+            .q_now(now);
+        let update = agent.learner.update_with(
             &agent.space,
             &mut agent.rules,
-            &prev,
-            Some((&prev_located, prev_hit)),
-            now,
-            S::from_f64(t.reward),
-            &next,
-            Some(choice.value),
-            &mut |r| observer.weighted(r),
+            experience,
+            known,
             &mut agent.cache,
+            |r| observer.weighted(r),
         )?;
         // The greedy memo's bounds follow the one consequent an exact hit writes; after any
         // other update they start over. Its bound on every consequent's magnitude takes in an
@@ -298,19 +326,16 @@ pub struct ConstructOutcome {
     pub last: Option<EpisodeResult>,
 }
 
-/// Runs episodes from `start` until FRIRL's stop criterion fires or `max_episodes` have run: the
+/// Runs episodes from the plant's start state until FRIRL's stop criterion fires or `max_episodes` have run: the
 /// criterion holds after an episode with the same steps and total reward as the previous one, no
 /// new rule, total reward above the threshold, and every consequent moved by less than the
 /// tolerance during it.
 ///
 /// # Errors
 /// As [`run_episode`].
-#[allow(clippy::too_many_arguments)]
 pub fn construct<S, E, Q, R, O, F, C, const D: usize, const N: usize, const P: usize>(
     agent: &mut Agent<S, D, N, P, C>,
-    env: &mut E,
-    quantizer: &Q,
-    start: &[f64],
+    mut plant: Plant<'_, E, Q>,
     config: &ConstructConfig,
     rng: &mut R,
     observer: &mut O,
@@ -342,9 +367,7 @@ where
         let _ = before.extend_from_slice(agent.rules.q());
         let result = run_episode(
             agent,
-            env,
-            quantizer,
-            start,
+            plant.reborrow(),
             config.max_steps,
             episode,
             rng,

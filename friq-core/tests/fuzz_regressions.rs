@@ -61,12 +61,14 @@ fn rules(space: &Space<f64, 2, 8>) -> RuleBase<f64, 2, 4> {
 fn lambda_zero_with_an_underflowed_distance_gives_the_mean() {
     let space = underflowing_space(0);
     let rb = rules(&space);
-    let c = five::conclusion(&space, &rb, &[0.0, -1e-300]).unwrap();
+    let c = Five::new(&space, &rb).conclusion(&[0.0, -1e-300]).unwrap();
     assert_eq!(c.hit, None);
     assert_eq!(c.value, 2.0);
     let mut w = [0.0; 4];
     assert_eq!(
-        five::weights(&space, &rb, &[0.0, -1e-300], &mut w).unwrap(),
+        Five::new(&space, &rb)
+            .weights(&[0.0, -1e-300], &mut w)
+            .unwrap(),
         five::Weighting::Spread
     );
     assert_eq!(&w[..2], &[0.5, 0.5]);
@@ -78,10 +80,12 @@ fn lambda_zero_with_an_underflowed_distance_gives_the_mean() {
 fn an_infinite_weight_is_a_hit_in_every_path() {
     let space = underflowing_space(2);
     let rb = rules(&space);
-    let c = five::conclusion(&space, &rb, &[0.0, -1e-300]).unwrap();
+    let c = Five::new(&space, &rb).conclusion(&[0.0, -1e-300]).unwrap();
     assert_eq!((c.hit, c.value), (Some(0), 1.0));
     let mut values = [0.0; 2];
     // State 1.0 is not any rule's state: distances are 1 and finite, an ordinary interpolation.
-    five::action_values(&space, &rb, &[1.0], &mut values).unwrap();
+    Five::new(&space, &rb)
+        .action_values(&[1.0], &mut values)
+        .unwrap();
     assert!(values.iter().all(|v| v.is_finite()), "{values:?}");
 }

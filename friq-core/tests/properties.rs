@@ -7,7 +7,7 @@ use friq_core::five::{self, Weighting};
 use friq_core::learner::{Grid, Large, Learner, LearnerConfig, UpdateMode};
 use friq_core::policy::Policy;
 use friq_core::prelude::*;
-use friq_core::run::{construct, Agent, ConstructConfig, StopCriterion};
+use friq_core::run::{construct, Agent, ConstructConfig, Plant, StopCriterion};
 // The host's memo: the cache the cached paths run with in training.
 use friq_host::cache::StateWeightCache;
 use proptest::prelude::*;
@@ -99,7 +99,7 @@ proptest! {
         let s = space::<f64>(3);
         let rb = build(&s, &rules);
         let x = query(&s, i, j, a);
-        let c = five::conclusion(&s, &rb, &x).unwrap();
+        let c = Five::new(&s, &rb).conclusion(&x).unwrap();
         let qs: Vec<f64> = rb.q().to_vec();
         let (lo, hi) = qs.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), &q| (l.min(q), h.max(q)));
         let slack = 4.0 * f64::EPSILON * lo.abs().max(hi.abs());
@@ -123,7 +123,7 @@ proptest! {
         // Odd velocity indices plus the middle action are rarely rules; skip exact hits.
         let x = query(&s, i, j, 1);
         let mut w = vec![0.0; rb.len()];
-        if let Weighting::Spread = five::weights(&s, &rb, &x, &mut w).unwrap() {
+        if let Weighting::Spread = Five::new(&s, &rb).weights(&x, &mut w).unwrap() {
             prop_assert!(w.iter().all(|&v| v >= 0.0));
             let sum: f64 = w.iter().sum();
             prop_assert!((sum - 1.0).abs() <= 1e-12, "sum {sum}");
@@ -132,7 +132,7 @@ proptest! {
         let rb32 = build(&s32, &rules);
         let x32 = query(&s32, i, j, 1);
         let mut w32 = vec![0.0f32; rb32.len()];
-        if let Weighting::Spread = five::weights(&s32, &rb32, &x32, &mut w32).unwrap() {
+        if let Weighting::Spread = Five::new(&s32, &rb32).weights(&x32, &mut w32).unwrap() {
             prop_assert!(w32.iter().all(|&v| v >= 0.0));
             let sum: f64 = w32.iter().map(|&v| f64::from(v)).sum();
             prop_assert!((sum - 1.0).abs() <= 1e-4, "f32 sum {sum}");
@@ -168,8 +168,8 @@ proptest! {
             let m = (rand_core::RngCore::next_u64(&mut rng) % (k as u64 + 1)) as usize;
             shuffled.swap(k, m);
         }
-        let a = five::conclusion(&s, &build(&s, &rules), &x).unwrap().value;
-        let b = five::conclusion(&s, &build(&s, &shuffled), &x).unwrap().value;
+        let a = Five::new(&s, &build(&s, &rules)).conclusion(&x).unwrap().value;
+        let b = Five::new(&s, &build(&s, &shuffled)).conclusion(&x).unwrap().value;
         let scale = rules.iter().fold(1.0f64, |m, r| m.max(r.3.abs()));
         prop_assert!((a - b).abs() <= 1e-9 * scale, "{a} vs {b}");
     }
@@ -184,13 +184,13 @@ proptest! {
         let rb = build(&s, &rules);
         let state = &query(&s, i, j, 0)[..2];
         let mut direct = [0.0; 3];
-        five::action_values(&s, &rb, state, &mut direct).unwrap();
+        Five::new(&s, &rb).action_values(state, &mut direct).unwrap();
         let mut cache = StateWeightCache::default();
         let mut cached = [0.0; 3];
-        five::action_values_cached(&s, &rb, state, &mut cached, &mut cache).unwrap();
-        five::action_values_cached(&s, &rb, state, &mut cached, &mut cache).unwrap();
+        Five::new(&s, &rb).with_cache(&mut cache).action_values(state, &mut cached).unwrap();
+        Five::new(&s, &rb).with_cache(&mut cache).action_values(state, &mut cached).unwrap();
         for a in 0..3 {
-            let c = five::conclusion(&s, &rb, &query(&s, i, j, a)).unwrap().value;
+            let c = Five::new(&s, &rb).conclusion(&query(&s, i, j, a)).unwrap().value;
             prop_assert_eq!(direct[a].to_bits(), c.to_bits());
             prop_assert_eq!(cached[a].to_bits(), c.to_bits());
         }
@@ -215,13 +215,13 @@ proptest! {
                 }
             }
             let x = s.locate(&query(&s, i, j, a)).unwrap();
-            let direct = five::conclusion_located(&s, &rb, &x).unwrap();
-            let cached = five::conclusion_cached(&s, &rb, &x, &mut cache).unwrap();
+            let direct = Five::new(&s, &rb).conclusion(&x).unwrap();
+            let cached = Five::new(&s, &rb).with_cache(&mut cache).conclusion(&x).unwrap();
             prop_assert_eq!(direct.hit, cached.hit);
             prop_assert_eq!(direct.value.to_bits(), cached.value.to_bits());
             let mut w = vec![0.0; rb.len()];
-            if let Weighting::Spread = five::weights(&s, &rb, &query(&s, i, j, a), &mut w).unwrap() {
-                let (cw, den) = five::cached_weights(&s, &rb, &x, &mut cache).unwrap();
+            if let Weighting::Spread = Five::new(&s, &rb).weights(&query(&s, i, j, a), &mut w).unwrap() {
+                let (cw, den) = Five::new(&s, &rb).with_cache(&mut cache).weight_column(&x).unwrap();
                 for (r, &wr) in w.iter().enumerate() {
                     prop_assert_eq!((cw[r] / den).to_bits(), wr.to_bits());
                 }
@@ -342,9 +342,11 @@ fn run_to_end(
     };
     construct(
         &mut agent,
-        &mut env,
-        &q,
-        &[-0.5, 0.0],
+        Plant {
+            env: &mut env,
+            quantizer: &q,
+            start: &[-0.5, 0.0],
+        },
         &cfg,
         &mut rng,
         &mut (),
@@ -408,9 +410,11 @@ fn a_full_rule_base_is_reported_as_capacity_exceeded() {
     };
     construct(
         &mut agent,
-        &mut env,
-        &q,
-        &[-0.5, 0.0],
+        Plant {
+            env: &mut env,
+            quantizer: &q,
+            start: &[-0.5, 0.0],
+        },
         &cfg,
         &mut rng,
         &mut Count(&mut saw),

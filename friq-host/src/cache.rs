@@ -196,8 +196,9 @@ mod tests {
                 space.actions()[(r >> 32) as usize % 3],
             ];
             let located = space.locate(&query).unwrap();
-            let direct = five::conclusion_located(&space, &rules, &located).unwrap();
-            let cached = five::conclusion_cached(&space, &rules, &located, &mut cache).unwrap();
+            let five = Five::new(&space, &rules);
+            let direct = five.conclusion(&located).unwrap();
+            let cached = five.with_cache(&mut cache).conclusion(&located).unwrap();
             assert_eq!(direct.hit, cached.hit, "round {round}");
             assert_eq!(
                 direct.value.to_bits(),

@@ -21,7 +21,7 @@ use crate::setup;
 use crate::train::{RuleRow, StepInfo};
 use friq_core::error::{Error, ExpertProblem};
 use friq_core::expert::{self as core_expert, ExpertRule, MergeSummary, QInit};
-use friq_core::five;
+use friq_core::five::Five;
 use friq_core::rule::Provenance;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -639,7 +639,7 @@ impl ValidationReport {
 /// Greedy action indices (eq. (7)) at `states` for the rule base `rules`.
 ///
 /// # Errors
-/// As [`crate::train::initial_agent`] and [`five::best_action`].
+/// As [`crate::train::initial_agent`] and [`Five::best_action`].
 pub fn greedy_actions(
     profile: &Profile,
     rules: &[RuleRow],
@@ -668,7 +668,8 @@ fn greedy_d<const D: usize>(
     states
         .iter()
         .map(|s| {
-            five::best_action(&agent.space, &agent.rules, s)
+            Five::new(&agent.space, &agent.rules)
+                .best_action(s.as_slice())
                 .map(|g| g.action)
                 .map_err(|e| HostError::core(format!("greedy action at {s:?}"), e))
         })

@@ -18,12 +18,12 @@ use crate::config::Profile;
 use crate::expert::{ExpertFile, DEFAULT_ETA};
 use crate::setup;
 use friq_core::env::{Environment, Quantizer, Transition};
-use friq_core::five::{self, Weighting};
-use friq_core::learner::{Grid, Learner, LearnerConfig, UpdateMode};
+use friq_core::five::{self, Five, Weighting};
+use friq_core::learner::{Experience, Grid, Known, Learner, LearnerConfig, UpdateMode};
 use friq_core::policy::Policy;
 use friq_core::rule::{Provenance, Rule};
 use friq_core::rulebase::RuleBase;
-use friq_core::run::{construct, run_episode, Agent, ConstructConfig, StopCriterion};
+use friq_core::run::{construct, run_episode, Agent, ConstructConfig, Plant, StopCriterion};
 use friq_core::space::{PowerMode, Shepard, Space};
 use friq_core::universe::{ScalingPoint, Universe};
 use rand_core::SeedableRng;
@@ -309,7 +309,8 @@ pub fn five_eval(data: &[u8]) {
         let slack = 1e-9 * qmin.abs().max(qmax.abs()).max(1.0);
         for _ in 0..input.range(1, 6) {
             let x = fuzz_point(&mut input, &space, tame);
-            let c = five::conclusion(&space, &rules, &x);
+            let five = Five::new(&space, &rules);
+            let c = five.conclusion(&x);
             if let Ok(c) = c {
                 if let Some(h) = c.hit {
                     let q = rules.q().get(h).copied();
@@ -328,14 +329,14 @@ pub fn five_eval(data: &[u8]) {
                     );
                 }
                 if let Ok(located) = space.locate(&x) {
-                    let cc = five::conclusion_cached(&space, &rules, &located, &mut cache);
+                    let cc = five.with_cache(&mut cache).conclusion(&located);
                     assert!(
                         cc.is_ok_and(|cc| cc.hit == c.hit && same_bits(cc.value, c.value)),
                         "cached conclusion {cc:?} differs from {c:?}"
                     );
                 }
             }
-            match five::weights(&space, &rules, &x, &mut out) {
+            match five.weights(&x, &mut out) {
                 Ok(Weighting::Hit(h)) => assert!(h < rules.len(), "hit {h} beyond the rules"),
                 Ok(Weighting::Spread) => {
                     let w = out.get(..rules.len()).unwrap_or(&[]);
@@ -351,15 +352,16 @@ pub fn five_eval(data: &[u8]) {
                 Err(_) => {}
             }
             let state = [x[0], x[1]];
-            let plain = five::action_values(&space, &rules, &state, &mut values);
-            let memo =
-                five::action_values_cached(&space, &rules, &state, &mut cached_values, &mut cache);
+            let plain = five.action_values(&state, &mut values);
+            let memo = five
+                .with_cache(&mut cache)
+                .action_values(&state, &mut cached_values);
             assert_eq!(plain.is_ok(), memo.is_ok(), "{plain:?} vs {memo:?}");
             if plain.is_ok() {
                 for (a, (&v, &m)) in values.iter().zip(&cached_values).enumerate() {
                     assert!(same_bits(v, m), "action {a}: {v} uncached, {m} cached");
                     let at = [x[0], x[1], space.actions().get(a).copied().unwrap_or(0.0)];
-                    if let Ok(c) = five::conclusion(&space, &rules, &at) {
+                    if let Ok(c) = five.conclusion(&at) {
                         assert!(
                             same_bits(c.value, v),
                             "action {a}: action value {v}, conclusion {}",
@@ -371,8 +373,8 @@ pub fn five_eval(data: &[u8]) {
                     }
                 }
                 let g = five::argmax(&values);
-                let best = five::best_action(&space, &rules, &state);
-                let best_cached = five::best_action_cached(&space, &rules, &state, &mut cache);
+                let best = five.best_action(&state);
+                let best_cached = five.with_cache(&mut cache).best_action(&state);
                 for b in [best, best_cached] {
                     assert!(
                         b.is_ok_and(|b| b.action == g.action && same_bits(b.value, g.value)),
@@ -595,21 +597,20 @@ pub fn learn(data: &[u8]) {
         };
         let a = &mut *agent;
         let before = a.rules.len();
+        let t = Experience {
+            prev: &prev,
+            reward,
+            next: &next,
+        };
+        let known = match q_next {
+            Some(q) => Known::default().q_next(q),
+            None => Known::default(),
+        };
         let result = if input.bool() {
-            a.learner
-                .update(&a.space, &mut a.rules, &prev, reward, &next, q_next)
+            a.learner.update(&a.space, &mut a.rules, t, known)
         } else {
-            a.learner.update_located(
-                &a.space,
-                &mut a.rules,
-                &prev,
-                None,
-                reward,
-                &next,
-                q_next,
-                &mut |_| {},
-                &mut a.cache,
-            )
+            a.learner
+                .update_with(&a.space, &mut a.rules, t, known, &mut a.cache, |_| {})
         };
         assert!(
             a.rules.len() <= limit && a.rules.len() <= before + 1,
@@ -649,9 +650,11 @@ pub fn learn(data: &[u8]) {
         if one_episode {
             let _ = run_episode(
                 &mut *agent,
-                &mut plant,
-                &Identity,
-                &start,
+                Plant {
+                    env: &mut plant,
+                    quantizer: &Identity,
+                    start: &start,
+                },
                 config.max_steps,
                 1,
                 &mut rng,
@@ -660,9 +663,11 @@ pub fn learn(data: &[u8]) {
         } else {
             let _ = construct(
                 &mut *agent,
-                &mut plant,
-                &Identity,
-                &start,
+                Plant {
+                    env: &mut plant,
+                    quantizer: &Identity,
+                    start: &start,
+                },
                 &config,
                 &mut rng,
                 &mut (),

@@ -9,7 +9,7 @@ use friq_core::env::{Environment, Quantizer};
 use friq_core::learner::Update;
 use friq_core::rule::{Provenance, Rule};
 use friq_core::run::{
-    construct, ConstructConfig, ConstructOutcome, EpisodeReport, Observer, StepRecord,
+    construct, ConstructConfig, ConstructOutcome, EpisodeReport, Observer, Plant, StepRecord,
     StopCriterion,
 };
 use rand_core::SeedableRng;
@@ -334,9 +334,11 @@ pub fn drive<E: Environment, Q: Quantizer, const D: usize>(
             };
             construct(
                 agent,
-                env,
-                quantizer,
-                &start,
+                Plant {
+                    env,
+                    quantizer,
+                    start: &start,
+                },
                 &config,
                 &mut rng,
                 &mut obs,
@@ -345,9 +347,11 @@ pub fn drive<E: Environment, Q: Quantizer, const D: usize>(
         }
         None => construct(
             agent,
-            env,
-            quantizer,
-            &start,
+            Plant {
+                env,
+                quantizer,
+                start: &start,
+            },
             &config,
             &mut rng,
             &mut (),

@@ -3,7 +3,7 @@
 
 use super::cache::{cached_pending, WeightCache};
 use super::outcome::{argmax, Conclusion, Greedy};
-use super::values::action_values_hits;
+use super::values::action_values_cached;
 use crate::error::Result;
 use crate::rulebase::RuleBase;
 use crate::scalar::Scalar;
@@ -97,7 +97,7 @@ pub(crate) struct GreedyMemo<S, const D: usize> {
     pub(super) epoch: u64,
     pub(super) rules: usize,
     pub(super) actions: usize,
-    pub(super) hits: [u32; MEMO_ACTIONS],
+    pub(super) hits: [Option<u32>; MEMO_ACTIONS],
     pub(super) handle: Option<usize>,
     /// The rule base's [`RuleBase::q_writes`] and length that `q_max` and `bounds` account
     /// for.
@@ -125,7 +125,7 @@ impl<S: Scalar, const D: usize> Default for GreedyMemo<S, D> {
             epoch: 0,
             rules: 0,
             actions: 0,
-            hits: [0; MEMO_ACTIONS],
+            hits: [None; MEMO_ACTIONS],
             handle: None,
             writes: 0,
             q_len: 0,
@@ -395,15 +395,23 @@ impl<S: Scalar> ValueBound<S> {
 
 /// What [`best_action_hit`] finds: the greedy choice, the rule its value was read from, and the
 /// conclusion at the action asked for.
-pub(crate) type GreedyStep<S> = (Greedy<S>, Option<usize>, Option<Conclusion<S>>);
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct GreedyStep<S> {
+    /// The greedy choice.
+    pub(crate) greedy: Greedy<S>,
+    /// The rule on the chosen action's cell, if known.
+    pub(crate) hit: Option<usize>,
+    /// The conclusion at the action asked for, where the pass computed it.
+    pub(crate) also: Option<Conclusion<S>>,
+}
 
-/// [`best_action_located`] and the rule the chosen action's value was read from, if that
+/// [`super::Five::best_action`] with memoised weights, and the rule the chosen action's value was read from, if that
 /// action's cell holds a rule (its exact hit, as [`RuleBase::exact`] gives it); `None` for no
 /// rule, and for an action past the eighth, whose hit is not kept. `memo` is read and updated
 /// (see [`GreedyMemo`]; pass a fresh one to use none).
 ///
 /// Also the conclusion at action `also` of the same state, if asked for and if the pass
-/// computed it as [`conclusion_cached_hit`] does: the same value and hit, bit for bit, while
+/// computed it as [`super::conclusion_cached`] does: the same value and hit, bit for bit, while
 /// neither the rule base nor the cache changes. (The learner's `Q(s, a)` is this, when the
 /// greedy step's state shares its cell with the previous one.)
 pub(crate) fn best_action_hit<
@@ -436,13 +444,17 @@ pub(crate) fn best_action_hit<
         && memo.actions == n_actions
         && !rules.is_empty();
     let grown = memo.rules != rules.len();
-    if same_cell && (!grown || hits.iter().all(|&h| h != 0)) {
+    if same_cell && (!grown || hits.iter().all(Option::is_some)) {
         if let Some((g, hit)) = values_from_memo(rules, memo, grown, values, cache, also) {
             let also = also.and_then(|a| conclusion_at(values, &memo.hits, a));
-            return Ok((g, hit, also));
+            return Ok(GreedyStep {
+                greedy: g,
+                hit,
+                also,
+            });
         }
     }
-    let (mut hits, mut handle) = ([0u32; MEMO_ACTIONS], None);
+    let (mut hits, mut handle) = ([None; MEMO_ACTIONS], None);
     let (step, as_concluded) = fresh_step::<S, C, D, N, P, MEMO_ACTIONS>(
         space,
         rules,
@@ -470,7 +482,7 @@ pub(crate) fn best_action_hit<
     memo.unmoved = None;
     if let (Some(h), true, true) = (handle, as_concluded, memo.gate.open) {
         for (a, (&hit, &value)) in hits.iter().zip(values.iter()).enumerate() {
-            if hit == 0 {
+            if hit.is_none() {
                 let q_max = memo.q_max_of(rules);
                 memo.bound_computed(cache, h, a, value, rules.len(), q_max);
             }
@@ -497,7 +509,7 @@ pub(super) fn best_action_many<
     memo: &mut GreedyMemo<S, D>,
     also: Option<usize>,
 ) -> Result<GreedyStep<S>> {
-    // Pushed here rather than by a helper (see `best_action_located`).
+    // Pushed here rather than by a helper (see `values::best_action`).
     let mut values: Vec<S, P> = Vec::new();
     for _ in 0..space.actions().len() {
         // At most `P` actions (checked by `Space::new`): the push cannot fail.
@@ -509,7 +521,7 @@ pub(super) fn best_action_many<
         state,
         &mut values,
         cache,
-        (&mut [0; MEMO_ACTIONS], &mut None),
+        (&mut [None; MEMO_ACTIONS], &mut None),
         also,
     )?;
     *memo = GreedyMemo::default();
@@ -519,7 +531,7 @@ pub(super) fn best_action_many<
 /// The greedy step computed afresh into `values` (a slot per action; `PENDING` at least the
 /// actions that are not exact hits), writing the first `MEMO_ACTIONS` actions' hits to `hits`
 /// and the state's weight-cache handle, if one was prepared, to `handle`; and whether the values
-/// were computed as [`conclusion_cached_hit`] computes them (see [`action_values_hits`]).
+/// were computed as [`super::conclusion_cached`] computes them (see `values::action_values_cached`).
 #[inline(always)]
 pub(super) fn fresh_step<
     S: Scalar,
@@ -534,24 +546,29 @@ pub(super) fn fresh_step<
     state: &Located<S, D>,
     values: &mut [S],
     cache: &mut C,
-    (hits, handle): (&mut [u32; MEMO_ACTIONS], &mut Option<usize>),
+    (hits, handle): (&mut [Option<u32>; MEMO_ACTIONS], &mut Option<usize>),
     also: Option<usize>,
 ) -> Result<(GreedyStep<S>, bool)> {
-    let as_concluded = action_values_hits::<S, C, D, N, P, PENDING>(
+    let as_concluded = action_values_cached::<S, C, D, N, P, PENDING>(
         space, rules, state, values, cache, hits, handle,
     )?;
     let g = argmax(values);
     let also = also
         .filter(|&a| as_concluded && a < MEMO_ACTIONS)
         .and_then(|a| conclusion_at(values, hits, a));
-    Ok(((g, hit_of(hits, g.action), also), as_concluded))
+    let step = GreedyStep {
+        greedy: g,
+        hit: hit_of(hits, g.action),
+        also,
+    };
+    Ok((step, as_concluded))
 }
 
 /// The value of action `a` as a conclusion, from a pass that computed it as
-/// [`conclusion_cached_hit`] does, with its exact hit from `hits`.
+/// [`super::conclusion_cached`] does, with its exact hit from `hits`.
 pub(super) fn conclusion_at<S: Scalar>(
     values: &[S],
-    hits: &[u32],
+    hits: &[Option<u32>],
     a: usize,
 ) -> Option<Conclusion<S>> {
     Some(Conclusion {
@@ -576,7 +593,7 @@ pub(super) fn values_from_memo<S: Scalar, C: WeightCache<S>, const D: usize, con
     let q = rules.q();
     let mut pending: Vec<u16, MEMO_ACTIONS> = Vec::new();
     for (a, (&h, v)) in memo.hits.iter().zip(values.iter_mut()).enumerate() {
-        match h.checked_sub(1) {
+        match h {
             Some(r) => *v = q.get(r as usize).copied()?,
             // At most `MEMO_ACTIONS` actions: the push cannot fail.
             None => {
@@ -606,7 +623,7 @@ pub(super) fn values_from_memo<S: Scalar, C: WeightCache<S>, const D: usize, con
             }
         };
         for (&h, &v) in memo.hits.iter().zip(values.iter()) {
-            if h != 0 {
+            if h.is_some() {
                 // Bounds say nothing against a NaN or an infinity.
                 usable &= v.is_finite();
                 raise(&mut reached, v);
@@ -659,9 +676,7 @@ pub(super) fn values_from_memo<S: Scalar, C: WeightCache<S>, const D: usize, con
     Some((g, hit_of(&memo.hits, g.action)))
 }
 
-/// The rule of action `a` in a hit list (rule plus one, 0 for none).
-pub(super) fn hit_of(hits: &[u32], a: usize) -> Option<usize> {
-    hits.get(a)
-        .and_then(|&h| h.checked_sub(1))
-        .map(|h| h as usize)
+/// The rule on action `a`'s cell in a hit list.
+pub(super) fn hit_of(hits: &[Option<u32>], a: usize) -> Option<usize> {
+    hits.get(a).copied().flatten().map(|h| h as usize)
 }

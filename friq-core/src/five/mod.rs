@@ -9,6 +9,22 @@
 //! the processor overlaps one chunk's chain of additions with the next chunk's divisions; on
 //! 32-bit Arm in two phases per block of 64 rules, which suits an in-order core without SIMD.
 
+//!
+//! [`Five`] is the public face: a borrowed space and rule base, asked at a [`Query`] (a raw
+//! vector, or one already located) for a [`Conclusion`], normalised weights, every action's value
+//! or the greedy action. [`Five::with_cache`] asks the same through a host's [`WeightCache`], with
+//! the same bits; without it nothing of the cache is on the path, which is what a device runs.
+//!
+//! | file | holds |
+//! |---|---|
+//! | `lanes.rs` | the summation order: [`LaneSum`] |
+//! | `kernel.rs` | squared distances and the weight `1/d^λ` |
+//! | `shepard.rs` | the Shepard loops, their shape chosen per target in one place |
+//! | `relative.rs` | relative weights for fixed point |
+//! | `values.rs` | exact hits, then cache, then loops, at a located query |
+//! | `cache.rs` | [`WeightCache`], [`WeightMemo`], [`NoCache`] |
+//! | `greedy_memo.rs` | the training run's memo of the last greedy step (crate-private) |
+
 mod cache;
 pub(crate) mod greedy_memo;
 mod kernel;
@@ -20,247 +36,226 @@ mod shepard;
 mod tests;
 mod values;
 
-pub use cache::{cached_weights, FillWeights, NoCache, WeightCache, WeightMemo};
+pub use cache::{FillWeights, NoCache, WeightCache, WeightMemo};
 pub(crate) use greedy_memo::{best_action_hit, BoundGate, GreedyMemo};
 pub(crate) use kernel::distance;
 pub use lanes::LaneSum;
 pub use outcome::{argmax, Conclusion, Greedy, Weighting};
-pub(crate) use values::conclusion_cached_hit;
+pub(crate) use values::conclusion_cached;
 
 use crate::error::{Error, Result};
 use crate::rulebase::RuleBase;
 use crate::scalar::Scalar;
 use crate::space::{Located, Space};
-use heapless::Vec;
-use kernel::{block_weights, BLOCK};
-use shepard::shepard;
-use values::action_values_hits;
 
-/// FIVE conclusion `Q(x)` at a full antecedent vector `x` (states then action value): the first
-/// exactly hit rule's consequent, otherwise Shepard interpolation over every rule (eq. (2)).
+/// Where to evaluate: a raw vector, located here, or one already located by
+/// [`Space::locate`] / [`Space::locate_state`].
 ///
-/// Edge cases: an exact hit (every antecedent on the same universe point as a rule) returns that
-/// rule's `q` exactly, the first such rule in rule order; a Shepard power of 0 gives the mean of
-/// all consequents; values on a universe's border are ordinary values.
-///
-/// # Errors
-/// [`Error::EmptyRuleBase`]; otherwise as [`Space::locate`] (NaN/∞ → `NotFinite`, outside a
-/// universe → `OutsideUniverse`, wrong length → `WrongDimensionCount`).
-pub fn conclusion<S: Scalar, const D: usize, const N: usize, const P: usize>(
-    space: &Space<S, D, P>,
-    rules: &RuleBase<S, D, N>,
-    x: &[S],
-) -> Result<Conclusion<S>> {
-    let located = space.locate(x)?;
-    conclusion_located(space, rules, &located)
+/// For a conclusion or weights a raw vector is the full antecedent vector (states, then the
+/// action value); for action values and the greedy action it is the state alone (`D − 1`
+/// values), and a located query's action slot is ignored.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Query<'q, S, const D: usize> {
+    /// Values to locate first.
+    Raw(&'q [S]),
+    /// Already located.
+    Located(&'q Located<S, D>),
 }
 
-/// [`conclusion`] for an already located query.
-///
-/// # Errors
-/// [`Error::EmptyRuleBase`].
-#[inline]
-pub fn conclusion_located<S: Scalar, const D: usize, const N: usize, const P: usize>(
-    space: &Space<S, D, P>,
-    rules: &RuleBase<S, D, N>,
-    located: &Located<S, D>,
-) -> Result<Conclusion<S>> {
-    if rules.is_empty() {
-        return Err(Error::EmptyRuleBase);
+impl<'q, S, const D: usize> From<&'q [S]> for Query<'q, S, D> {
+    fn from(x: &'q [S]) -> Self {
+        Query::Raw(x)
     }
-    if let Some(h) = rules.exact(&located.index) {
-        let value = rules.q().get(h).copied().unwrap_or(S::ZERO);
-        return Ok(Conclusion {
-            value,
-            hit: Some(h),
-        });
-    }
-    Ok(shepard(space, rules, &located.ve))
 }
 
-/// Normalised Shepard weights `w_r / Σ w` at `x`, written to `out[r]` for every rule, or the
-/// exactly hit rule.
-///
-/// # Errors
-/// [`Error::CapacityExceeded`] if `out` is shorter than the rule base, [`Error::EmptyRuleBase`],
-/// or a location error of [`Space::locate`].
-pub fn weights<S: Scalar, const D: usize, const N: usize, const P: usize>(
-    space: &Space<S, D, P>,
-    rules: &RuleBase<S, D, N>,
-    x: &[S],
-    out: &mut [S],
-) -> Result<Weighting> {
-    if out.len() < rules.len() {
-        return Err(Error::CapacityExceeded {
-            capacity: out.len() as u32,
-        });
+impl<'q, S, const K: usize, const D: usize> From<&'q [S; K]> for Query<'q, S, D> {
+    fn from(x: &'q [S; K]) -> Self {
+        Query::Raw(x)
     }
-    let located = space.locate(x)?;
-    if rules.is_empty() {
-        return Err(Error::EmptyRuleBase);
+}
+
+impl<'q, S, const D: usize> From<&'q Located<S, D>> for Query<'q, S, D> {
+    fn from(x: &'q Located<S, D>) -> Self {
+        Query::Located(x)
     }
-    if let Some(h) = rules.exact(&located.index) {
-        return Ok(Weighting::Hit(h));
+}
+
+/// `$query` located as a full vector (`locate`) or as a state (`locate_state`), bound to
+/// `$located` as a reference, without copying a located query.
+macro_rules! located {
+    ($space:expr, $query:expr, $locate:ident, $located:ident) => {
+        let owned;
+        let $located = match $query {
+            Query::Raw(x) => {
+                owned = $space.$locate(x)?;
+                &owned
+            }
+            Query::Located(l) => l,
+        };
+    };
+}
+
+/// FIVE over a space and a rule base, borrowed: the one way to evaluate the Q-function.
+pub struct Five<'a, S, const D: usize, const N: usize, const P: usize> {
+    /// Universes, actions and Shepard weighting.
+    pub space: &'a Space<S, D, P>,
+    /// The rules.
+    pub rules: &'a RuleBase<S, D, N>,
+}
+
+impl<S, const D: usize, const N: usize, const P: usize> Clone for Five<'_, S, D, N, P> {
+    fn clone(&self) -> Self {
+        *self
     }
-    let n = rules.len();
-    let out = out.get_mut(..n).unwrap_or(&mut []);
-    let columns = rules.ve_columns();
-    let mut sum = LaneSum::default();
-    let mut start = 0;
-    // Two phases per block here: the one chain (`Σ w`) is short, and a fused loop measured
-    // slower in f32 (0.9 of the throughput at 4096 rules, criterion, side by side).
-    for w in out.chunks_mut(BLOCK) {
-        if let Some(r) = block_weights(space, &columns, &located.ve, start, w) {
-            // See `shepard`: a non-finite weight (zero or underflowed distance) is a hit.
-            return Ok(Weighting::Hit(r));
+}
+
+impl<S, const D: usize, const N: usize, const P: usize> Copy for Five<'_, S, D, N, P> {}
+
+impl<'a, S: Scalar, const D: usize, const N: usize, const P: usize> Five<'a, S, D, N, P> {
+    /// The view of `rules` over `space`.
+    #[inline(always)]
+    pub fn new(space: &'a Space<S, D, P>, rules: &'a RuleBase<S, D, N>) -> Self {
+        Self { space, rules }
+    }
+
+    /// FIVE conclusion `Q(x)` at the full antecedent vector `x` (eq. (2)): the first exactly hit
+    /// rule's consequent (every antecedent on the same universe point as the rule), otherwise
+    /// Shepard interpolation over every rule. A Shepard power of 0 gives the mean of all
+    /// consequents; values on a universe's border are ordinary values.
+    ///
+    /// # Errors
+    /// [`Error::EmptyRuleBase`]; for a raw query as [`Space::locate`] (NaN/∞ → `NotFinite`,
+    /// outside a universe → `OutsideUniverse`, wrong length → `WrongDimensionCount`).
+    #[inline]
+    pub fn conclusion<'q>(&self, x: impl Into<Query<'q, S, D>>) -> Result<Conclusion<S>>
+    where
+        S: 'q,
+    {
+        located!(self.space, x.into(), locate, located);
+        values::conclusion(self.space, self.rules, located)
+    }
+
+    /// Normalised Shepard weights `w_r / Σ w` at the full antecedent vector `x`, written to
+    /// `out[r]` for every rule, or the exactly hit rule.
+    ///
+    /// # Errors
+    /// [`Error::CapacityExceeded`] if `out` is shorter than the rule base, a location error as in
+    /// [`Five::conclusion`], [`Error::EmptyRuleBase`].
+    pub fn weights<'q>(&self, x: impl Into<Query<'q, S, D>>, out: &mut [S]) -> Result<Weighting>
+    where
+        S: 'q,
+    {
+        if out.len() < self.rules.len() {
+            return Err(Error::CapacityExceeded {
+                capacity: out.len() as u32,
+            });
         }
-        sum.add_all(start, w);
-        start += w.len();
+        located!(self.space, x.into(), locate, located);
+        values::weights(self.space, self.rules, located, out)
     }
-    let den = sum.total();
-    for slot in out.iter_mut() {
-        *slot = *slot / den;
+
+    /// `Q(s, a)` for every action `a` at the state `s`, written to `out[a]`. One pass over the
+    /// rules serves all actions that are not exact hits: the state part of each rule's distance
+    /// is computed once and the action term added per action, which gives the same bits as
+    /// [`Five::conclusion`] at `(s, a)` (spec §4.9).
+    ///
+    /// # Errors
+    /// [`Error::CapacityExceeded`] if `out` is shorter than the action set,
+    /// [`Error::EmptyRuleBase`], for a raw query a location error of [`Space::locate_state`].
+    pub fn action_values<'q>(&self, s: impl Into<Query<'q, S, D>>, out: &mut [S]) -> Result<()>
+    where
+        S: 'q,
+    {
+        located!(self.space, s.into(), locate_state, located);
+        values::action_values::<S, D, N, P, P>(self.space, self.rules, located, out)
     }
-    Ok(Weighting::Spread)
+
+    /// The greedy action at the state `s` (eq. (7)): argmax over the action set of `Q(s, a)`,
+    /// ties to the lowest action index. A device's decision is this.
+    ///
+    /// # Errors
+    /// As [`Five::action_values`].
+    #[inline]
+    pub fn best_action<'q>(&self, s: impl Into<Query<'q, S, D>>) -> Result<Greedy<S>>
+    where
+        S: 'q,
+    {
+        located!(self.space, s.into(), locate_state, located);
+        values::best_action(self.space, self.rules, located)
+    }
+
+    /// The same evaluations through `cache` (see [`WeightCache`]), with the same bits.
+    #[inline(always)]
+    pub fn with_cache<'c, C: WeightCache<S>>(
+        self,
+        cache: &'c mut C,
+    ) -> Cached<'a, 'c, S, C, D, N, P> {
+        Cached { five: self, cache }
+    }
 }
 
-/// `Q(s, a)` for every action `a` at state `s` (the first `D − 1` antecedents), written to
-/// `out[a]`. One pass over the rules serves all actions that are not exact hits: the state part
-/// of each rule's distance is computed once and the action term added per action, which gives
-/// the same bits as [`conclusion`] at `(s, a)` (spec §4.9).
-///
-/// # Errors
-/// [`Error::CapacityExceeded`] if `out` is shorter than the action set, [`Error::EmptyRuleBase`],
-/// or a location error of [`Space::locate_state`].
-pub fn action_values<S: Scalar, const D: usize, const N: usize, const P: usize>(
-    space: &Space<S, D, P>,
-    rules: &RuleBase<S, D, N>,
-    state: &[S],
-    out: &mut [S],
-) -> Result<()> {
-    action_values_cached(space, rules, state, out, &mut NoCache)
+/// [`Five`] with a host's memo of Shepard weights ([`Five::with_cache`]).
+pub struct Cached<'a, 'c, S, C, const D: usize, const N: usize, const P: usize> {
+    five: Five<'a, S, D, N, P>,
+    cache: &'c mut C,
 }
 
-/// [`action_values`] with memoised weights (see [`WeightCache`]); same results, bit for bit.
-///
-/// # Errors
-/// As [`action_values`].
-pub fn action_values_cached<
-    S: Scalar,
-    C: WeightCache<S>,
-    const D: usize,
-    const N: usize,
-    const P: usize,
->(
-    space: &Space<S, D, P>,
-    rules: &RuleBase<S, D, N>,
-    state: &[S],
-    out: &mut [S],
-    cache: &mut C,
-) -> Result<()> {
-    let located = space.locate_state(state)?;
-    action_values_located(space, rules, &located, out, cache)
-}
+impl<'c, S: Scalar, C: WeightCache<S>, const D: usize, const N: usize, const P: usize>
+    Cached<'_, 'c, S, C, D, N, P>
+{
+    /// [`Five::conclusion`], with memoised weights.
+    ///
+    /// # Errors
+    /// As [`Five::conclusion`].
+    pub fn conclusion<'q>(&mut self, x: impl Into<Query<'q, S, D>>) -> Result<Conclusion<S>>
+    where
+        S: 'q,
+    {
+        let Five { space, rules } = self.five;
+        located!(space, x.into(), locate, located);
+        values::conclusion_cached(space, rules, located, None, self.cache)
+    }
 
-/// [`action_values_cached`] at a state already located by [`Space::locate_state`] (its action
-/// slot is ignored).
-///
-/// # Errors
-/// [`Error::CapacityExceeded`] if `out` is shorter than the action set, [`Error::EmptyRuleBase`].
-pub fn action_values_located<
-    S: Scalar,
-    C: WeightCache<S>,
-    const D: usize,
-    const N: usize,
-    const P: usize,
->(
-    space: &Space<S, D, P>,
-    rules: &RuleBase<S, D, N>,
-    state: &Located<S, D>,
-    out: &mut [S],
-    cache: &mut C,
-) -> Result<()> {
-    action_values_hits::<S, C, D, N, P, P>(space, rules, state, out, cache, &mut [], &mut None)
+    /// [`Five::action_values`], with memoised weights.
+    ///
+    /// # Errors
+    /// As [`Five::action_values`].
+    pub fn action_values<'q>(&mut self, s: impl Into<Query<'q, S, D>>, out: &mut [S]) -> Result<()>
+    where
+        S: 'q,
+    {
+        let Five { space, rules } = self.five;
+        located!(space, s.into(), locate_state, located);
+        values::action_values_cached::<S, C, D, N, P, P>(
+            space,
+            rules,
+            located,
+            out,
+            self.cache,
+            &mut [],
+            &mut None,
+        )
         .map(|_| ())
-}
-
-/// [`conclusion_located`] with memoised weights (see [`WeightCache`]); the same bits.
-///
-/// # Errors
-/// [`Error::EmptyRuleBase`].
-pub fn conclusion_cached<
-    S: Scalar,
-    C: WeightCache<S>,
-    const D: usize,
-    const N: usize,
-    const P: usize,
->(
-    space: &Space<S, D, P>,
-    rules: &RuleBase<S, D, N>,
-    located: &Located<S, D>,
-    cache: &mut C,
-) -> Result<Conclusion<S>> {
-    conclusion_cached_hit(space, rules, located, None, cache)
-}
-
-/// The greedy action at state `s` (paper eq. (7)): argmax over the action set of `Q(s, a)`, ties
-/// to the lowest action index.
-///
-/// # Errors
-/// As [`action_values`].
-pub fn best_action<S: Scalar, const D: usize, const N: usize, const P: usize>(
-    space: &Space<S, D, P>,
-    rules: &RuleBase<S, D, N>,
-    state: &[S],
-) -> Result<Greedy<S>> {
-    best_action_cached(space, rules, state, &mut NoCache)
-}
-
-/// [`best_action`] with memoised weights (see [`WeightCache`]).
-///
-/// # Errors
-/// As [`action_values`].
-pub fn best_action_cached<
-    S: Scalar,
-    C: WeightCache<S>,
-    const D: usize,
-    const N: usize,
-    const P: usize,
->(
-    space: &Space<S, D, P>,
-    rules: &RuleBase<S, D, N>,
-    state: &[S],
-    cache: &mut C,
-) -> Result<Greedy<S>> {
-    let located = space.locate_state(state)?;
-    best_action_located(space, rules, &located, cache)
-}
-
-/// [`best_action_cached`] at a state already located by [`Space::locate_state`].
-///
-/// # Errors
-/// As [`action_values_located`].
-pub fn best_action_located<
-    S: Scalar,
-    C: WeightCache<S>,
-    const D: usize,
-    const N: usize,
-    const P: usize,
->(
-    space: &Space<S, D, P>,
-    rules: &RuleBase<S, D, N>,
-    state: &Located<S, D>,
-    cache: &mut C,
-) -> Result<Greedy<S>> {
-    // Without the memo and the hits of `best_action_hit`: a device's decision pays for neither.
-    // The zeros are pushed here, not by a shared helper: a helper returning the vector moved all
-    // `P` slots (an 8 KiB `memcpy` per greedy step on the host), and `clear` plus `resize` on a
-    // borrowed one led the optimiser to `memset` them all. Pushes write only the used slots.
-    let mut values: Vec<S, P> = Vec::new();
-    for _ in 0..space.actions().len() {
-        // At most `P` actions (checked by `Space::new`): the push cannot fail.
-        let _ = values.push(S::ZERO);
     }
-    action_values_located(space, rules, state, &mut values, cache)?;
-    Ok(argmax(&values))
+
+    /// [`Five::best_action`], with memoised weights.
+    ///
+    /// # Errors
+    /// As [`Five::action_values`].
+    pub fn best_action<'q>(&mut self, s: impl Into<Query<'q, S, D>>) -> Result<Greedy<S>>
+    where
+        S: 'q,
+    {
+        let Five { space, rules } = self.five;
+        located!(space, s.into(), locate_state, located);
+        values::best_action_cached(space, rules, located, self.cache)
+    }
+
+    /// The memoised weights of every rule at `x` (states and an action on an action's universe
+    /// point; not normalised) and their sum, as [`Five::weights`] computes them before it
+    /// divides; `None` when the cache keeps nothing, the action slot is not an action's point, or
+    /// a weight is infinite. Consumes the view: the weights are borrowed from the cache.
+    pub fn weight_column(self, x: &Located<S, D>) -> Option<(&'c [S], S)> {
+        cache::cached_weights(self.five.space, self.five.rules, x, self.cache)
+    }
 }

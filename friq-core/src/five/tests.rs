@@ -4,9 +4,9 @@ use super::kernel::*;
 use super::lanes::*;
 use super::shepard::*;
 use super::*;
-use crate::space::PowerMode;
 use crate::policy::with_action;
 use crate::rule::{Provenance, Rule};
+use crate::space::PowerMode;
 use crate::space::Shepard;
 use crate::testing::xorshift;
 use crate::universe::Universe;
@@ -163,8 +163,13 @@ fn split_sums_agree<F: Scalar>(lanes: usize) {
         // Odd universe points: never a rule.
         let state = [at(2 * (next() % 16) + 1), at(2 * (next() % 16) + 1)];
         let (mut direct, mut cached) = ([F::ZERO; 3], [F::ZERO; 3]);
-        action_values(&space, &rules, &state, &mut direct).unwrap();
-        action_values_cached(&space, &rules, &state, &mut cached, &mut cache).unwrap();
+        Five::new(&space, &rules)
+            .action_values(&state, &mut direct)
+            .unwrap();
+        Five::new(&space, &rules)
+            .with_cache(&mut cache)
+            .action_values(&state, &mut cached)
+            .unwrap();
         let lo = rules
             .q()
             .iter()
@@ -177,9 +182,12 @@ fn split_sums_agree<F: Scalar>(lanes: usize) {
             let bits = |x: F| x.to_f64().to_bits();
             assert_eq!(bits(direct[a]), bits(cached[a]), "{n} rules, action {a}");
             let x = [state[0], state[1], actions[a]];
-            let c = conclusion(&space, &rules, &x).unwrap().value;
+            let c = Five::new(&space, &rules).conclusion(&x).unwrap().value;
             let located = space.locate(&x).unwrap();
-            let cc = conclusion_cached(&space, &rules, &located, &mut cache).unwrap();
+            let cc = Five::new(&space, &rules)
+                .with_cache(&mut cache)
+                .conclusion(&located)
+                .unwrap();
             assert_eq!((bits(c), bits(cc.value)), (bits(direct[a]), bits(c)));
             let slack = F::from_f64(1e-3);
             assert!(lo - slack <= c && c <= hi + slack, "{n} rules: {c:?}");
@@ -407,7 +415,7 @@ fn assert_direct(
     step: usize,
 ) {
     let full = with_action(space, state, also).unwrap();
-    let direct = conclusion_located(space, rules, &full).unwrap();
+    let direct = Five::new(space, rules).conclusion(&full).unwrap();
     assert_eq!(
         (handed.hit, handed.value.to_bits()),
         (direct.hit, direct.value.to_bits()),
@@ -438,7 +446,7 @@ fn assert_memoless(
     (g, hit): (Greedy<f64>, Option<usize>),
     step: usize,
 ) {
-    let plain = best_action_located(space, rules, state, &mut NoCache).unwrap();
+    let plain = Five::new(space, rules).best_action(state).unwrap();
     assert_eq!(
         (g.action, g.value.to_bits()),
         (plain.action, plain.value.to_bits()),
@@ -468,13 +476,16 @@ fn greedy_memo_is_the_memoless_choice() {
         let state = space.locate_state(&[point(cell), point(cell * 2)]).unwrap();
         let before = memo;
         let also = step % 3;
-        let (g, hit, concluded) =
-            best_action_hit(&space, &rules, &state, &mut cache, &mut memo, Some(also)).unwrap();
+        let GreedyStep {
+            greedy: g,
+            hit,
+            also: concluded,
+        } = best_action_hit(&space, &rules, &state, &mut cache, &mut memo, Some(also)).unwrap();
         // The conclusion the pass hands on for `also` is the learner's, bit for bit.
         if let Some(c) = concluded {
             assert_direct(&space, &rules, &state, also, c, step);
             let full = with_action(&space, &state, also).unwrap();
-            let learner = conclusion_cached_hit(&space, &rules, &full, None, &mut cache);
+            let learner = conclusion_cached(&space, &rules, &full, None, &mut cache);
             assert_eq!(learner.unwrap(), c, "step {step}");
             concluded_count += 1;
             interpolated += usize::from(c.hit.is_none());
@@ -546,8 +557,11 @@ fn greedy_memo_bounds_hold_their_values() {
         }
         let state = states[cell];
         let also = Some((r >> 5) as usize % 3).filter(|_| r.is_multiple_of(5));
-        let (g, hit, handed) =
-            best_action_hit(&space, &rules, &state, &mut cache, &mut memo, also).unwrap();
+        let GreedyStep {
+            greedy: g,
+            hit,
+            also: handed,
+        } = best_action_hit(&space, &rules, &state, &mut cache, &mut memo, also).unwrap();
         assert_memoless(&space, &rules, &state, (g, hit), step);
         if let (Some(a), Some(c)) = (also, handed) {
             assert_direct(&space, &rules, &state, a, c, step);
@@ -603,7 +617,9 @@ fn greedy_memo_bounds_hold_their_values() {
             let mut values = [0.0; 3];
             for (a, v) in values.iter_mut().enumerate() {
                 let full = with_action(&space, &memo_state, a).unwrap();
-                *v = conclusion_cached(&space, &rules, &full, &mut cache)
+                *v = Five::new(&space, &rules)
+                    .with_cache(&mut cache)
+                    .conclusion(&full)
                     .unwrap()
                     .value;
             }
@@ -650,10 +666,13 @@ fn greedy_step_with_more_actions_than_the_memo_keeps() {
             .locate_state(&[point(r >> 40), point(r >> 48)])
             .unwrap();
         let also = step % 11;
-        let (g, hit, handed) =
-            best_action_hit(&space, &rules, &state, &mut cache, &mut memo, Some(also)).unwrap();
+        let GreedyStep {
+            greedy: g,
+            hit,
+            also: handed,
+        } = best_action_hit(&space, &rules, &state, &mut cache, &mut memo, Some(also)).unwrap();
         assert!(!memo.valid, "step {step}");
-        let plain = best_action_located(&space, &rules, &state, &mut NoCache).unwrap();
+        let plain = Five::new(&space, &rules).best_action(&state).unwrap();
         assert_eq!(
             (g.action, g.value.to_bits()),
             (plain.action, plain.value.to_bits()),
