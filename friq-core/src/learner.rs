@@ -121,7 +121,7 @@ impl<S: Scalar, const P: usize> Grid<S, P> {
     /// The grid `{0}` with epsilon 1 (empty if `P` is 0), for [`Grid::assign`] to overwrite.
     fn single_point() -> Self {
         let mut grid = Self {
-            values: crate::rulebase::empty(),
+            values: crate::empty_vec::empty(),
             epsilon: S::ONE,
         };
         grid.set_single_point();
@@ -650,8 +650,8 @@ struct Target<'a, S, const D: usize> {
 
 /// A bound below which a weight `w` certainly normalises to at most `threshold`:
 /// `w < bound` implies `w / den ≤ threshold` after the division's rounding, so a weighted update
-/// need not divide such weights (most of them: acrobot divided 2 M times, once per rule and
-/// interpolated update, to update a few). For binary floating point the bound is
+/// need not divide such weights (most of them: an interpolated update divides once per rule to
+/// update a few). For binary floating point the bound is
 /// `threshold · den · (1 − 2⁻²⁰)`, whose margin covers its own two roundings while
 /// `threshold · den` is normal (a correctly rounded division is monotone, and `threshold` is
 /// representable). Otherwise, and for fixed point, whose products round by absolute amounts, it

@@ -77,6 +77,7 @@
     )
 )]
 
+mod empty_vec;
 pub mod env;
 pub mod error;
 pub mod expert;

@@ -166,15 +166,9 @@ pub struct RuleBase<S, const D: usize, const N: usize> {
     q_writes: u64,
 }
 
-/// An empty `heapless::Vec` built so that the compiler stores only its length: a plain
-/// `Vec::new()` among other fields of a struct literal is folded into one constant that codegen
-/// writes with a `memset` over every buffer (about 1.2 MB for a host-sized rule base, each page a
-/// page fault). Building it through `array::from_fn` keeps the stores apart.
-#[inline(always)]
-pub(crate) fn empty<T, const N: usize>() -> Vec<T, N> {
-    let [v] = core::array::from_fn(|_| Vec::new());
-    v
-}
+/// Kept here for the callers that name it so; it lives in a module of its own, below the
+/// universes, the space and the rule base alike.
+pub(crate) use crate::empty_vec::empty;
 
 impl<S: Scalar, const D: usize, const N: usize> Default for RuleBase<S, D, N> {
     /// The same empty rule base as [`RuleBase::new`], built at run time without touching the
@@ -192,7 +186,7 @@ impl<S: Scalar, const D: usize, const N: usize> Default for RuleBase<S, D, N> {
             epoch: 0,
             // A 0 the optimiser cannot see: a plain one here (or one from `array::from_fn`, as
             // in `empty`) made it build the host's whole agent on the stack and copy it into
-            // its heap allocation, 2 MiB and 90 page faults more.
+            // its heap allocation, touching every page of the capacity.
             q_writes: core::hint::black_box(0),
         }
     }

@@ -36,9 +36,8 @@ pub struct Agent<S, const D: usize, const N: usize, const P: usize, C = NoCache>
 /// pay, which each episode's memo takes over from the last.
 ///
 /// It lives in the agent, not in `construct`'s stack frame, because it has the rule base's
-/// capacity (128 KiB for 16384 f64 rules): a frame that large is probed page by page on every
-/// call, which costs a page fault per 4 KiB however few rules there are. In an agent on the heap,
-/// only the part in use is ever touched.
+/// capacity: a frame that large is probed page by page on every call, a page fault per page
+/// however few rules there are. In an agent on the heap, only the part in use is ever touched.
 #[derive(Clone, Debug)]
 pub struct Scratch<S, const N: usize> {
     q: Vec<S, N>,
@@ -49,7 +48,7 @@ impl<S, const N: usize> Default for Scratch<S, N> {
     /// Empty; building it writes only a length.
     fn default() -> Self {
         Self {
-            q: crate::rulebase::empty(),
+            q: crate::empty_vec::empty(),
             gate: BoundGate::default(),
         }
     }

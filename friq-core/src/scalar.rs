@@ -64,11 +64,9 @@ pub trait Scalar:
     /// `r mod SUM_LANES`, and the partial sums are added pairwise at the end (see
     /// [`crate::five::LaneSum`]). 1, the default, is the reference's order, rule after rule, which
     /// the `f64` results' bits depend on. `f32` takes 4, so that on a SIMD host its sums no
-    /// longer wait on one chain of additions (with the host loops of `five`, f32 conclusions at
-    /// 4096 rules ran at 1.01–1.04 instead of 0.55 G rules/s). The order is the same on every
-    /// target, so a device still makes the host's decisions bit for bit, at 1 % more
-    /// instructions per interpolated decision on a Cortex-M4F. The order is part of a type's
-    /// results: changing it changes their last bits.
+    /// longer wait on one chain of additions. The order is the same on every target, so a device
+    /// still makes the host's decisions bit for bit. The order is part of a type's results:
+    /// changing it changes their last bits.
     const SUM_LANES: usize = 1;
     /// The unit roundoff of the type's `+` and `·` (each result within a relative `ROUNDOFF` of
     /// the exact one, barring underflow below [`Scalar::MIN_NORMAL`]): 2⁻⁵³ for `f64`, 2⁻²⁴ for
@@ -284,8 +282,7 @@ pub fn pow_x87(d: f64, n: u32) -> f64 {
     let mut acc = significand << 11;
     let mut acc_exp = exponent - 11;
     // Every rounding below is computed, not branched on: whether a product rounds up has no
-    // pattern to predict, and the branches cost more time than the arithmetic does
-    // (docs/performance-log.md, item 14).
+    // pattern to predict, and the branches cost more time than the arithmetic does.
     for _ in 1..n {
         let product = u128::from(acc) * u128::from(significand);
         let (hi, lo) = ((product >> 64) as u64, product as u64);

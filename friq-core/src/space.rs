@@ -96,14 +96,14 @@ impl<S: Scalar, const D: usize, const P: usize> Space<S, D, P> {
     }
 
     /// [`Space::unbuilt`] built at run time, writing only the lengths
-    /// ([`crate::rulebase::empty`] says why): `unbuilt`'s value is a constant that the compiler
+    /// ([`crate::empty_vec::empty`] says why): `unbuilt`'s value is a constant that the compiler
     /// copies whole, through the stack.
     pub(crate) fn unbuilt_at_run_time() -> Self {
         Self {
             universes: core::array::from_fn(|_| Universe::unbuilt_at_run_time()),
-            actions: crate::rulebase::empty(),
-            action_index: crate::rulebase::empty(),
-            action_ve: crate::rulebase::empty(),
+            actions: crate::empty_vec::empty(),
+            action_index: crate::empty_vec::empty(),
+            action_ve: crate::empty_vec::empty(),
             shepard: Self::PLACEHOLDER_SHEPARD,
         }
     }
@@ -337,7 +337,7 @@ impl<S: Scalar, const D: usize, const P: usize> Space<S, D, P> {
     /// As [`Space::locate_state`].
     // Always inlined: as a call, it returned its `Located` through memory, stored field by field
     // and read straight back with a wider load, which the processor cannot forward from the
-    // pending stores. That one load took 13 % of the run loop's time samples in a reference run.
+    // pending stores, in the run loop's hottest path.
     #[inline(always)]
     pub fn relocate_state(
         &self,

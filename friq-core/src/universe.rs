@@ -173,11 +173,11 @@ impl<S: Scalar, const P: usize> Universe<S, P> {
     }
 
     /// [`Universe::unbuilt`] built at run time, writing only the lengths
-    /// ([`crate::rulebase::empty`] says why).
+    /// ([`crate::empty_vec::empty`] says why).
     pub(crate) fn unbuilt_at_run_time() -> Self {
         Self {
-            points: crate::rulebase::empty(),
-            ve: crate::rulebase::empty(),
+            points: crate::empty_vec::empty(),
+            ve: crate::empty_vec::empty(),
             resolution: S::ZERO,
         }
     }

@@ -30,9 +30,7 @@ pub const MEMO_SLOTS_FIRST: usize = 256;
 
 /// The most slots of the memo: 1 MiB in f64. The slots double (and start empty) whenever the
 /// weights computed since the last doubling outnumber twice the slots, so a run with many
-/// distinct distances gets room for them and one with few touches only a few pages. With 4 Ki
-/// slots acrobot's 268 distinct squared distances miss 0.3 % of the time; cart-pole's 12,306 miss
-/// 28 % with 4 Ki slots and 7 % with 64 Ki.
+/// distinct distances gets room for them and one with few touches only a few pages.
 pub const MEMO_SLOTS_MAX: usize = 1 << 16;
 
 /// Weights per state cell, extended as rules are appended, and weights by squared distance, both

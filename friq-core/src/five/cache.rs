@@ -44,10 +44,9 @@ impl<S, F: FnMut(usize, &mut [S], &mut WeightMemo<'_, S>)> FillWeights<S> for F 
 
 /// Shepard weights by the squared distance they were computed from, kept by a [`WeightCache`]
 /// across its entries. A weight is a function of the squared distance alone (given the space's
-/// Shepard power), and the quantized states and the rules of a training run sit on grids, so few
-/// distances recur: acrobot's 171,591 new weights have 268 distinct squared distances, cart-pole's
-/// 236,397 have 12,306. A memoised weight skips the square root, the power and the division; it
-/// is the same function of the same bits, so the same bits.
+/// Shepard power), and the quantized states and the rules of a training run sit on grids, so
+/// the same few distances recur. A memoised weight skips the square root, the power and the
+/// division; it is the same function of the same bits, so the same bits.
 ///
 /// Direct-mapped over a power-of-two number of `(key, weight)` slots: a slot keeps the last
 /// distance that hashed to it. A key is the distance's [`Scalar::memo_bits`] plus one, so that 0

@@ -14,10 +14,8 @@ use heapless::Vec;
 /// bookkeeping, and pays only if it spares a value before an update it cannot follow (a weighted
 /// one, or an appended rule) voids it: after every `BOUND_TRIAL` bounds set, they stop if they
 /// spared fewer values than half their number, and are tried again after `BOUND_REST`
-/// evaluations that could have used them. (In acrobot, whose updates are often weighted, of the
-/// first 64 values its bounds could have spared they spared 7; in a reference run most bounds
-/// pay, except while rules are appended often.) It outlives the memo, which starts afresh with
-/// each episode.
+/// evaluations that could have used them (where updates are often weighted, as in acrobot, few
+/// bounds pay). It outlives the memo, which starts afresh with each episode.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) struct BoundGate {
     pub(super) open: bool,
@@ -87,9 +85,9 @@ pub(super) const MEMO_ACTIONS: usize = 8;
 /// `w[h]·(q_new − q_old)` for each consequent `h` the learner writes ([`GreedyMemo::wrote`]),
 /// and an upper bound on every `|q|`. From them [`ValueBound::range`] bounds the value the
 /// action would get. A value whose upper bound lies below the value or the lower bound of
-/// another action is not the greedy choice, and is left uncomputed: in a reference run, 98 % of
-/// the interpolated values at a cell met again lie below the largest by more than a thousandth,
-/// and each would have cost a chain of dependent additions, one per rule.
+/// another action is not the greedy choice, and is left uncomputed: most interpolated values at a
+/// cell met again lie well below the largest, and each would cost a chain of dependent additions,
+/// one per rule.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct GreedyMemo<S, const D: usize> {
     pub(super) valid: bool,

@@ -4,25 +4,20 @@
 use crate::scalar::Scalar;
 use crate::space::Space;
 
-/// Rules per block of the two-phase loops: the Shepard loops where [`FUSED_CHUNKS`] is off,
-/// [`weights`], and the search for the first non-finite weight.
+/// Rules per block of the two-phase loops: the Shepard loops where `shepard::FUSED_CHUNKS` is
+/// off, the normalised weights, and the search for the first non-finite weight.
 pub(super) const BLOCK: usize = 64;
 
-/// Rules per chunk of the Shepard loops. The weights of a chunk are independent and vectorize;
-/// the sums after them are a chain of dependent additions in rule order. In one loop the
-/// processor overlaps the chain of one chunk with the square roots and divisions of the next,
-/// which two phases per block of 64 rules kept apart: conclusions at 4096 rules ran at 1.5 to
-/// 1.8 times the throughput in f64 and 1.2 times in f32 (criterion, side by side). Eight is a
-/// multiple of every [`Scalar::SUM_LANES`], so a chunk's terms go to the partial sums in the
-/// same order as rule by rule.
+/// Rules per chunk of the fused Shepard loops. A chunk's weights are independent and vectorize;
+/// its sums are a chain in rule order, which an out-of-order core overlaps with the next chunk's
+/// square roots and divisions (two phases per block keep them apart). Eight is a multiple of
+/// every [`Scalar::SUM_LANES`], so a chunk's terms reach the partial sums in rule order.
 pub(super) const CHUNK: usize = 8;
 
 /// Rules per chunk of the host's Shepard conclusion for types with split sums
-/// ([`Scalar::SUM_LANES`] > 1), whose sums no longer bound the loop: the compiler then computes
-/// a chunk's weights four rules wide. f32 at 4096 rules, interpolated (criterion, one run each,
-/// with weights computed rule by rule into blocks of these sizes): 1.02 G rules/s in blocks of
-/// 32, 0.97 in 16, 0.87 in 64 and 128, 0.93 in the [`CHUNK`] of eight; as chunks of 32,
-/// 1.07. `f64` keeps [`CHUNK`]: in blocks of 32 its conclusion fell from 0.39 to 0.35 G/s.
+/// ([`Scalar::SUM_LANES`] > 1), whose sums no longer bound the loop: wider chunks let the
+/// compiler compute the weights several rules at a time. `f64`, one chain, keeps [`CHUNK`]
+/// (docs/performance.md has the sizes tried).
 pub(super) const WIDE: usize = 32;
 
 /// Euclidean distance in VE units between two located points, summed in dimension order from

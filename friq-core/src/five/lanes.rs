@@ -4,13 +4,9 @@
 use crate::scalar::Scalar;
 
 /// Whether split Shepard sums add whole groups of [`Scalar::SUM_LANES`] rules with the lanes
-/// written out one by one (partial sums in locals) rather than as loops over the lanes. On
-/// 32-bit Arm at `opt-level = "s"` the loops were not unrolled and kept the partial sums in
-/// memory: with four partial sums an interpolated f32 decision on the Cortex-M4F cost 19,902
-/// instructions, written out 14,279 (one partial sum: 14,144). On hosts the compiler vectorizes
-/// the loops, and written out they measured slower (f32 at 4096 rules, interpolated, before the
-/// chunks of [`WIDE`]: conclusion 0.87 instead of 0.93 G/s, best action 0.94 instead of 1.29).
-/// Both give the same bits.
+/// written out (partial sums in locals) rather than as loops over the lanes: on 32-bit Arm at
+/// `opt-level = "s"` the loops are not unrolled and keep the partial sums in memory; on hosts
+/// the compiler vectorizes the loops, which is faster there. Both give the same bits.
 pub(super) const UNROLLED_LANES: bool = cfg!(target_arch = "arm");
 
 /// Most partial sums of a [`LaneSum`].
@@ -18,8 +14,7 @@ pub(super) const MAX_LANES: usize = 8;
 
 /// `$body` once for each lane `L` of `0..$k`, with `L` a constant: partial sums indexed by it
 /// stay in registers even where the compiler unrolls no loops (`opt-level = "s"` on the
-/// Cortex-M4F, where a loop over the lanes kept them in memory and made an interpolated decision
-/// with four partial sums 41 % dearer).
+/// Cortex-M4F).
 macro_rules! each_lane {
     (2, $body:block) => {
         each_lane!(@[0 1], $body)
@@ -233,7 +228,7 @@ impl<S: Scalar> LaneSum<S> {
 }
 
 /// The whole groups of `k` (2, 4 or 8) rules of `w` added to partial sums as [`LaneSum`] adds
-/// them, with the lanes written out (see [`UNROLLED_LANES`]): `w[i]·q[i]` to `num[i mod k]` and
+/// them, with the lanes written out (see `UNROLLED_LANES`): `w[i]·q[i]` to `num[i mod k]` and
 /// `w[i]` to `den[i mod k]`, for whichever of the two is given. `start`, the first rule's
 /// index, must be a multiple of `k` (otherwise nothing is added). Returns the number of rules
 /// added; the caller adds the rest one by one.

@@ -11,11 +11,10 @@ use crate::rulebase::RuleBase;
 use crate::scalar::Scalar;
 use crate::space::{Located, Space};
 
-/// Whether the Shepard loops run in chunks of [`CHUNK`] (fused) rather than in two phases per
-/// block of [`BLOCK`]. The fused loops pay off where the compiler has vector registers and the
-/// processor runs out of order; on a Cortex-M4F (no SIMD, in order) they made an interpolated
-/// f32 decision cost 20,233 instructions instead of 14,145, so 32-bit Arm keeps the blocks. Both
-/// give the same bits (a unit test compares them).
+/// The one choice of loop shape: chunks of [`CHUNK`] rules (fused) rather than two phases per
+/// block of [`BLOCK`]. Fused loops pay where the compiler has vector registers and the core runs
+/// out of order; an in-order core without SIMD (a Cortex-M4F) runs the blocks in fewer
+/// instructions. Both give the same bits (a unit test compares them).
 pub(super) const FUSED_CHUNKS: bool = !cfg!(target_arch = "arm");
 
 /// Pending actions per pass over the rules of the direct greedy step.
@@ -51,13 +50,8 @@ pub(super) fn shepard<S: Scalar, const D: usize, const N: usize, const P: usize>
 /// chunk's terms are added after the next chunk's weights are computed.
 ///
 /// `DEFER` is for one chain of sums in rule order (f64): the divider then has the next chunk's
-/// square roots and divisions queued while the chunk's additions wait on each other, and the
-/// processor keeps both busy. f64 at 4096 rules, interpolated (criterion, nine rounds in a quiet
-/// hour alternating with the build before): 0.394–0.418 G rules/s instead of 0.373–0.395, and at
-/// 110 rules about the same; in a noisy hour, within the noise. The divider alone bounds it at
-/// about 0.48 here (a square root and a division take 2.06 ns a rule in a loop of nothing else;
-/// docs/performance-log.md, item 27). With f32's four partial sums in
-/// chunks of [`WIDE`] it cost 10 % (1.03 → 0.92 G/s), so f32 adds each chunk's terms at once.
+/// square roots and divisions queued while the chunk's additions wait on each other. Split sums
+/// (f32, in chunks of [`WIDE`]) were slower with it, so they add each chunk's terms at once.
 /// The order of every sum is the same either way, and so are the bits.
 #[inline(always)]
 pub(super) fn shepard_fused<
