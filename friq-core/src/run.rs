@@ -27,11 +27,33 @@ pub struct Agent<S, const D: usize, const N: usize, const P: usize, C = NoCache>
     pub policy: Policy,
     /// Memoised weights of the greedy action ([`NoCache`] keeps none).
     pub cache: C,
-    /// Working memory of [`construct`]; start with `Scratch::default()`.
-    pub scratch: Scratch<S, N>,
+    /// Working memory of [`construct`].
+    scratch: Scratch<S, N>,
 }
 
-/// [`construct`]'s working memory: the consequents at the start of the current episode, which
+impl<S: Scalar, const D: usize, const N: usize, const P: usize, C> Agent<S, D, N, P, C> {
+    /// An agent of these parts, with empty working memory. Inlined, so that an agent built
+    /// straight into its heap allocation (`Box::write`) is built there, not moved.
+    #[inline(always)]
+    pub fn new(
+        space: Space<S, D, P>,
+        rules: RuleBase<S, D, N>,
+        learner: Learner<S, D, P>,
+        policy: Policy,
+        cache: C,
+    ) -> Self {
+        Self {
+            space,
+            rules,
+            learner,
+            policy,
+            cache,
+            scratch: Scratch::default(),
+        }
+    }
+}
+
+/// [`construct`]'s working memory, private to the agent: the consequents at the start of the current episode, which
 /// its convergence test compares with those at the end, and whether the greedy memo's bounds
 /// pay, which each episode's memo takes over from the last.
 ///
@@ -39,7 +61,7 @@ pub struct Agent<S, const D: usize, const N: usize, const P: usize, C = NoCache>
 /// capacity: a frame that large is probed page by page on every call, a page fault per page
 /// however few rules there are. In an agent on the heap, only the part in use is ever touched.
 #[derive(Clone, Debug)]
-pub struct Scratch<S, const N: usize> {
+struct Scratch<S, const N: usize> {
     q: Vec<S, N>,
     gate: BoundGate,
 }

@@ -292,14 +292,13 @@ fn mountain_agent(
         ],
     )
     .unwrap();
-    let mut agent = Box::new(Agent {
+    let mut agent = Box::new(Agent::new(
         space,
-        rules: RuleBase::new(),
+        RuleBase::new(),
         learner,
         policy,
-        cache: five::NoCache,
-        scratch: Default::default(),
-    });
+        five::NoCache,
+    ));
     for j in 0..8usize {
         let pick = |bit: usize, lo: f64, hi: f64| if (j >> bit) & 1 == 1 { hi } else { lo };
         let r = Rule {

@@ -549,11 +549,11 @@ pub fn learn(data: &[u8]) {
         return;
     };
     let capacity = config.capacity.min(LN);
-    let mut agent: Box<Agent<f64, 3, LN, FP, StateWeightCache<f64>>> = Box::new(Agent {
+    let mut agent: Box<Agent<f64, 3, LN, FP, StateWeightCache<f64>>> = Box::new(Agent::new(
         space,
-        rules: RuleBase::new(),
+        RuleBase::new(),
         learner,
-        policy: match input.u8() % 3 {
+        match input.u8() % 3 {
             0 => Policy::Greedy,
             1 => Policy::EpsilonGreedy {
                 epsilon: if tame {
@@ -564,9 +564,8 @@ pub fn learn(data: &[u8]) {
             },
             _ => Policy::Heuristic,
         },
-        cache: StateWeightCache::default(),
-        scratch: Default::default(),
-    });
+        StateWeightCache::default(),
+    ));
     for k in 0..input.range(0, 8) {
         let antecedents = fuzz_point(&mut input, &agent.space, tame);
         let q = input.tame(-100.0, 100.0);

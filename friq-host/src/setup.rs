@@ -287,14 +287,13 @@ pub fn agent<const D: usize>(
     // the learner too are built there, from placeholders, rather than moved in.
     let mut agent = Box::write(
         Box::new_uninit(),
-        HostAgent::<D> {
-            space: Space::placeholder(),
-            rules: RuleBase::default(),
-            learner: Learner::placeholder(),
-            policy: policy(p),
-            cache: Default::default(),
-            scratch: Default::default(),
-        },
+        HostAgent::<D>::new(
+            Space::placeholder(),
+            RuleBase::default(),
+            Learner::placeholder(),
+            policy(p),
+            Default::default(),
+        ),
     );
     build_learner(p, &mut agent.learner)?;
     build_space(p, &mut agent.space)?;

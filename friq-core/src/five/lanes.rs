@@ -73,7 +73,7 @@ macro_rules! lane_groups {
 /// A Shepard sum (`Σ w` or `Σ w·q` over the rules) in [`Scalar::SUM_LANES`] partial sums: rule
 /// `r` goes into partial sum `r mod SUM_LANES`, and [`LaneSum::total`] adds the partial sums
 /// pairwise. With one lane (`f64`, fixed point) it is the plain sum in rule order, the
-/// reference's; `f32` has four. Every FIVE path and every [`WeightCache`] sums through it, so
+/// reference's; `f32` has four. Every FIVE path and every [`WeightCache`](super::WeightCache) sums through it, so
 /// cached and direct results are the same bits for every type, and a device's the host's.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LaneSum<S> {
