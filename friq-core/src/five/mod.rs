@@ -24,7 +24,9 @@
 //! | `values.rs` | exact hits, then cache, then loops, at a located query |
 //! | `cache.rs` | [`WeightCache`], [`WeightMemo`], [`NoCache`] |
 //! | `greedy_memo.rs` | the training run's memo of the last greedy step (crate-private) |
+//! | `bounds.rs` | that memo's bounds on values it need not compute |
 
+mod bounds;
 mod cache;
 pub(crate) mod greedy_memo;
 mod kernel;
@@ -36,8 +38,9 @@ mod shepard;
 mod tests;
 mod values;
 
+pub(crate) use bounds::BoundGate;
 pub use cache::{FillWeights, NoCache, WeightCache, WeightMemo};
-pub(crate) use greedy_memo::{best_action_hit, BoundGate, GreedyMemo};
+pub(crate) use greedy_memo::{best_action_hit, GreedyMemo};
 pub(crate) use kernel::distance;
 pub use lanes::LaneSum;
 pub use outcome::{argmax, Conclusion, Greedy, Weighting};
