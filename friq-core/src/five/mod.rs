@@ -245,6 +245,7 @@ impl<'c, S: Scalar, C: WeightCache<S>, const D: usize, const N: usize, const P: 
     ///
     /// # Errors
     /// As [`Five::action_values`].
+    #[inline]
     pub fn best_action<'q>(&mut self, s: impl Into<Query<'q, S, D>>) -> Result<Greedy<S>>
     where
         S: 'q,

@@ -9,7 +9,7 @@ use super::lanes::LaneSum;
 use super::outcome::Conclusion;
 use crate::rulebase::RuleBase;
 use crate::scalar::Scalar;
-use crate::space::{Located, Space};
+use crate::space::Space;
 
 /// The one choice of loop shape: chunks of [`CHUNK`] rules (fused) rather than two phases per
 /// block of [`BLOCK`]. Fused loops pay where the compiler has vector registers and the core runs
@@ -151,31 +151,32 @@ pub(super) fn shepard_blocked<S: Scalar, const D: usize, const N: usize, const P
     }
 }
 
-/// The direct one-pass computation of the pending actions' values.
+/// The direct one-pass computation of the values of the actions `pending` at the state whose VE
+/// values are `state_ve` (the action slot is ignored), into `out[a]`.
 #[inline(never)]
 pub(super) fn uncached_pending<S: Scalar, const D: usize, const N: usize, const P: usize>(
     space: &Space<S, D, P>,
     rules: &RuleBase<S, D, N>,
-    located: &Located<S, D>,
+    state_ve: &[S; D],
     pending: &[u16],
     out: &mut [S],
 ) {
     let zero = if FUSED_CHUNKS {
-        pending_fused(space, rules, located, pending, out)
+        pending_fused(space, rules, state_ve, pending, out)
     } else {
-        pending_blocked(space, rules, located, pending, out)
+        pending_blocked(space, rules, state_ve, pending, out)
     };
     let action_slot = D - 1;
     let action_ve = space.action_ves();
     if zero {
         // A non-finite weight (see `shepard`): one conclusion per pending action handles it.
         for &a in pending {
-            let mut full = *located;
-            if let Some(v) = full.ve.get_mut(action_slot) {
+            let mut full = *state_ve;
+            if let Some(v) = full.get_mut(action_slot) {
                 *v = action_ve.get(usize::from(a)).copied().unwrap_or(S::ZERO);
             }
             if let Some(slot) = out.get_mut(usize::from(a)) {
-                *slot = shepard(space, rules, &full.ve).value;
+                *slot = shepard(space, rules, &full).value;
             }
         }
     }
@@ -187,7 +188,7 @@ pub(super) fn uncached_pending<S: Scalar, const D: usize, const N: usize, const 
 pub(super) fn pending_fused<S: Scalar, const D: usize, const N: usize, const P: usize>(
     space: &Space<S, D, P>,
     rules: &RuleBase<S, D, N>,
-    located: &Located<S, D>,
+    state_ve: &[S; D],
     pending: &[u16],
     out: &mut [S],
 ) -> bool {
@@ -211,7 +212,7 @@ pub(super) fn pending_fused<S: Scalar, const D: usize, const N: usize, const P: 
         with_weight!(space.shepard(), |weight| {
             let mut start = 0;
             while let (Some(ss), Some(qs), Some(ra)) = (
-                chunk_sum_of_squares::<S, D, CHUNK>(&columns, &located.ve, action_slot, start),
+                chunk_sum_of_squares::<S, D, CHUNK>(&columns, state_ve, action_slot, start),
                 q.get(start..start + CHUNK),
                 action_column.get(start..start + CHUNK),
             ) {
@@ -227,7 +228,7 @@ pub(super) fn pending_fused<S: Scalar, const D: usize, const N: usize, const P: 
                 start += CHUNK;
             }
             for r in start..n {
-                let s = rule_sum_of_squares(&columns, &located.ve, action_slot, r);
+                let s = rule_sum_of_squares(&columns, state_ve, action_slot, r);
                 let rule_action = action_column.get(r).copied().unwrap_or(S::ZERO);
                 let qr = q.get(r).copied().unwrap_or(S::ZERO);
                 for ((acc_n, acc_d), &va) in num.iter_mut().zip(den.iter_mut()).zip(&va).take(k) {
@@ -253,7 +254,7 @@ pub(super) fn pending_fused<S: Scalar, const D: usize, const N: usize, const P: 
 pub(super) fn pending_blocked<S: Scalar, const D: usize, const N: usize, const P: usize>(
     space: &Space<S, D, P>,
     rules: &RuleBase<S, D, N>,
-    located: &Located<S, D>,
+    state_ve: &[S; D],
     pending: &[u16],
     out: &mut [S],
 ) -> bool {
@@ -283,7 +284,7 @@ pub(super) fn pending_blocked<S: Scalar, const D: usize, const N: usize, const P
                 (Some(ss), Some(w), Some(qs), Some(ra)) => (ss, w, qs, ra),
                 _ => break,
             };
-            block_sum_of_squares(&columns, &located.ve, action_slot, start, ss);
+            block_sum_of_squares(&columns, state_ve, action_slot, start, ss);
             for ((acc_n, acc_d), &a) in num.iter_mut().zip(den.iter_mut()).zip(group) {
                 let va = action_ve.get(usize::from(a)).copied().unwrap_or(S::ZERO);
                 with_weight!(space.shepard(), |weight| {

@@ -353,8 +353,8 @@ fn fused_and_blocked_agree<S: Scalar>() {
             }
             let (mut vf, mut vb) = ([S::ZERO; 3], [S::ZERO; 3]);
             let pending = [0u16, 1, 2];
-            let zf = pending_fused(&space, &rules, &located, &pending, &mut vf);
-            let zb = pending_blocked(&space, &rules, &located, &pending, &mut vb);
+            let zf = pending_fused(&space, &rules, &located.ve, &pending, &mut vf);
+            let zb = pending_blocked(&space, &rules, &located.ve, &pending, &mut vb);
             assert_eq!(zf, zb, "{what:?}");
             if !zf {
                 assert_eq!(vf.map(bits), vb.map(bits), "{what:?}");

@@ -45,10 +45,11 @@ pub(super) fn conclusion<S: Scalar, const D: usize, const N: usize, const P: usi
 }
 
 /// Writes the value of every action whose cell holds a rule (its first rule's consequent) to
-/// `out`, and that rule to `hits` for as many actions as `hits` holds; returns `state` with its
-/// action slot at the last action's point and the actions left to interpolate. `PENDING` is at
-/// least the action count (callers size it for their action sets: `P` in general, a few on the
-/// greedy step's path, whose frame then stays small).
+/// `out`, and that rule to `hits` for as many actions as `hits` holds; pushes the actions left to
+/// interpolate to `pending`, which holds the action set (callers size it: `P` in general, a few
+/// on the greedy step's path, whose frame then stays small). `located` is the state; its action
+/// slot is left at the last action's point. Out-parameters rather than a returned pair: on a
+/// device, returning them copied the whole vector.
 ///
 /// # Errors
 /// [`Error::CapacityExceeded`] if `out` is shorter than the action set, [`Error::EmptyRuleBase`].
@@ -62,10 +63,11 @@ fn exact_actions<
 >(
     space: &Space<S, D, P>,
     rules: &RuleBase<S, D, N>,
-    state: &Located<S, D>,
+    located: &mut Located<S, D>,
     out: &mut [S],
     hits: &mut [Option<u32>],
-) -> Result<(Located<S, D>, Vec<u16, PENDING>)> {
+    pending: &mut Vec<u16, PENDING>,
+) -> Result<()> {
     let n_actions = space.actions().len();
     if out.len() < n_actions {
         return Err(Error::CapacityExceeded {
@@ -75,8 +77,6 @@ fn exact_actions<
     if rules.is_empty() {
         return Err(Error::EmptyRuleBase);
     }
-    let mut located = *state;
-    let mut pending: Vec<u16, PENDING> = Vec::new();
     let action_slot = D - 1;
     for (a, (&ai, slot)) in space
         .action_indices()
@@ -99,7 +99,7 @@ fn exact_actions<
             *slot = hit.map(|h| h as u32);
         }
     }
-    Ok((located, pending))
+    Ok(())
 }
 
 /// `Q(s, a)` for every action at the located state `state` (its action slot is ignored), into
@@ -120,16 +120,17 @@ pub(super) fn action_values<
     state: &Located<S, D>,
     out: &mut [S],
 ) -> Result<()> {
-    let (located, pending) =
-        exact_actions::<S, D, N, P, PENDING>(space, rules, state, out, &mut [])?;
+    let mut located = *state;
+    let mut pending: Vec<u16, PENDING> = Vec::new();
+    exact_actions(space, rules, &mut located, out, &mut [], &mut pending)?;
     if pending.is_empty() {
         return Ok(());
     }
     if S::RELATIVE_WEIGHTS {
         super::relative::pending_values(space, rules, &located, &pending, out);
-    } else {
-        uncached_pending(space, rules, &located, &pending, out);
+        return Ok(());
     }
+    uncached_pending(space, rules, &located.ve, &pending, out);
     Ok(())
 }
 
@@ -157,8 +158,9 @@ pub(super) fn action_values_cached<
     hits: &mut [Option<u32>],
     handle: &mut Option<usize>,
 ) -> Result<bool> {
-    let (mut located, pending) =
-        exact_actions::<S, D, N, P, PENDING>(space, rules, state, out, hits)?;
+    let mut located = *state;
+    let mut pending: Vec<u16, PENDING> = Vec::new();
+    exact_actions(space, rules, &mut located, out, hits, &mut pending)?;
     if pending.is_empty() {
         return Ok(true);
     }
@@ -175,7 +177,7 @@ pub(super) fn action_values_cached<
             return Ok(true);
         }
     }
-    uncached_pending(space, rules, &located, &pending, out);
+    uncached_pending(space, rules, &located.ve, &pending, out);
     Ok(false)
 }
 
