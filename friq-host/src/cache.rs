@@ -30,9 +30,7 @@ pub const MEMO_SLOTS_FIRST: usize = 256;
 
 /// The most slots of the memo: 1 MiB in f64. The slots double (and start empty) whenever the
 /// weights computed since the last doubling outnumber twice the slots, so a run with many
-/// distinct distances gets room for them and one with few touches only a few pages. With 4 Ki
-/// slots acrobot's 268 distinct squared distances miss 0.3 % of the time; cart-pole's 12,306 miss
-/// 28 % with 4 Ki slots and 7 % with 64 Ki.
+/// distinct distances gets room for them and one with few touches only a few pages.
 pub const MEMO_SLOTS_MAX: usize = 1 << 16;
 
 /// Weights per state cell, extended as rules are appended, and weights by squared distance, both
@@ -196,8 +194,9 @@ mod tests {
                 space.actions()[(r >> 32) as usize % 3],
             ];
             let located = space.locate(&query).unwrap();
-            let direct = five::conclusion_located(&space, &rules, &located).unwrap();
-            let cached = five::conclusion_cached(&space, &rules, &located, &mut cache).unwrap();
+            let five = Five::new(&space, &rules);
+            let direct = five.conclusion(&located).unwrap();
+            let cached = five.with_cache(&mut cache).conclusion(&located).unwrap();
             assert_eq!(direct.hit, cached.hit, "round {round}");
             assert_eq!(
                 direct.value.to_bits(),
