@@ -1,0 +1,342 @@
+//! The decoder: a model file, read in place one postcard item at a time, straight into the parts
+//! of a controller (its space, rule base and observation grids), one section per function.
+
+use super::error::ModelError;
+use super::wire::{frame, ModelScalar, WireProvenance, FIXED_HEADER, TRAILER};
+use crate::env::ObservationGrid;
+use crate::error::Error;
+use crate::rule::Rule;
+use crate::rulebase::RuleBase;
+use crate::scalar::ScalarKind;
+use crate::space::{PowerMode, Shepard, Space};
+use crate::universe::{ScalingPoint, Universe};
+use heapless::Vec;
+use serde::Deserialize;
+
+/// Names and linguistic terms met while loading (borrowed from the file).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Text<'a> {
+    /// The name of dimension `dim` (the action is the last).
+    Name {
+        /// Dimension.
+        dim: u8,
+        /// Its name.
+        name: &'a str,
+    },
+    /// The linguistic term of grid point (or action) `index` of dimension `dim`.
+    Term {
+        /// Dimension.
+        dim: u8,
+        /// Grid point or action index.
+        index: u16,
+        /// The term.
+        term: &'a str,
+    },
+}
+
+/// What a successful load found.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ModelInfo {
+    /// Format version.
+    pub version: u16,
+    /// Scalar kind.
+    pub kind: ScalarKind,
+    /// State dimensions.
+    pub states: u8,
+    /// Actions.
+    pub actions: u16,
+    /// Rules.
+    pub rules: u32,
+    /// Shepard weighting.
+    pub shepard: Shepard,
+    /// Total file length.
+    pub bytes: u32,
+    /// Bytes before the rule section (fixed header and postcard header).
+    pub header_bytes: u32,
+    /// Bytes of the rule section (count and rules).
+    pub rule_bytes: u32,
+}
+
+/// Where a load writes: the parts of a controller, emptied by the caller.
+pub(super) struct Parts<'c, S, const D: usize, const N: usize, const P: usize> {
+    pub space: &'c mut Space<S, D, P>,
+    pub rules: &'c mut RuleBase<S, D, N>,
+    pub grids: &'c mut Vec<ObservationGrid<P>, D>,
+}
+
+/// The payload header: what comes before the dimensions.
+struct Header {
+    states: u8,
+    actions: u16,
+    shepard: Shepard,
+}
+
+/// A cursor over the payload (the file without its CRC), for byte offsets in errors.
+struct Reader<'a> {
+    all: &'a [u8],
+    rest: &'a [u8],
+}
+
+/// Decodes `bytes` into `parts`, handing names and terms to `text`.
+///
+/// # Errors
+/// As [`super::Controller::load`].
+pub(super) fn decode<'a, S: ModelScalar, const D: usize, const N: usize, const P: usize>(
+    bytes: &'a [u8],
+    parts: Parts<'_, S, D, N, P>,
+    text: &mut dyn FnMut(Text<'a>),
+) -> Result<ModelInfo, ModelError> {
+    let frame = frame(bytes)?;
+    if frame.kind != S::KIND {
+        return Err(ModelError::WrongScalarKind {
+            file: frame.kind,
+            target: S::KIND,
+        });
+    }
+    let payload = bytes
+        .get(..bytes.len() - TRAILER)
+        .ok_or(ModelError::Truncated {
+            expected: frame.len,
+            found: bytes.len() as u32,
+        })?;
+    let mut r = Reader {
+        all: payload,
+        rest: payload.get(FIXED_HEADER..).unwrap_or(&[]),
+    };
+    let header = r.header::<D, P>()?;
+    let Parts {
+        space,
+        rules,
+        grids,
+    } = parts;
+    // The space, the grids and the actions are read straight into the controller: built
+    // elsewhere and moved in, each would put its whole capacity on the stack.
+    let (universes, actions) = space.parts_mut();
+    for (k, universe) in universes.iter_mut().enumerate() {
+        let dim = k as u8;
+        let name: &'a str = r.take("a dimension name")?;
+        text(Text::Name { dim, name });
+        r.universe(dim, universe)?;
+        let terms = if k + 1 < D {
+            r.grid(dim, grids)?
+        } else {
+            header.actions
+        };
+        r.terms(dim, terms, text)?;
+    }
+    r.actions(header.actions, actions)?;
+    space
+        .finish(header.shepard)
+        .map_err(invalid_at(r.offset()))?;
+    let header_bytes = r.offset();
+    let count = r.rules(space, rules)?;
+    if !r.rest.is_empty() {
+        return Err(ModelError::Malformed {
+            offset: r.offset(),
+            what: "the CRC (the rules end before it)",
+        });
+    }
+    Ok(ModelInfo {
+        version: frame.version,
+        kind: frame.kind,
+        states: header.states,
+        actions: header.actions,
+        rules: count,
+        shepard: header.shepard,
+        bytes: frame.len,
+        header_bytes,
+        rule_bytes: r.offset() - header_bytes,
+    })
+}
+
+/// The core's refusal of an item read at `offset`.
+fn invalid_at(offset: u32) -> impl Fn(Error) -> ModelError {
+    move |error| ModelError::Invalid { offset, error }
+}
+
+fn too_many(dim: u8, what: &'static str, count: u16, capacity: usize) -> ModelError {
+    ModelError::TooManyPoints {
+        dim,
+        what,
+        count: u32::from(count),
+        capacity: capacity as u32,
+    }
+}
+
+impl<'a> Reader<'a> {
+    fn offset(&self) -> u32 {
+        (self.all.len() - self.rest.len()) as u32
+    }
+
+    fn take<T: Deserialize<'a>>(&mut self, what: &'static str) -> Result<T, ModelError> {
+        let offset = self.offset();
+        let (v, rest) = postcard::take_from_bytes::<T>(self.rest)
+            .map_err(|_| ModelError::Malformed { offset, what })?;
+        self.rest = rest;
+        Ok(v)
+    }
+
+    fn scalar<S: ModelScalar>(&mut self, what: &'static str) -> Result<S, ModelError> {
+        let offset = self.offset();
+        let (raw, rest) = postcard::take_from_bytes::<S::Raw>(self.rest)
+            .map_err(|_| ModelError::Malformed { offset, what })?;
+        self.rest = rest;
+        Ok(S::from_raw(raw))
+    }
+
+    /// State dimensions, actions and the Shepard weighting, checked against `D` and `P`.
+    fn header<const D: usize, const P: usize>(&mut self) -> Result<Header, ModelError> {
+        let states: u8 = self.take("the number of state dimensions")?;
+        if usize::from(states) + 1 != D {
+            return Err(ModelError::WrongDimensions {
+                file: states,
+                target: (D - 1) as u8,
+            });
+        }
+        let actions: u16 = self.take("the number of actions")?;
+        if usize::from(actions) > P {
+            return Err(too_many(states, "actions", actions, P));
+        }
+        let power: u32 = self.take("the Shepard power")?;
+        let mode = match self.take::<u8>("the power mode")? {
+            0 => PowerMode::Multiplied,
+            1 => PowerMode::Exact,
+            _ => {
+                return Err(ModelError::Malformed {
+                    offset: self.offset().saturating_sub(1),
+                    what: "the power mode (0 or 1)",
+                })
+            }
+        };
+        Ok(Header {
+            states,
+            actions,
+            shepard: Shepard { power, mode },
+        })
+    }
+
+    /// A universe and its scaling points, regenerated in place.
+    fn universe<S: ModelScalar, const P: usize>(
+        &mut self,
+        dim: u8,
+        universe: &mut Universe<S, P>,
+    ) -> Result<(), ModelError> {
+        let points: u16 = self.take("the universe size")?;
+        if usize::from(points) > P {
+            return Err(too_many(dim, "universe points", points, P));
+        }
+        let step: S = self.scalar("the universe step")?;
+        let n_scaling: u16 = self.take("the number of scaling points")?;
+        // The one buffer of the capacity left: `Universe::regenerate` reads its scaling points
+        // as a slice.
+        let mut scaling: Vec<ScalingPoint<S>, P> = Vec::new();
+        for _ in 0..n_scaling {
+            let point = self.scalar("a scaling point")?;
+            let left = self.scalar("a scaling slope")?;
+            let right = self.scalar("a scaling slope")?;
+            scaling
+                .push(ScalingPoint { point, left, right })
+                .map_err(|_| too_many(dim, "scaling points", n_scaling, P))?;
+        }
+        universe
+            .regenerate(usize::from(points), step, &scaling, dim)
+            .map_err(invalid_at(self.offset()))
+    }
+
+    /// A state dimension's observation grid, appended to `grids`; returns its number of points.
+    fn grid<const D: usize, const P: usize>(
+        &mut self,
+        dim: u8,
+        grids: &mut Vec<ObservationGrid<P>, D>,
+    ) -> Result<u16, ModelError> {
+        let n_grid: u16 = self.take("the number of grid points")?;
+        // `D − 1` grids in a vector of capacity `D`: neither error can occur.
+        let no_grid = ModelError::Malformed {
+            offset: self.offset(),
+            what: "a grid",
+        };
+        grids.push(ObservationGrid::empty()).map_err(|_| no_grid)?;
+        let grid = grids.last_mut().ok_or(no_grid)?;
+        for _ in 0..n_grid {
+            let g: f64 = self.take("a grid point")?;
+            grid.values_mut()
+                .push(g)
+                .map_err(|_| too_many(dim, "grid points", n_grid, P))?;
+        }
+        let grid_step: f64 = self.take("the grid step")?;
+        grid.finish(grid_step, dim)
+            .map_err(invalid_at(self.offset()))?;
+        Ok(n_grid)
+    }
+
+    /// A dimension's linguistic terms: none, or `expected` of them.
+    fn terms(
+        &mut self,
+        dim: u8,
+        expected: u16,
+        text: &mut dyn FnMut(Text<'a>),
+    ) -> Result<(), ModelError> {
+        let n_terms: u16 = self.take("the number of terms")?;
+        if n_terms != 0 && n_terms != expected {
+            return Err(ModelError::Malformed {
+                offset: self.offset(),
+                what: "terms: their number differs from the grid's",
+            });
+        }
+        for index in 0..n_terms {
+            let term: &'a str = self.take("a term")?;
+            text(Text::Term { dim, index, term });
+        }
+        Ok(())
+    }
+
+    /// The action values, into the space's action set.
+    fn actions<S: ModelScalar, const P: usize>(
+        &mut self,
+        count: u16,
+        actions: &mut Vec<S, P>,
+    ) -> Result<(), ModelError> {
+        actions.clear();
+        for _ in 0..count {
+            let a = self.scalar("an action value")?;
+            // At most `P` actions, checked with the header.
+            let _ = actions.push(a);
+        }
+        Ok(())
+    }
+
+    /// The rule section, into `rules`; returns the number of rules.
+    fn rules<S: ModelScalar, const D: usize, const N: usize, const P: usize>(
+        &mut self,
+        space: &Space<S, D, P>,
+        rules: &mut RuleBase<S, D, N>,
+    ) -> Result<u32, ModelError> {
+        let count: u32 = self.take("the number of rules")?;
+        if count as usize > N {
+            return Err(ModelError::TooManyRules {
+                count,
+                capacity: N as u32,
+            });
+        }
+        for _ in 0..count {
+            let invalid = invalid_at(self.offset());
+            let mut antecedents = [S::ZERO; D];
+            for a in antecedents.iter_mut() {
+                *a = self.scalar("a rule antecedent")?;
+            }
+            let q = self.scalar("a rule consequent")?;
+            let provenance: WireProvenance = self.take("a rule provenance")?;
+            rules
+                .push(
+                    space,
+                    Rule {
+                        antecedents,
+                        q,
+                        provenance: provenance.into(),
+                    },
+                )
+                .map_err(invalid)?;
+        }
+        Ok(count)
+    }
+}

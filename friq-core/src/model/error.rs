@@ -1,0 +1,215 @@
+//! [`ModelError`]: what can be wrong with a model file, or with a model to be written.
+
+use super::wire::KindName;
+use crate::error::Error;
+use crate::scalar::ScalarKind;
+use core::fmt;
+
+/// Everything that can be wrong with a model file, or with a model to be written.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum ModelError {
+    /// The file is shorter than its header says (or shorter than a header).
+    Truncated {
+        /// Bytes the file should have.
+        expected: u32,
+        /// Bytes it has.
+        found: u32,
+    },
+    /// The file is longer than its header says.
+    TrailingBytes {
+        /// Bytes the file should have.
+        expected: u32,
+        /// Bytes it has.
+        found: u32,
+    },
+    /// The first four bytes are not `FRIQ`.
+    BadMagic {
+        /// What they are.
+        found: [u8; 4],
+    },
+    /// Written by a newer version of the format than this crate reads.
+    VersionTooNew {
+        /// The file's version.
+        found: u16,
+        /// The version this crate reads.
+        supported: u16,
+    },
+    /// Written by an older version of the format than this crate reads.
+    VersionTooOld {
+        /// The file's version.
+        found: u16,
+        /// The version this crate reads.
+        supported: u16,
+    },
+    /// The CRC-32 trailer does not match the bytes before it.
+    BadCrc {
+        /// The CRC in the file.
+        stored: u32,
+        /// The CRC of the bytes.
+        computed: u32,
+    },
+    /// The scalar-kind bytes name no known kind.
+    UnknownScalarKind {
+        /// Kind code (byte 6).
+        code: u8,
+        /// Width (byte 7).
+        bits: u8,
+        /// Fractional bits (byte 8).
+        frac: u8,
+    },
+    /// The file's controller computes in another scalar type than the target.
+    WrongScalarKind {
+        /// The file's kind.
+        file: ScalarKind,
+        /// The target's kind.
+        target: ScalarKind,
+    },
+    /// The file has another number of state dimensions than the target.
+    WrongDimensions {
+        /// State dimensions in the file.
+        file: u8,
+        /// State dimensions of the target.
+        target: u8,
+    },
+    /// The file has more rules than the target's capacity.
+    TooManyRules {
+        /// Rules in the file.
+        count: u32,
+        /// The target's capacity.
+        capacity: u32,
+    },
+    /// A dimension has more points (universe, scaling, grid, actions) than the target's
+    /// capacity.
+    TooManyPoints {
+        /// Dimension (the action is the last).
+        dim: u8,
+        /// Which list.
+        what: &'static str,
+        /// Its length in the file.
+        count: u32,
+        /// The target's capacity.
+        capacity: u32,
+    },
+    /// An item could not be decoded (only possible for a file with a valid CRC written by a
+    /// faulty encoder).
+    Malformed {
+        /// Byte offset of the item.
+        offset: u32,
+        /// What was being read.
+        what: &'static str,
+    },
+    /// The core refused a decoded value (a universe, an action, a rule).
+    Invalid {
+        /// Byte offset of the item.
+        offset: u32,
+        /// The core's error.
+        error: Error,
+    },
+    /// A value to be written cannot be represented in the model's scalar kind.
+    ValueOutOfRange {
+        /// Which value.
+        what: &'static str,
+        /// Its index within its list.
+        index: u32,
+        /// The value.
+        value: f64,
+    },
+    /// A model to be written is inconsistent (term count, dimension count, sizes).
+    InvalidSpec {
+        /// What is wrong.
+        what: &'static str,
+        /// Dimension concerned.
+        dim: u8,
+    },
+    /// The output buffer is too small for the model.
+    BufferTooSmall {
+        /// Its size.
+        capacity: u32,
+    },
+}
+
+impl fmt::Display for ModelError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match *self {
+            ModelError::Truncated { expected, found } => {
+                write!(
+                    f,
+                    "model file truncated: {found} bytes, expected {expected}"
+                )
+            }
+            ModelError::TrailingBytes { expected, found } => write!(
+                f,
+                "model file has {found} bytes but its header says {expected}"
+            ),
+            ModelError::BadMagic { found } => {
+                write!(
+                    f,
+                    "not a friq model file (magic {found:02x?}, expected \"FRIQ\")"
+                )
+            }
+            ModelError::VersionTooNew { found, supported } => write!(
+                f,
+                "model format version {found} is newer than this build reads ({supported})"
+            ),
+            ModelError::VersionTooOld { found, supported } => write!(
+                f,
+                "model format version {found} is older than this build reads ({supported})"
+            ),
+            ModelError::BadCrc { stored, computed } => write!(
+                f,
+                "model file corrupt: CRC-32 is {computed:#010x}, the file says {stored:#010x}"
+            ),
+            ModelError::UnknownScalarKind { code, bits, frac } => write!(
+                f,
+                "unknown scalar kind (code {code}, {bits} bits, {frac} fractional)"
+            ),
+            ModelError::WrongScalarKind { file, target } => write!(
+                f,
+                "the model computes in {} but the target in {}",
+                KindName(file),
+                KindName(target)
+            ),
+            ModelError::WrongDimensions { file, target } => write!(
+                f,
+                "the model has {file} state dimensions, the target {target}"
+            ),
+            ModelError::TooManyRules { count, capacity } => write!(
+                f,
+                "the model has {count} rules, more than the target's capacity of {capacity}"
+            ),
+            ModelError::TooManyPoints {
+                dim,
+                what,
+                count,
+                capacity,
+            } => write!(
+                f,
+                "dimension {dim}: {count} {what}, more than the target's capacity of {capacity}"
+            ),
+            ModelError::Malformed { offset, what } => {
+                write!(
+                    f,
+                    "model file malformed at byte {offset}: cannot read {what}"
+                )
+            }
+            ModelError::Invalid { offset, error } => {
+                write!(f, "model file invalid at byte {offset}: {error}")
+            }
+            ModelError::ValueOutOfRange { what, index, value } => write!(
+                f,
+                "{what} {index} ({value:?}) cannot be represented in the model's scalar type"
+            ),
+            ModelError::InvalidSpec { what, dim } => write!(f, "dimension {dim}: {what}"),
+            ModelError::BufferTooSmall { capacity } => {
+                write!(f, "the model does not fit in {capacity} bytes")
+            }
+        }
+    }
+}
+
+#[cfg(feature = "std")]
+extern crate std;
+
+#[cfg(feature = "std")]
+impl std::error::Error for ModelError {}
