@@ -1,6 +1,7 @@
 //! Error values of the core. Small, `Copy`, and carrying the context needed to say what is wrong
 //! and where (which dimension, which index, which value).
 
+use crate::model::ModelError;
 use core::fmt;
 
 /// Everything that can go wrong in the core. No function of the crate panics; each failure is one
@@ -109,6 +110,14 @@ pub enum Error {
         /// What is wrong with it.
         problem: ExpertProblem,
     },
+    /// A model file cannot be loaded, or a model cannot be written.
+    Model(ModelError),
+}
+
+impl From<ModelError> for Error {
+    fn from(e: ModelError) -> Self {
+        Error::Model(e)
+    }
 }
 
 /// What is wrong with an expert rule ([`Error::InvalidExpertRule`]).
@@ -244,6 +253,7 @@ impl fmt::Display for Error {
             Error::InvalidExpertRule { rule, problem } => {
                 write!(f, "expert rule {}: {problem}", u32::from(rule) + 1)
             }
+            Error::Model(e) => e.fmt(f),
         }
     }
 }

@@ -4,7 +4,7 @@ use friq_core::model::{
     crc32, encode, frame, Controller, DimSpec, ModelError, ModelScalar, ModelSpec, Text,
 };
 use friq_core::prelude::*;
-use friq_core::ScalarKind;
+use friq_core::{Error, ScalarKind};
 
 const GOLDEN: &[u8] = include_bytes!("../../fixtures/models/golden-small.friq");
 
@@ -111,13 +111,16 @@ fn golden_file_loads_with_names_and_terms() {
     assert_eq!(c.rules().rule(2).unwrap().provenance, Provenance::Expert(2));
     assert_eq!(c.rules().rule(2).unwrap().q, -0.5);
     // 0.8 quantizes to 1.0: exact hits, q(+1) = 2 > q(-1) = -0.5.
-    let g = c.best_action(&[0.8]).unwrap();
-    assert_eq!((g.action, g.value), (1, 2.0));
+    let d = c.decide(&[0.8]).unwrap();
+    assert_eq!((d.action, d.value, d.q), (1, 1.0, 2.0));
+    assert_eq!(c.decide_f64(&[0.8]), Ok(d));
     // -0.7 quantizes to -1.0: action -1 (q = 1).
-    assert_eq!(c.best_action(&[-0.7]).unwrap().action, 0);
+    assert_eq!(c.decide(&[-0.7]).unwrap().action, 0);
+    assert_eq!(c.decide(&[-0.7]).unwrap().value, -1.0);
     // Unquantized 0.0 interpolates between the corners.
-    let g = c.best_action_state(&[0.0]).unwrap();
-    assert!(g.value > 0.0 && g.value < 2.0);
+    let mut q = [0.0; 2];
+    c.action_values(&[0.0], &mut q).unwrap();
+    assert!(q[1] > 0.0 && q[1] < 2.0);
 }
 
 #[test]
@@ -144,91 +147,100 @@ fn typed_errors() {
 
     let mut b = bytes.clone();
     b[0] = b'X';
-    assert_eq!(c32.load(&b), Err(ModelError::BadMagic { found: *b"XRIQ" }));
+    assert_eq!(
+        c32.load(&b),
+        Err(Error::Model(ModelError::BadMagic { found: *b"XRIQ" }))
+    );
 
     let mut b = bytes.clone();
     b[4] = 2;
     assert_eq!(
         c32.load(&b),
-        Err(ModelError::VersionTooNew {
+        Err(Error::Model(ModelError::VersionTooNew {
             found: 2,
             supported: 1
-        })
+        }))
     );
     b[4] = 0;
     assert_eq!(
         c32.load(&b),
-        Err(ModelError::VersionTooOld {
+        Err(Error::Model(ModelError::VersionTooOld {
             found: 0,
             supported: 1
-        })
+        }))
     );
 
     let n = bytes.len() as u32;
     assert_eq!(
         c32.load(&bytes[..bytes.len() - 1]),
-        Err(ModelError::Truncated {
+        Err(Error::Model(ModelError::Truncated {
             expected: n,
             found: n - 1
-        })
+        }))
     );
     assert!(matches!(
         c32.load(&bytes[..3]),
-        Err(ModelError::Truncated { .. })
+        Err(Error::Model(ModelError::Truncated { .. }))
     ));
     let mut longer = bytes.clone();
     longer.push(0);
     assert_eq!(
         c32.load(&longer),
-        Err(ModelError::TrailingBytes {
+        Err(Error::Model(ModelError::TrailingBytes {
             expected: n,
             found: n + 1
-        })
+        }))
     );
 
     let mut b = bytes.clone();
     let last = b.len() - 5;
     b[last] ^= 0x40;
-    assert!(matches!(c32.load(&b), Err(ModelError::BadCrc { .. })));
+    assert!(matches!(
+        c32.load(&b),
+        Err(Error::Model(ModelError::BadCrc { .. }))
+    ));
 
     let mut c64: Controller<f64, 2, 8, 8> = Controller::new();
     assert_eq!(
         c64.load(&bytes),
-        Err(ModelError::WrongScalarKind {
+        Err(Error::Model(ModelError::WrongScalarKind {
             file: ScalarKind::F32,
             target: ScalarKind::F64
-        })
+        }))
     );
     let mut b = bytes.clone();
     b[6] = 9;
     recrc(&mut b);
     assert!(matches!(
         c32.load(&b),
-        Err(ModelError::UnknownScalarKind { code: 9, .. })
+        Err(Error::Model(ModelError::UnknownScalarKind { code: 9, .. }))
     ));
 
     let mut small_cap: Controller<f32, 2, 2, 8> = Controller::new();
     assert_eq!(
         small_cap.load(&bytes),
-        Err(ModelError::TooManyRules {
+        Err(Error::Model(ModelError::TooManyRules {
             count: 4,
             capacity: 2
-        })
+        }))
     );
     let mut tiny_universe: Controller<f32, 2, 8, 4> = Controller::new();
     assert!(matches!(
         tiny_universe.load(&bytes),
-        Err(ModelError::TooManyPoints {
+        Err(Error::Model(ModelError::TooManyPoints {
             dim: 0,
             what: "universe points",
             count: 5,
             capacity: 4
-        })
+        }))
     ));
     let mut three: Controller<f32, 3, 8, 8> = Controller::new();
     assert_eq!(
         three.load(&bytes),
-        Err(ModelError::WrongDimensions { file: 1, target: 2 })
+        Err(Error::Model(ModelError::WrongDimensions {
+            file: 1,
+            target: 2
+        }))
     );
 
     let f = frame(&bytes).unwrap();
@@ -236,10 +248,8 @@ fn typed_errors() {
     // A failed load leaves the controller empty, never half-loaded.
     c32.load(&bytes).unwrap();
     assert!(c32.load(&bytes[..10]).is_err());
-    assert_eq!(
-        c32.best_action(&[0.0]),
-        Err(friq_core::Error::EmptyRuleBase)
-    );
+    assert_eq!(c32.decide(&[0.0]), Err(Error::EmptyRuleBase));
+    assert_eq!(c32.decide_f64(&[0.0]), Err(Error::EmptyRuleBase));
 }
 
 #[test]
@@ -363,7 +373,11 @@ fn outcome<S: ModelScalar, const D: usize, const N: usize, const P: usize>(
         Ok(info) => format!("ok rules={} {:016x}", info.rules, fingerprint(c)),
         Err(e) => {
             assert!(!c.is_loaded() && c.rules().is_empty() && c.grids().is_empty());
-            format!("{e:?}")
+            // The fixture records the model error itself, and the core's refusals as they are.
+            match e {
+                Error::Model(m) => format!("{m:?}"),
+                e => format!("{e:?}"),
+            }
         }
     }
 }

@@ -17,6 +17,7 @@ use friq_core::model::{
 use friq_core::rule::{Provenance, Rule};
 use friq_core::space::{PowerMode, Shepard};
 use friq_core::universe::ScalingPoint;
+use friq_core::Error;
 use friq_core::{Scalar, ScalarKind};
 
 /// Re-exported: the export writes the scaling points exactly as [`crate::setup::space`] builds
@@ -26,7 +27,7 @@ pub use crate::setup::{action_scaling, state_scaling};
 /// Rules a host-side controller holds. A controller is built on the stack before it is boxed
 /// (no `unsafe` to build it in place), so this stays well below the training capacity: about
 /// 400 KiB for `f64`, safe on a 2 MiB test thread. Larger models are refused with
-/// `ModelError::TooManyRules`.
+/// `Error::Model(ModelError::TooManyRules { .. })`.
 pub const MODEL_RULE_CAPACITY: usize = 4096;
 
 /// Antecedents supported by the host (two state dimensions and the action).
@@ -72,6 +73,17 @@ impl ScalarType {
         .find(|t| t.kind() == kind)
     }
 
+    /// The Rust type a device's controller computes in: `f64`, `f32`,
+    /// `friq_core::fixed_point::Fx16` or `friq_core::fixed_point::Fx32`.
+    pub fn rust_type(self) -> &'static str {
+        match self {
+            ScalarType::F64 => "f64",
+            ScalarType::F32 => "f32",
+            ScalarType::I16f16 => "friq_core::fixed_point::Fx16",
+            ScalarType::I32f32 => "friq_core::fixed_point::Fx32",
+        }
+    }
+
     /// `f64`, `f32`, `i16f16` or `i32f32`.
     pub fn name(self) -> &'static str {
         match self {
@@ -83,10 +95,10 @@ impl ScalarType {
     }
 }
 
-fn model_error(path: &str, error: ModelError) -> HostError {
+fn model_error(path: &str, error: impl Into<Error>) -> HostError {
     HostError::Model {
         path: path.to_string(),
-        error,
+        error: error.into(),
     }
 }
 
@@ -102,6 +114,19 @@ pub fn export(
     scalar: ScalarType,
     origin: &str,
 ) -> Result<Vec<u8>, HostError> {
+    export_loaded(profile, rules, scalar, origin).map(|(bytes, _)| bytes)
+}
+
+/// [`export`], also returning the file as it loads back.
+///
+/// # Errors
+/// As [`export`].
+pub fn export_loaded(
+    profile: &Profile,
+    rules: &[RuleRow],
+    scalar: ScalarType,
+    origin: &str,
+) -> Result<(Vec<u8>, LoadedModel), HostError> {
     if profile.antecedents() != HOST_DIMS {
         return Err(profile.invalid(
             "state",
@@ -191,8 +216,8 @@ pub fn export(
         }
     };
     // The file must load back into the controller it was made for.
-    load(&bytes, origin)?;
-    Ok(bytes)
+    let loaded = load(&bytes, origin)?;
+    Ok((bytes, loaded))
 }
 
 fn parse_provenance(s: &str) -> Option<Provenance> {
@@ -402,6 +427,18 @@ pub fn load(bytes: &[u8], origin: &str) -> Result<LoadedModel, HostError> {
     })
 }
 
+impl LoadedModel {
+    /// The type alias of the smallest controller that loads this model on a device, e.g.
+    /// `type Ctl = friq_core::model::Controller<f32, 3, 128, 41>;`.
+    pub fn controller_alias(&self) -> String {
+        let [d, n, p] = self.info.capacities();
+        format!(
+            "type Ctl = friq_core::model::Controller<{}, {d}, {n}, {p}>;",
+            self.scalar.rust_type()
+        )
+    }
+}
+
 /// A greedy closed-loop episode of a model.
 #[derive(Clone, Debug, PartialEq)]
 pub struct GreedyRun {
@@ -455,38 +492,54 @@ fn run_with<S: ModelScalar, T: Trig>(
     params: MountainCarParams,
     start: &[f64],
     max_steps: u32,
-) -> Result<GreedyRun, friq_core::Error> {
+) -> Result<GreedyRun, Error> {
+    use friq_core::env::Environment;
     let mut env = MountainCar::<T>::new(params);
-    let mut actions = Vec::new();
-    let mut usage = vec![0u32; c.rules().len()];
-    let mut decided = |a: usize| actions.push(a as u16);
-    // Usage needs the state of each decision, which the closed loop does not expose: replay it.
-    let outcome = c.run_episode(&mut env, start, max_steps, &mut decided)?;
-    let mut replay = MountainCar::<T>::new(params);
-    friq_core::env::Environment::reset(&mut replay, start)?;
-    for &a in &actions {
-        let state = c.quantize(friq_core::env::Environment::state(&replay))?;
-        if let Some(space) = c.space() {
-            let mut x = state;
-            x[HOST_DIMS - 1] = space.action(usize::from(a))?;
-            let located = space.locate(&x)?;
-            let rule = c
-                .rules()
-                .exact(&located.index)
-                .or_else(|| nearest(c, &located.ve));
-            if let Some(slot) = rule.and_then(|r| usage.get_mut(r)) {
+    env.reset(start)?;
+    let mut run = GreedyRun {
+        steps: 0,
+        success: false,
+        total_reward: 0.0,
+        actions: Vec::new(),
+        usage: vec![0u32; c.rules().len()],
+    };
+    while run.steps < max_steps {
+        // The observation as a device's sensor gives it, in the controller's scalar type.
+        let observation: Vec<S> = env.state().iter().map(|&x| S::from_f64(x)).collect();
+        let decision = c.decide(&observation)?;
+        run.actions.push(decision.action as u16);
+        if let Some(rule) = deciding_rule(c, &observation, decision.action)? {
+            if let Some(slot) = run.usage.get_mut(rule) {
                 *slot += 1;
             }
         }
-        friq_core::env::Environment::step(&mut replay, c.action_value(usize::from(a))?);
+        let t = env.step(decision.value.to_f64());
+        run.steps += 1;
+        run.total_reward += t.reward;
+        if t.done {
+            run.success = t.success;
+            break;
+        }
     }
-    Ok(GreedyRun {
-        steps: outcome.steps,
-        success: outcome.success,
-        total_reward: outcome.total_reward,
-        actions,
-        usage,
-    })
+    Ok(run)
+}
+
+/// The rule that decided `action` at `observation`: the exactly hit rule of the quantized
+/// `(s, a)`, else the nearest rule in VE distance (first of equals).
+fn deciding_rule<S: ModelScalar>(
+    c: &HostController<S>,
+    observation: &[S],
+    action: usize,
+) -> Result<Option<usize>, Error> {
+    let Some(space) = c.space() else {
+        return Ok(None);
+    };
+    let mut x = c.quantize(observation)?;
+    x[HOST_DIMS - 1] = space.action(action)?;
+    let located = space.locate(&x)?;
+    Ok(c.rules()
+        .exact(&located.index)
+        .or_else(|| nearest(c, &located.ve)))
 }
 
 fn nearest<S: ModelScalar>(c: &HostController<S>, query: &[S; HOST_DIMS]) -> Option<usize> {
@@ -528,7 +581,7 @@ impl LoadedModel {
     /// # Errors
     /// [`HostError::Core`] if the decision fails (e.g. a non-finite observation).
     pub fn decide(&self, observation: &[f64]) -> Result<usize, HostError> {
-        with_controller!(&self.controller, c => c.best_action(observation).map(|g| g.action))
+        with_controller!(&self.controller, c => c.decide_f64(observation).map(|d| d.action))
             .map_err(|e| HostError::core(format!("deciding at {observation:?}"), e))
     }
 
@@ -580,7 +633,7 @@ impl LoadedModel {
             let s: Vec<S> = state.iter().map(|&x| S::from_f64(x)).collect();
             let n = c.space().map_or(0, |sp| sp.actions().len());
             let mut out = vec![S::ZERO; n];
-            c.action_values_state(&s, &mut out)?;
+            c.action_values(&s, &mut out)?;
             Ok(out.iter().map(|v| v.to_f64()).collect())
         }
         with_controller!(&self.controller, c => values(c, state))

@@ -32,7 +32,7 @@ pub enum HostError {
         /// The file.
         path: String,
         /// The loader's (or encoder's) error.
-        error: friq_core::model::ModelError,
+        error: friq_core::Error,
     },
     /// The core refused something during a run.
     Core {

@@ -74,6 +74,35 @@ struct Row {
     max_dq: f64,
     steps: u32,
     success: bool,
+    /// Decisions equal to the f64 model's over the grid of observations, with observations in
+    /// `f64` (quantized in `f64`) and in the controller's scalar type.
+    decide_f64_agree: usize,
+    decide_agree: usize,
+    /// Closed-loop steps with `f64` observations.
+    steps_f64: u32,
+}
+
+/// A greedy closed loop from (−0.5, 0): observations in `S` ([`Controller::decide`], as a device
+/// and `friq run` decide) or in `f64` (`decide_f64`).
+fn closed_loop<S: ModelScalar>(c: &HostController<S>, f64_observations: bool) -> (u32, bool) {
+    use friq_core::env::Environment;
+    let mut env = friq_core::env::mountain_car::MountainCar::<friq_core::env::LibmTrig>::new(
+        MountainCarParams::default(),
+    );
+    env.reset(&[-0.5, 0.0]).unwrap();
+    for step in 1..=1000 {
+        let d = if f64_observations {
+            c.decide_f64(env.state()).unwrap()
+        } else {
+            let s: Vec<S> = env.state().iter().map(|&x| S::from_f64(x)).collect();
+            c.decide(&s).unwrap()
+        };
+        let t = env.step(d.value.to_f64());
+        if t.done {
+            return (step, t.success);
+        }
+    }
+    (1000, false)
 }
 
 const GRID: usize = 200;
@@ -87,7 +116,7 @@ fn grid_state(i: usize, j: usize) -> [f64; 2] {
 fn q_values<S: ModelScalar>(c: &HostController<S>, state: [f64; 2]) -> Vec<f64> {
     let s = [S::from_f64(state[0]), S::from_f64(state[1])];
     let mut out = vec![S::ZERO; 3];
-    c.action_values_state(&s, &mut out).unwrap();
+    c.action_values(&s, &mut out).unwrap();
     out.iter().map(|v| v.to_f64()).collect()
 }
 
@@ -101,14 +130,22 @@ fn argmax(q: &[f64]) -> usize {
     best
 }
 
-fn measure<S: ModelScalar>(name: &'static str, bytes: &[u8], reference: &[Vec<f64>]) -> Row {
+fn measure<S: ModelScalar>(
+    name: &'static str,
+    bytes: &[u8],
+    reference: &[Vec<f64>],
+    decisions: &[usize],
+) -> Row {
     let mut c: Box<HostController<S>> = Box::default();
     c.load(bytes).unwrap();
     let mut agree = 0;
+    let mut decide_agree = 0;
+    let mut decide_f64_agree = 0;
     let mut max_dq: f64 = 0.0;
     for i in 0..GRID {
         for j in 0..GRID {
-            let q = q_values(&c, grid_state(i, j));
+            let state = grid_state(i, j);
+            let q = q_values(&c, state);
             let r = &reference[i * GRID + j];
             if argmax(&q) == argmax(r) {
                 agree += 1;
@@ -116,21 +153,28 @@ fn measure<S: ModelScalar>(name: &'static str, bytes: &[u8], reference: &[Vec<f6
             for (a, b) in q.iter().zip(r) {
                 max_dq = max_dq.max((a - b).abs());
             }
+            let d64 = c.decide_f64(&state).unwrap();
+            let observation = state.map(S::from_f64);
+            let d = c.decide(&observation).unwrap();
+            // Quantized in `S`, an observation goes where its `f64` value goes.
+            let widened = observation.map(|x| x.to_f64());
+            assert_eq!(d, c.decide_f64(&widened).unwrap(), "{name} at {state:?}");
+            decide_f64_agree += usize::from(d64.action == decisions[i * GRID + j]);
+            decide_agree += usize::from(d.action == decisions[i * GRID + j]);
         }
     }
-    let mut env = friq_core::env::mountain_car::MountainCar::<friq_core::env::LibmTrig>::new(
-        MountainCarParams::default(),
-    );
-    let out = c
-        .run_episode(&mut env, &[-0.5, 0.0], 1000, &mut |_| {})
-        .unwrap();
+    let (steps, success) = closed_loop(&*c, false);
+    let (steps_f64, _) = closed_loop(&*c, true);
     Row {
         name,
         agree,
         total: GRID * GRID,
         max_dq,
-        steps: out.steps,
-        success: out.success,
+        steps,
+        success,
+        decide_f64_agree,
+        decide_agree,
+        steps_f64,
     }
 }
 
@@ -142,13 +186,35 @@ fn numeric_types_against_f64() {
     let reference: Vec<Vec<f64>> = (0..GRID * GRID)
         .map(|k| q_values(&c, grid_state(k / GRID, k % GRID)))
         .collect();
+    let decisions: Vec<usize> = (0..GRID * GRID)
+        .map(|k| {
+            c.decide_f64(&grid_state(k / GRID, k % GRID))
+                .unwrap()
+                .action
+        })
+        .collect();
     let f32_bytes = model_bytes(ScalarType::F32);
     let rows = [
-        measure::<f64>("f64", &f64_bytes, &reference),
-        measure::<f32>("f32", &f32_bytes, &reference),
-        measure::<FastF32>("f32 + fast-math (micromath sqrt)", &f32_bytes, &reference),
-        measure::<Fx32>("I32F32", &model_bytes(ScalarType::I32f32), &reference),
-        measure::<Fx16>("I16F16", &model_bytes(ScalarType::I16f16), &reference),
+        measure::<f64>("f64", &f64_bytes, &reference, &decisions),
+        measure::<f32>("f32", &f32_bytes, &reference, &decisions),
+        measure::<FastF32>(
+            "f32 + fast-math (micromath sqrt)",
+            &f32_bytes,
+            &reference,
+            &decisions,
+        ),
+        measure::<Fx32>(
+            "I32F32",
+            &model_bytes(ScalarType::I32f32),
+            &reference,
+            &decisions,
+        ),
+        measure::<Fx16>(
+            "I16F16",
+            &model_bytes(ScalarType::I16f16),
+            &reference,
+            &decisions,
+        ),
     ];
     println!("| scalar | greedy agreement (200×200) | max abs dQ | steps from (-0.5, 0) |");
     println!("|---|---|---|---|");
@@ -164,7 +230,18 @@ fn numeric_types_against_f64() {
             if r.success { " (goal)" } else { " (timeout)" }
         );
     }
+    println!();
+    println!("| scalar | decisions as f64's (200×200 observations), f64 / scalar-typed observations | closed-loop steps, f64 / scalar-typed observations |");
+    println!("|---|---|---|");
+    for r in &rows {
+        println!(
+            "| {} | {} / {} | {} / {} |",
+            r.name, r.decide_f64_agree, r.decide_agree, r.steps_f64, r.steps
+        );
+    }
     let f64_row = &rows[0];
+    assert_eq!(f64_row.decide_agree, f64_row.total);
+    assert_eq!(f64_row.steps_f64, f64_row.steps);
     assert_eq!(f64_row.agree, f64_row.total);
     assert_eq!(f64_row.max_dq, 0.0);
     assert!(f64_row.success);

@@ -176,11 +176,13 @@ fn firmware_decides_as_the_host() {
         );
         let (text, rodata, data, bss) = section_sizes(&elf);
         report.push(format!(
-            "{feature}: .text {text} .rodata {rodata} .data {data} .bss {bss} | steps {} | controller {} B | stack {} | decision {} | exact hit {} | interpolated {} | load {}",
+            "{feature}: .text {text} .rodata {rodata} .data {data} .bss {bss} | steps {} | checksum {} | controller {} B | stack {} | decision {} | decision on f64 {} | exact hit {} | interpolated {} | load {}",
             field(&out, "steps"),
+            field(&out, "checksum"),
             field(&out, "controller_bytes"),
             field(&out, "stack_bytes"),
             field(&out, "decision_instructions"),
+            field(&out, "decision_f64_instructions"),
             field(&out, "exact_hit_instructions"),
             field(&out, "interpolated_instructions"),
             field(&out, "load_instructions"),

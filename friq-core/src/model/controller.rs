@@ -1,24 +1,24 @@
 //! The fixed-capacity [`Controller`] that loads a model file and decides.
 
 use super::decode::{decode, ModelInfo, Parts, Text};
-use super::error::ModelError;
+use super::quantize;
 use super::wire::ModelScalar;
-use crate::env::{Environment, ObservationGrid};
+use crate::env::ObservationGrid;
 use crate::error::Error;
-use crate::five::{self, Greedy};
+use crate::five;
 use crate::rulebase::RuleBase;
 use crate::space::Space;
 use heapless::Vec;
 
-/// The outcome of a greedy closed-loop episode of a [`Controller`].
+/// A greedy decision (paper eq. (7)): the best action at the quantized observation.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct EpisodeOutcome {
-    /// Decisions (plant steps) taken.
-    pub steps: u32,
-    /// The plant reported success (goal reached).
-    pub success: bool,
-    /// Sum of the rewards.
-    pub total_reward: f64,
+pub struct Decision<S> {
+    /// Index of the action (the lowest index among equal maxima).
+    pub action: usize,
+    /// Its value as the plant takes it (the model's action value).
+    pub value: S,
+    /// Its Q value, `max_a Q(s, a)`.
+    pub q: S,
 }
 
 /// A deployed FRIQ controller: the space, the rule base and the observation grids of a model,
@@ -32,6 +32,8 @@ pub struct Controller<S, const D: usize, const N: usize, const P: usize> {
     loaded: bool,
     rules: RuleBase<S, D, N>,
     grids: Vec<ObservationGrid<P>, D>,
+    // Per grid, the least observation in `S` quantized to each of its points after the first.
+    bounds: Vec<Vec<S, P>, D>,
 }
 
 impl<S: ModelScalar, const D: usize, const N: usize, const P: usize> Default
@@ -47,6 +49,7 @@ impl<S: ModelScalar, const D: usize, const N: usize, const P: usize> Default
             loaded: false,
             rules: RuleBase::default(),
             grids: crate::rulebase::empty(),
+            bounds: crate::rulebase::empty(),
         }
     }
 }
@@ -61,6 +64,7 @@ impl<S: ModelScalar, const D: usize, const N: usize, const P: usize> Controller<
             loaded: false,
             rules: RuleBase::new(),
             grids: Vec::new(),
+            bounds: Vec::new(),
         }
     }
 
@@ -68,10 +72,11 @@ impl<S: ModelScalar, const D: usize, const N: usize, const P: usize> Controller<
     /// left empty.
     ///
     /// # Errors
-    /// Every [`ModelError`] of [`frame`], then [`ModelError::WrongScalarKind`],
-    /// [`ModelError::WrongDimensions`], [`ModelError::TooManyRules`],
-    /// [`ModelError::TooManyPoints`], [`ModelError::Malformed`], [`ModelError::Invalid`].
-    pub fn load(&mut self, bytes: &[u8]) -> Result<ModelInfo, ModelError> {
+    /// [`Error::Model`] with every [`ModelError`](super::ModelError) of
+    /// [`frame`](super::frame), then `WrongScalarKind`, `WrongDimensions`, `TooManyRules`,
+    /// `TooManyPoints` and `Malformed`; the core's own error for a value it refuses (a universe,
+    /// a grid, an action, a rule), as building them directly would give.
+    pub fn load(&mut self, bytes: &[u8]) -> Result<ModelInfo, Error> {
         self.load_with(bytes, &mut |_| {})
     }
 
@@ -83,20 +88,25 @@ impl<S: ModelScalar, const D: usize, const N: usize, const P: usize> Controller<
         &mut self,
         bytes: &'a [u8],
         text: &mut dyn FnMut(Text<'a>),
-    ) -> Result<ModelInfo, ModelError> {
+    ) -> Result<ModelInfo, Error> {
         self.loaded = false;
         self.rules.clear();
         self.grids.clear();
+        self.bounds.clear();
         let parts = Parts {
             space: &mut self.space,
             rules: &mut self.rules,
             grids: &mut self.grids,
         };
-        let result = decode(bytes, parts, text);
+        let result = decode(bytes, parts, text).and_then(|info| {
+            self.find_bounds()?;
+            Ok(info)
+        });
         self.loaded = result.is_ok();
         if result.is_err() {
             self.rules.clear();
             self.grids.clear();
+            self.bounds.clear();
         }
         result
     }
@@ -121,103 +131,124 @@ impl<S: ModelScalar, const D: usize, const N: usize, const P: usize> Controller<
         &self.grids
     }
 
-    /// Quantizes a raw observation as training did (in `f64`, [`ObservationGrid::quantize`]) and
-    /// converts it to `S`.
+    /// Quantizes an observation given in `S` as training quantizes its `f64` value, in `S`
+    /// alone: the state [`Controller::decide`] evaluates (its action slot zero).
     ///
     /// # Errors
     /// [`Error::EmptyRuleBase`] before a model is loaded, [`Error::WrongDimensionCount`],
     /// [`Error::NotFinite`].
-    pub fn quantize(&self, observation: &[f64]) -> Result<[S; D], Error> {
-        if !self.loaded {
-            return Err(Error::EmptyRuleBase);
-        }
-        if observation.len() + 1 != D || self.grids.len() + 1 != D {
-            return Err(Error::WrongDimensionCount {
-                expected: (D - 1) as u8,
-                found: observation.len().min(255) as u8,
-            });
-        }
+    pub fn quantize(&self, observation: &[S]) -> Result<[S; D], Error> {
         let mut state = [S::ZERO; D];
-        for (k, ((slot, g), &x)) in state
+        for (k, (slot, &x)) in self
+            .state_slots(&mut state, observation.len())?
             .iter_mut()
-            .zip(self.grids.iter())
             .zip(observation)
             .enumerate()
         {
-            *slot = S::from_f64(g.quantize(x, k as u8)?);
+            if !x.is_finite() {
+                return Err(Error::NotFinite {
+                    dim: k as u8,
+                    value: x.to_f64(),
+                });
+            }
+            let (Some(grid), Some(bounds)) = (self.grids.get(k), self.bounds.get(k)) else {
+                return Err(Error::EmptyRuleBase);
+            };
+            let point = grid.values().get(quantize::index(bounds, x)).copied();
+            *slot = S::from_f64(point.unwrap_or(0.0));
         }
         Ok(state)
     }
 
-    /// The greedy action for a raw observation: quantized as in training, then FIVE's argmax
-    /// (ties to the lowest action index).
+    /// The greedy decision at an observation given in `S`: quantized in `S` exactly as training
+    /// quantizes its `f64` value (so `decide(x)` is `decide_f64(x.to_f64())`), then FIVE's
+    /// `argmax_a Q(s, a)`.
+    ///
+    /// ```
+    /// use friq_core::model::Controller;
+    ///
+    /// # fn main() -> Result<(), friq_core::Error> {
+    /// // The reference run's rule base, exported for f32 (`friq train --model-out --scalar f32`).
+    /// let bytes = include_bytes!("../../../fixtures/models/reference-f32.friq");
+    /// let mut controller: Controller<f32, 3, 128, 48> = Controller::new();
+    /// controller.load(bytes)?;
+    /// let decision = controller.decide(&[-0.5, 0.0])?;
+    /// assert!(decision.action < 3);
+    /// assert_eq!(decision, controller.decide_f64(&[-0.5, 0.0])?);
+    /// # Ok(())
+    /// # }
+    /// ```
     ///
     /// # Errors
-    /// As [`Controller::quantize`] and [`five::best_action`] (a quantized state outside a
-    /// universe gives [`Error::OutsideUniverse`]).
-    pub fn best_action(&self, observation: &[f64]) -> Result<Greedy<S>, Error> {
+    /// As [`Controller::quantize`] and [`five::best_action`].
+    pub fn decide(&self, observation: &[S]) -> Result<Decision<S>, Error> {
         let state = self.quantize(observation)?;
-        self.best_action_state(state.get(..D - 1).unwrap_or(&[]))
+        self.decide_at(&state)
     }
 
-    /// The greedy action at an already quantized (or any in-universe) state, without
-    /// quantization.
+    /// [`Controller::decide`] at an `f64` observation, quantized in `f64` as in training
+    /// ([`ObservationGrid::quantize`]).
     ///
     /// # Errors
-    /// As [`five::best_action`]; [`Error::EmptyRuleBase`] before a model is loaded.
-    pub fn best_action_state(&self, state: &[S]) -> Result<Greedy<S>, Error> {
-        let space = self.space().ok_or(Error::EmptyRuleBase)?;
-        five::best_action(space, &self.rules, state)
+    /// As [`Controller::decide`].
+    pub fn decide_f64(&self, observation: &[f64]) -> Result<Decision<S>, Error> {
+        let mut state = [S::ZERO; D];
+        for (k, (slot, &x)) in self
+            .state_slots(&mut state, observation.len())?
+            .iter_mut()
+            .zip(observation)
+            .enumerate()
+        {
+            let grid = self.grids.get(k).ok_or(Error::EmptyRuleBase)?;
+            *slot = S::from_f64(grid.quantize(x, k as u8)?);
+        }
+        self.decide_at(&state)
     }
 
-    /// `Q(s, a)` of every action at a state (no quantization), into `out`.
+    /// `Q(s, a)` of every action at a state (`D − 1` values, not quantized), into `out`.
     ///
     /// # Errors
     /// As [`five::action_values`]; [`Error::EmptyRuleBase`] before a model is loaded.
-    pub fn action_values_state(&self, state: &[S], out: &mut [S]) -> Result<(), Error> {
+    pub fn action_values(&self, state: &[S], out: &mut [S]) -> Result<(), Error> {
         let space = self.space().ok_or(Error::EmptyRuleBase)?;
         five::action_values(space, &self.rules, state, out)
     }
 
-    /// The value of action `a` as the plant takes it.
-    ///
-    /// # Errors
-    /// [`Error::NoSuchAction`]; [`Error::EmptyRuleBase`] before a model is loaded.
-    pub fn action_value(&self, a: usize) -> Result<f64, Error> {
-        let space = self.space().ok_or(Error::EmptyRuleBase)?;
-        Ok(space.action(a)?.to_f64())
+    /// The state slots of `state` for an observation of `len` values, once a model is loaded.
+    fn state_slots<'s>(&self, state: &'s mut [S; D], len: usize) -> Result<&'s mut [S], Error> {
+        if !self.loaded {
+            return Err(Error::EmptyRuleBase);
+        }
+        if len + 1 != D {
+            return Err(Error::WrongDimensionCount {
+                expected: (D - 1) as u8,
+                found: len.min(255) as u8,
+            });
+        }
+        Ok(state.get_mut(..len).unwrap_or(&mut []))
     }
 
-    /// Runs the plant greedily from the raw state `start` for at most `max_steps` decisions:
-    /// every decision is [`Controller::best_action`] of the plant's current state (the start
-    /// included), and `on_decision` sees each chosen action index. No learning.
-    ///
-    /// # Errors
-    /// Any error of the plant or of [`Controller::best_action`].
-    pub fn run_episode<E: Environment>(
-        &self,
-        env: &mut E,
-        start: &[f64],
-        max_steps: u32,
-        on_decision: &mut dyn FnMut(usize),
-    ) -> Result<EpisodeOutcome, Error> {
-        env.reset(start)?;
-        let mut out = EpisodeOutcome {
-            steps: 0,
-            success: false,
-            total_reward: 0.0,
-        };
-        while out.steps < max_steps {
-            let g = self.best_action(env.state())?;
-            on_decision(g.action);
-            let t = env.step(self.action_value(g.action)?);
-            out.steps += 1;
-            out.total_reward += t.reward;
-            if t.done {
-                out.success = t.success;
-                break;
+    /// FIVE's greedy action at a quantized state, with its action value.
+    fn decide_at(&self, state: &[S; D]) -> Result<Decision<S>, Error> {
+        let space = self.space().ok_or(Error::EmptyRuleBase)?;
+        let greedy = five::best_action(space, &self.rules, state.get(..D - 1).unwrap_or(&[]))?;
+        Ok(Decision {
+            action: greedy.action,
+            value: space.action(greedy.action)?,
+            q: greedy.value,
+        })
+    }
+
+    /// The quantization bounds of every grid, after a successful decode.
+    fn find_bounds(&mut self) -> Result<(), Error> {
+        for (k, grid) in self.grids.iter().enumerate() {
+            self.bounds
+                .push(Vec::new())
+                .map_err(|_| Error::CapacityExceeded { capacity: D as u32 })?;
+            if let Some(bounds) = self.bounds.last_mut() {
+                quantize::bounds(grid, k as u8, bounds)?;
             }
         }
-        Ok(out)
+        Ok(())
     }
 }

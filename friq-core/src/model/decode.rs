@@ -55,6 +55,35 @@ pub struct ModelInfo {
     pub header_bytes: u32,
     /// Bytes of the rule section (count and rules).
     pub rule_bytes: u32,
+    /// The longest list of points in the file (a universe, its scaling points, a grid, the
+    /// action set): the least `P` of a controller that loads it.
+    pub points: u16,
+}
+
+impl ModelInfo {
+    /// The least capacities `[D, N, P]` of a [`Controller`](super::Controller) that loads this
+    /// model: its antecedents, its rules rounded up to a power of two (at least 2), and
+    /// [`ModelInfo::points`].
+    ///
+    /// ```
+    /// use friq_core::model::Controller;
+    ///
+    /// # fn main() -> Result<(), friq_core::Error> {
+    /// let bytes = include_bytes!("../../../fixtures/models/reference-f32.friq");
+    /// let mut c: Box<Controller<f32, 3, 1024, 64>> = Box::default();
+    /// let info = c.load(bytes)?;
+    /// assert_eq!(info.capacities(), [3, 128, 41]);
+    /// # Ok(())
+    /// # }
+    /// ```
+    pub fn capacities(&self) -> [usize; 3] {
+        let rules = (self.rules as usize).max(2);
+        [
+            usize::from(self.states) + 1,
+            rules.checked_next_power_of_two().unwrap_or(rules),
+            usize::from(self.points),
+        ]
+    }
 }
 
 /// Where a load writes: the parts of a controller, emptied by the caller.
@@ -75,6 +104,8 @@ struct Header {
 struct Reader<'a> {
     all: &'a [u8],
     rest: &'a [u8],
+    /// The longest list of points read so far.
+    points: u16,
 }
 
 /// Decodes `bytes` into `parts`, handing names and terms to `text`.
@@ -85,13 +116,14 @@ pub(super) fn decode<'a, S: ModelScalar, const D: usize, const N: usize, const P
     bytes: &'a [u8],
     parts: Parts<'_, S, D, N, P>,
     text: &mut dyn FnMut(Text<'a>),
-) -> Result<ModelInfo, ModelError> {
+) -> Result<ModelInfo, Error> {
     let frame = frame(bytes)?;
     if frame.kind != S::KIND {
         return Err(ModelError::WrongScalarKind {
             file: frame.kind,
             target: S::KIND,
-        });
+        }
+        .into());
     }
     let payload = bytes
         .get(..bytes.len() - TRAILER)
@@ -102,6 +134,7 @@ pub(super) fn decode<'a, S: ModelScalar, const D: usize, const N: usize, const P
     let mut r = Reader {
         all: payload,
         rest: payload.get(FIXED_HEADER..).unwrap_or(&[]),
+        points: 0,
     };
     let header = r.header::<D, P>()?;
     let Parts {
@@ -125,16 +158,15 @@ pub(super) fn decode<'a, S: ModelScalar, const D: usize, const N: usize, const P
         r.terms(dim, terms, text)?;
     }
     r.actions(header.actions, actions)?;
-    space
-        .finish(header.shepard)
-        .map_err(invalid_at(r.offset()))?;
+    space.finish(header.shepard)?;
     let header_bytes = r.offset();
     let count = r.rules(space, rules)?;
     if !r.rest.is_empty() {
         return Err(ModelError::Malformed {
             offset: r.offset(),
             what: "the CRC (the rules end before it)",
-        });
+        }
+        .into());
     }
     Ok(ModelInfo {
         version: frame.version,
@@ -146,12 +178,8 @@ pub(super) fn decode<'a, S: ModelScalar, const D: usize, const N: usize, const P
         bytes: frame.len,
         header_bytes,
         rule_bytes: r.offset() - header_bytes,
+        points: r.points,
     })
-}
-
-/// The core's refusal of an item read at `offset`.
-fn invalid_at(offset: u32) -> impl Fn(Error) -> ModelError {
-    move |error| ModelError::Invalid { offset, error }
 }
 
 fn too_many(dim: u8, what: &'static str, count: u16, capacity: usize) -> ModelError {
@@ -164,6 +192,12 @@ fn too_many(dim: u8, what: &'static str, count: u16, capacity: usize) -> ModelEr
 }
 
 impl<'a> Reader<'a> {
+    /// Notes a list of `n` points.
+    fn count(&mut self, n: u16) -> u16 {
+        self.points = self.points.max(n);
+        n
+    }
+
     fn offset(&self) -> u32 {
         (self.all.len() - self.rest.len()) as u32
     }
@@ -194,6 +228,7 @@ impl<'a> Reader<'a> {
             });
         }
         let actions: u16 = self.take("the number of actions")?;
+        self.count(actions);
         if usize::from(actions) > P {
             return Err(too_many(states, "actions", actions, P));
         }
@@ -220,13 +255,15 @@ impl<'a> Reader<'a> {
         &mut self,
         dim: u8,
         universe: &mut Universe<S, P>,
-    ) -> Result<(), ModelError> {
-        let points: u16 = self.take("the universe size")?;
+    ) -> Result<(), Error> {
+        let points = self.take("the universe size")?;
+        let points = self.count(points);
         if usize::from(points) > P {
-            return Err(too_many(dim, "universe points", points, P));
+            return Err(too_many(dim, "universe points", points, P).into());
         }
         let step: S = self.scalar("the universe step")?;
-        let n_scaling: u16 = self.take("the number of scaling points")?;
+        let n_scaling = self.take("the number of scaling points")?;
+        let n_scaling = self.count(n_scaling);
         // The one buffer of the capacity left: `Universe::regenerate` reads its scaling points
         // as a slice.
         let mut scaling: Vec<ScalingPoint<S>, P> = Vec::new();
@@ -238,9 +275,7 @@ impl<'a> Reader<'a> {
                 .push(ScalingPoint { point, left, right })
                 .map_err(|_| too_many(dim, "scaling points", n_scaling, P))?;
         }
-        universe
-            .regenerate(usize::from(points), step, &scaling, dim)
-            .map_err(invalid_at(self.offset()))
+        universe.regenerate(usize::from(points), step, &scaling, dim)
     }
 
     /// A state dimension's observation grid, appended to `grids`; returns its number of points.
@@ -248,8 +283,9 @@ impl<'a> Reader<'a> {
         &mut self,
         dim: u8,
         grids: &mut Vec<ObservationGrid<P>, D>,
-    ) -> Result<u16, ModelError> {
-        let n_grid: u16 = self.take("the number of grid points")?;
+    ) -> Result<u16, Error> {
+        let n_grid = self.take("the number of grid points")?;
+        let n_grid = self.count(n_grid);
         // `D − 1` grids in a vector of capacity `D`: neither error can occur.
         let no_grid = ModelError::Malformed {
             offset: self.offset(),
@@ -264,8 +300,7 @@ impl<'a> Reader<'a> {
                 .map_err(|_| too_many(dim, "grid points", n_grid, P))?;
         }
         let grid_step: f64 = self.take("the grid step")?;
-        grid.finish(grid_step, dim)
-            .map_err(invalid_at(self.offset()))?;
+        grid.finish(grid_step, dim)?;
         Ok(n_grid)
     }
 
@@ -310,32 +345,30 @@ impl<'a> Reader<'a> {
         &mut self,
         space: &Space<S, D, P>,
         rules: &mut RuleBase<S, D, N>,
-    ) -> Result<u32, ModelError> {
+    ) -> Result<u32, Error> {
         let count: u32 = self.take("the number of rules")?;
         if count as usize > N {
             return Err(ModelError::TooManyRules {
                 count,
                 capacity: N as u32,
-            });
+            }
+            .into());
         }
         for _ in 0..count {
-            let invalid = invalid_at(self.offset());
             let mut antecedents = [S::ZERO; D];
             for a in antecedents.iter_mut() {
                 *a = self.scalar("a rule antecedent")?;
             }
             let q = self.scalar("a rule consequent")?;
             let provenance: WireProvenance = self.take("a rule provenance")?;
-            rules
-                .push(
-                    space,
-                    Rule {
-                        antecedents,
-                        q,
-                        provenance: provenance.into(),
-                    },
-                )
-                .map_err(invalid)?;
+            rules.push(
+                space,
+                Rule {
+                    antecedents,
+                    q,
+                    provenance: provenance.into(),
+                },
+            )?;
         }
         Ok(count)
     }

@@ -1,7 +1,6 @@
-//! [`ModelError`]: what can be wrong with a model file, or with a model to be written.
+//! [`ModelError`]: what can be wrong with a model file, or with a model to be written; and
+//! [`KindName`], the name of a scalar kind in its messages.
 
-use super::wire::KindName;
-use crate::error::Error;
 use crate::scalar::ScalarKind;
 use core::fmt;
 
@@ -99,13 +98,6 @@ pub enum ModelError {
         /// What was being read.
         what: &'static str,
     },
-    /// The core refused a decoded value (a universe, an action, a rule).
-    Invalid {
-        /// Byte offset of the item.
-        offset: u32,
-        /// The core's error.
-        error: Error,
-    },
     /// A value to be written cannot be represented in the model's scalar kind.
     ValueOutOfRange {
         /// Which value.
@@ -193,9 +185,6 @@ impl fmt::Display for ModelError {
                     "model file malformed at byte {offset}: cannot read {what}"
                 )
             }
-            ModelError::Invalid { offset, error } => {
-                write!(f, "model file invalid at byte {offset}: {error}")
-            }
             ModelError::ValueOutOfRange { what, index, value } => write!(
                 f,
                 "{what} {index} ({value:?}) cannot be represented in the model's scalar type"
@@ -213,3 +202,19 @@ extern crate std;
 
 #[cfg(feature = "std")]
 impl std::error::Error for ModelError {}
+
+/// Displays a [`ScalarKind`] as `f64`, `f32` or `i16f16`.
+#[derive(Clone, Copy, Debug)]
+pub struct KindName(pub ScalarKind);
+
+impl fmt::Display for KindName {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self.0 {
+            ScalarKind::F64 => f.write_str("f64"),
+            ScalarKind::F32 => f.write_str("f32"),
+            ScalarKind::Fixed { bits, frac } => {
+                write!(f, "i{}f{}", bits.saturating_sub(frac), frac)
+            }
+        }
+    }
+}

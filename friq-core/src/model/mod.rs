@@ -18,11 +18,24 @@
 //! buffer on the stack holds a universe's scaling points (three scalars per point of the
 //! universe capacity).
 //!
+//! A decision ([`Controller::decide`]) is what a device runs and nothing else: quantize the
+//! observation, locate it in the universes, FIVE's action values, argmax. Load and decide fail
+//! with the one [`Error`](crate::Error) (a file's own faults as [`Error::Model`](crate::Error)).
+//!
+//! | file | holds |
+//! |---|---|
+//! | `wire.rs` | magic, version, kind bytes, CRC-32, [`frame`], [`ModelScalar`] |
+//! | `error.rs` | [`ModelError`], [`KindName`] |
+//! | `encode.rs` | [`encode`], [`ModelSpec`], [`DimSpec`] |
+//! | `decode.rs` | the decoder, one function per section; [`ModelInfo`], [`Text`] |
+//! | `quantize.rs` | quantization of observations in the controller's scalar type |
+//! | `controller.rs` | [`Controller`], [`Decision`] |
+//!
 //! ```
 //! use friq_core::model::{encode, Controller, DimSpec, ModelSpec};
 //! use friq_core::prelude::*;
 //!
-//! # fn main() -> Result<(), friq_core::model::ModelError> {
+//! # fn main() -> Result<(), friq_core::Error> {
 //! let flat = [ScalingPoint { point: 0.0, left: 1.0, right: 1.0 }];
 //! let dims = [
 //!     DimSpec { name: "x", universe_points: 5, universe_step: 0.5, scaling: &flat,
@@ -45,7 +58,8 @@
 //! let info = controller.load(&file[..len])?;
 //! assert_eq!(info.rules, 4);
 //! // Observation 0.8 is quantized to the grid point 1.0, where action 1 (+1) is best.
-//! assert_eq!(controller.best_action(&[0.8]).map(|g| g.action), Ok(1));
+//! let decision = controller.decide(&[0.8])?;
+//! assert_eq!((decision.action, decision.value, decision.q), (1, 1.0, 2.0));
 //! # Ok(())
 //! # }
 //! ```
@@ -54,13 +68,14 @@ mod controller;
 mod decode;
 mod encode;
 mod error;
+mod quantize;
 mod wire;
 
-pub use controller::{Controller, EpisodeOutcome};
+pub use controller::{Controller, Decision};
 pub use decode::{ModelInfo, Text};
 pub use encode::{encode, DimSpec, ModelSpec};
-pub use error::ModelError;
+pub use error::{KindName, ModelError};
 pub use wire::{
-    crc32, frame, kind_bytes, kind_from_bytes, Frame, KindName, ModelScalar, FIXED_HEADER, MAGIC,
-    TRAILER, VERSION,
+    crc32, frame, kind_bytes, kind_from_bytes, Frame, ModelScalar, FIXED_HEADER, MAGIC, TRAILER,
+    VERSION,
 };

@@ -4,7 +4,6 @@
 use super::error::ModelError;
 use crate::rule::Provenance;
 use crate::scalar::{Scalar, ScalarKind};
-use core::fmt;
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 
@@ -16,22 +15,6 @@ pub const VERSION: u16 = 1;
 pub const FIXED_HEADER: usize = 13;
 /// Length of the CRC trailer.
 pub const TRAILER: usize = 4;
-
-/// Displays a [`ScalarKind`] as `f64`, `f32` or `i16f16`.
-#[derive(Clone, Copy, Debug)]
-pub struct KindName(pub ScalarKind);
-
-impl fmt::Display for KindName {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        match self.0 {
-            ScalarKind::F64 => f.write_str("f64"),
-            ScalarKind::F32 => f.write_str("f32"),
-            ScalarKind::Fixed { bits, frac } => {
-                write!(f, "i{}f{}", bits.saturating_sub(frac), frac)
-            }
-        }
-    }
-}
 
 /// The three kind bytes (code, width, fractional bits) of a scalar kind.
 pub fn kind_bytes(kind: ScalarKind) -> [u8; 3] {
@@ -81,6 +64,22 @@ pub trait ModelScalar: Scalar {
     fn from_raw(raw: Self::Raw) -> Self;
     /// The nearest value, or `None` if `x` is NaN or outside the type's range.
     fn checked_from_f64(x: f64) -> Option<Self>;
+    /// The value's place in the type's order, as an integer: consecutive values (NaN aside)
+    /// have consecutive keys, and −0 comes just before +0. The controller searches it at load
+    /// for the exact bounds of quantization in `Self`.
+    fn to_key(self) -> i64;
+    /// The value of a key of [`ModelScalar::to_key`].
+    fn from_key(key: i64) -> Self;
+}
+
+/// The key of a float's bits (as a signed integer): sign and magnitude to two's complement, by
+/// flipping the magnitude bits of negative values (its own inverse).
+fn float_key(bits: i64, magnitude: i64) -> i64 {
+    if bits < 0 {
+        bits ^ magnitude
+    } else {
+        bits
+    }
 }
 
 impl ModelScalar for f64 {
@@ -93,6 +92,12 @@ impl ModelScalar for f64 {
     }
     fn checked_from_f64(x: f64) -> Option<Self> {
         x.is_finite().then_some(x)
+    }
+    fn to_key(self) -> i64 {
+        float_key(self.to_bits() as i64, i64::MAX)
+    }
+    fn from_key(key: i64) -> Self {
+        f64::from_bits(float_key(key, i64::MAX) as u64)
     }
 }
 
@@ -108,6 +113,12 @@ impl ModelScalar for f32 {
         let y = x as f32;
         (x.is_finite() && y.is_finite()).then_some(y)
     }
+    fn to_key(self) -> i64 {
+        float_key(i64::from(self.to_bits() as i32), i64::from(i32::MAX))
+    }
+    fn from_key(key: i64) -> Self {
+        f32::from_bits(float_key(key, i64::from(i32::MAX)) as u32)
+    }
 }
 
 #[cfg(feature = "fast-math")]
@@ -121,6 +132,12 @@ impl ModelScalar for crate::fast_math::FastF32 {
     }
     fn checked_from_f64(x: f64) -> Option<Self> {
         f32::checked_from_f64(x).map(crate::fast_math::FastF32)
+    }
+    fn to_key(self) -> i64 {
+        self.0.to_key()
+    }
+    fn from_key(key: i64) -> Self {
+        crate::fast_math::FastF32(f32::from_key(key))
     }
 }
 
@@ -136,6 +153,12 @@ impl ModelScalar for crate::fixed_point::Fx16 {
     fn checked_from_f64(x: f64) -> Option<Self> {
         fixed::types::I16F16::checked_from_num(x).map(crate::fixed_point::Fx16)
     }
+    fn to_key(self) -> i64 {
+        i64::from(self.to_bits())
+    }
+    fn from_key(key: i64) -> Self {
+        Self::from_bits(key as i32)
+    }
 }
 
 #[cfg(feature = "fixed")]
@@ -149,6 +172,12 @@ impl ModelScalar for crate::fixed_point::Fx32 {
     }
     fn checked_from_f64(x: f64) -> Option<Self> {
         fixed::types::I32F32::checked_from_num(x).map(crate::fixed_point::Fx32)
+    }
+    fn to_key(self) -> i64 {
+        self.to_bits()
+    }
+    fn from_key(key: i64) -> Self {
+        Self::from_bits(key)
     }
 }
 

@@ -31,7 +31,8 @@ pub fn run(args: &ExportArgs) -> Result<(), HostError> {
     write_model(&profile, &rows, args.scalar, &args.out)
 }
 
-/// Exports `rows` and writes the model file, printing one summary line.
+/// Exports `rows` and writes the model file, printing a summary line and the type alias of the
+/// smallest device controller that loads it.
 pub fn write_model(
     profile: &friq_host::config::Profile,
     rows: &[friq_host::train::RuleRow],
@@ -39,7 +40,7 @@ pub fn write_model(
     out: &std::path::Path,
 ) -> Result<(), HostError> {
     let origin = out.display().to_string();
-    let bytes = deploy::export(profile, rows, scalar, &origin)?;
+    let (bytes, model) = deploy::export_loaded(profile, rows, scalar, &origin)?;
     std::fs::write(out, &bytes).map_err(|e| HostError::io(out, &e))?;
     println!(
         "model: {} ({} bytes, {} rules, scalar {})",
@@ -48,5 +49,6 @@ pub fn write_model(
         rows.len(),
         scalar.name()
     );
+    println!("{}", model.controller_alias());
     Ok(())
 }

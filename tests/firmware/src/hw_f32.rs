@@ -102,4 +102,10 @@ impl ModelScalar for HwF32 {
     fn checked_from_f64(x: f64) -> Option<Self> {
         f32::checked_from_f64(x).map(HwF32)
     }
+    fn to_key(self) -> i64 {
+        self.0.to_key()
+    }
+    fn from_key(key: i64) -> Self {
+        HwF32(f32::from_key(key))
+    }
 }

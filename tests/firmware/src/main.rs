@@ -1,7 +1,7 @@
 //! friq on a Cortex-M4F: loads the model exported from the reference run (compiled in with
-//! `include_bytes!`), drives the mountain car greedily from (−0.5, 0) with libm's `cos`, and
-//! reports over semihosting: steps, outcome, the action sequence and its checksum, and the cost
-//! of decisions in instructions (QEMU `-icount shift=0`, SysTick calibrated against a loop of a
+//! `include_bytes!`), drives the mountain car greedily from (−0.5, 0) with libm's `cos`, the
+//! observations handed to the controller in its scalar type, and reports over semihosting: steps,
+//! outcome, the action sequence and its checksum, and the cost of decisions in instructions (QEMU `-icount shift=0`, SysTick calibrated against a loop of a
 //! known instruction count), the peak stack and the controller's RAM.
 
 #![no_std]
@@ -17,7 +17,7 @@ use cortex_m_rt::entry;
 use cortex_m_semihosting::{debug, hprintln};
 use friq_core::env::mountain_car::{MountainCar, MountainCarParams};
 use friq_core::env::LibmTrig;
-use friq_core::model::Controller;
+use friq_core::model::{Controller, Decision};
 
 #[cfg(feature = "f64")]
 mod scalar {
@@ -62,6 +62,7 @@ const PAINT: u32 = 0x5AA5_C33C;
 static mut CONTROLLER: Ctl = Ctl::new();
 static mut ACTIONS: [u8; MAX_STEPS] = [0; MAX_STEPS];
 static mut TICKS: [u32; MAX_STEPS] = [0; MAX_STEPS];
+static mut TICKS_F64: [u32; MAX_STEPS] = [0; MAX_STEPS];
 
 extern "C" {
     static mut __sheap: u32;
@@ -105,23 +106,25 @@ fn stack_used_below(mark: usize) -> usize {
 
 /// Loads the model (kept out of `main` so that its stack frame is measured, not merged).
 #[inline(never)]
-fn load(
-    c: &mut Ctl,
-    bytes: &[u8],
-) -> Result<friq_core::model::ModelInfo, friq_core::model::ModelError> {
+fn load(c: &mut Ctl, bytes: &[u8]) -> Result<friq_core::model::ModelInfo, friq_core::Error> {
     c.load(bytes)
 }
 
-/// One decision on a raw observation (kept out of `main`, as [`load`]).
+/// One decision on an observation in the controller's scalar type (kept out of `main`, as
+/// [`load`]).
 #[inline(never)]
-fn decide(c: &Ctl, observation: &[f64]) -> Result<friq_core::five::Greedy<S>, friq_core::Error> {
-    c.best_action(observation)
+fn decide(c: &Ctl, observation: &[S; 2]) -> Result<Decision<S>, friq_core::Error> {
+    c.decide(observation)
 }
 
-/// One decision on a quantized state (kept out of `main`, as [`load`]).
+/// One decision on an `f64` observation, quantized in `f64` as in training.
 #[inline(never)]
-fn decide_state(c: &Ctl, state: &[S; 2]) -> Result<friq_core::five::Greedy<S>, friq_core::Error> {
-    c.best_action_state(state)
+fn decide_f64(c: &Ctl, observation: &[f64]) -> Result<Decision<S>, friq_core::Error> {
+    c.decide_f64(observation)
+}
+
+fn to_s(x: f64) -> S {
+    <S as friq_core::Scalar>::from_f64(x)
 }
 
 #[inline(always)]
@@ -153,6 +156,20 @@ fn fnv1a(bytes: &[u8]) -> u32 {
     h
 }
 
+/// Median, least and greatest of `ticks`, sorted in place by insertion (a few hundred bytes
+/// instead of the library's quicksort).
+fn spread(ticks: &mut [u32]) -> (u32, u32, u32) {
+    for i in 1..ticks.len() {
+        let mut j = i;
+        while j > 0 && ticks[j - 1] > ticks[j] {
+            ticks.swap(j - 1, j);
+            j -= 1;
+        }
+    }
+    let n = ticks.len();
+    (ticks[n / 2], ticks[0], ticks[n - 1])
+}
+
 #[entry]
 fn main() -> ! {
     let main_mark = paint_stack();
@@ -174,11 +191,12 @@ fn main() -> ! {
     let instr = |ticks: u64| ticks * per_tick_milli / 1000;
 
     // SAFETY: the only reference to the statics, taken once.
-    let (c, actions, ticks) = unsafe {
+    let (c, actions, ticks, ticks_f64) = unsafe {
         (
             &mut *addr_of_mut!(CONTROLLER),
             &mut *addr_of_mut!(ACTIONS),
             &mut *addr_of_mut!(TICKS),
+            &mut *addr_of_mut!(TICKS_F64),
         )
     };
 
@@ -190,7 +208,8 @@ fn main() -> ! {
     let load_stack = stack_used_below(main_mark);
     let mark = paint_stack();
 
-    // The closed loop, timing every decision (quantization and FIVE).
+    // The closed loop, timing every decision (quantization and FIVE), and the same decision on
+    // the `f64` observation.
     let mut car = MountainCar::<LibmTrig>::new(MountainCarParams::default());
     if friq_core::env::Environment::reset(&mut car, &[-0.5, 0.0]).is_err() {
         fail("reset");
@@ -199,34 +218,28 @@ fn main() -> ! {
     let mut success = false;
     while steps < MAX_STEPS {
         let state = friq_core::env::Environment::state(&car);
+        let observation = [to_s(state[0]), to_s(state[1])];
         let t = now();
-        let g = decide(c, state);
+        let d = decide(c, &observation);
         let dt = ticks_since(t);
-        let Ok(g) = g else { fail("a decision failed") };
-        let Ok(value) = c.action_value(g.action) else {
-            fail("no such action")
+        let t = now();
+        let d64 = decide_f64(c, state);
+        let dt64 = ticks_since(t);
+        let (Ok(d), Ok(_)) = (d, d64) else {
+            fail("a decision failed")
         };
-        actions[steps] = g.action as u8;
+        actions[steps] = d.action as u8;
         ticks[steps] = dt;
+        ticks_f64[steps] = dt64;
         steps += 1;
-        let tr = friq_core::env::Environment::step(&mut car, value);
+        let tr = friq_core::env::Environment::step(&mut car, friq_core::Scalar::to_f64(d.value));
         if tr.done {
             success = tr.success;
             break;
         }
     }
-    let decided = &mut ticks[..steps];
-    // Insertion sort: a few hundred bytes instead of the library's quicksort.
-    for i in 1..decided.len() {
-        let mut j = i;
-        while j > 0 && decided[j - 1] > decided[j] {
-            decided.swap(j - 1, j);
-            j -= 1;
-        }
-    }
-    let median = decided[steps / 2];
-    let max = decided[steps - 1];
-    let min = decided[0];
+    let (median, min, max) = spread(&mut ticks[..steps]);
+    let (median_f64, min_f64, max_f64) = spread(&mut ticks_f64[..steps]);
 
     // One state whose every action is an exact hit, and one with none: the grid points.
     let Some(space) = c.space() else {
@@ -237,10 +250,7 @@ fn main() -> ! {
     let grids = c.grids();
     for &x in grids[0].values() {
         for &v in grids[1].values() {
-            let s = [
-                <S as friq_core::Scalar>::from_f64(x),
-                <S as friq_core::Scalar>::from_f64(v),
-            ];
+            let s = [to_s(x), to_s(v)];
             let Ok(mut loc) = space.locate_state(&s) else {
                 continue;
             };
@@ -264,7 +274,7 @@ fn main() -> ! {
         let t = now();
         let mut acc = 0usize;
         for _ in 0..REPEAT {
-            match decide_state(c, core::hint::black_box(&s)) {
+            match decide(c, core::hint::black_box(&s)) {
                 Ok(g) => acc += g.action,
                 Err(_) => fail("a timed decision failed"),
             }
@@ -298,6 +308,12 @@ fn main() -> ! {
         instr(u64::from(median)),
         instr(u64::from(min)),
         instr(u64::from(max))
+    );
+    hprintln!(
+        "decision_f64_instructions: median {} min {} max {}",
+        instr(u64::from(median_f64)),
+        instr(u64::from(min_f64)),
+        instr(u64::from(max_f64))
     );
     hprintln!("exact_hit_instructions: {}", exact);
     hprintln!("interpolated_instructions: {}", interp);
