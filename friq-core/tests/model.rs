@@ -437,3 +437,62 @@ fn every_corruption_of_a_header_decodes_as_recorded() {
         "{path}: line count"
     );
 }
+
+/// Quantized in `S`, every observation goes to the grid point training's `f64` quantizer sends
+/// its value to: on a dense sweep of each grid and at both sides of every bound.
+fn quantizes_as_training<S: ModelScalar>(bytes: &[u8]) {
+    let mut c: Box<Controller<S, 3, 128, 64>> = Box::default();
+    c.load(bytes).unwrap();
+    let check = |k: usize, x: S| {
+        let mut obs = [S::ZERO; 2];
+        obs[k] = x;
+        let got = c.quantize(&obs).unwrap()[k];
+        let want = S::from_f64(c.grids()[k].quantize(x.to_f64(), k as u8).unwrap());
+        assert_eq!(got, want, "{:?} dim {k} at {x:?}", S::KIND);
+        let d = c.decide(&obs).unwrap();
+        assert_eq!(d, c.decide_f64(&obs.map(|v| v.to_f64())).unwrap());
+    };
+    for (k, grid) in c.grids().iter().enumerate() {
+        let (lo, hi) = (grid.values()[0], *grid.values().last().unwrap());
+        let n = 20_000;
+        for i in 0..=n {
+            let x = lo - grid.step() + (hi - lo + 2.0 * grid.step()) * i as f64 / n as f64;
+            check(k, S::from_f64(x));
+        }
+        for w in 1..grid.values().len() {
+            let mid = (grid.values()[w - 1] + grid.values()[w]) / 2.0;
+            let key = S::from_f64(mid).to_key();
+            for d in -3..=3 {
+                check(k, S::from_key(key + d));
+            }
+        }
+    }
+}
+
+#[test]
+fn observations_in_the_scalar_type_quantize_as_training() {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../fixtures/models/");
+    let read = |name: &str| std::fs::read(format!("{dir}{name}")).unwrap();
+    quantizes_as_training::<f64>(&read("reference-f64.friq"));
+    quantizes_as_training::<f32>(&read("reference-f32.friq"));
+    quantizes_as_training::<friq_core::fixed_point::Fx16>(&read("reference-i16f16.friq"));
+    quantizes_as_training::<friq_core::fixed_point::Fx32>(&read("reference-i32f32.friq"));
+    // Around zero, where the velocity grid has a bound, the floats are densest.
+    let mut c: Box<Controller<f32, 3, 128, 64>> = Box::default();
+    c.load(&read("reference-f32.friq")).unwrap();
+    for x in [
+        0.0f32,
+        -0.0,
+        1e-30,
+        -1e-30,
+        f32::MIN_POSITIVE,
+        -f32::MIN_POSITIVE,
+    ] {
+        let d = c.decide(&[-0.5, x]).unwrap();
+        assert_eq!(d, c.decide_f64(&[-0.5, f64::from(x)]).unwrap());
+    }
+    assert!(matches!(
+        c.decide(&[f32::NAN, 0.0]),
+        Err(Error::NotFinite { dim: 0, .. })
+    ));
+}

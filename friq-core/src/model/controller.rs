@@ -7,6 +7,7 @@ use crate::env::ObservationGrid;
 use crate::error::Error;
 use crate::five;
 use crate::rulebase::RuleBase;
+use crate::scalar::ScalarKind;
 use crate::space::Space;
 use heapless::Vec;
 
@@ -139,11 +140,10 @@ impl<S: ModelScalar, const D: usize, const N: usize, const P: usize> Controller<
     /// [`Error::NotFinite`].
     pub fn quantize(&self, observation: &[S]) -> Result<[S; D], Error> {
         let mut state = [S::ZERO; D];
-        for (k, (slot, &x)) in self
-            .state_slots(&mut state, observation.len())?
-            .iter_mut()
-            .zip(observation)
-            .enumerate()
+        let slots = self.state_slots(&mut state, observation.len())?;
+        let grids = self.grids.iter().zip(self.bounds.iter());
+        for (k, ((slot, &x), (grid, bounds))) in
+            slots.iter_mut().zip(observation).zip(grids).enumerate()
         {
             if !x.is_finite() {
                 return Err(Error::NotFinite {
@@ -151,9 +151,6 @@ impl<S: ModelScalar, const D: usize, const N: usize, const P: usize> Controller<
                     value: x.to_f64(),
                 });
             }
-            let (Some(grid), Some(bounds)) = (self.grids.get(k), self.bounds.get(k)) else {
-                return Err(Error::EmptyRuleBase);
-            };
             let point = grid.values().get(quantize::index(bounds, x)).copied();
             *slot = S::from_f64(point.unwrap_or(0.0));
         }
@@ -192,14 +189,27 @@ impl<S: ModelScalar, const D: usize, const N: usize, const P: usize> Controller<
     /// # Errors
     /// As [`Controller::decide`].
     pub fn decide_f64(&self, observation: &[f64]) -> Result<Decision<S>, Error> {
+        if S::KIND == ScalarKind::F64 {
+            // `S` is `f64`: its bounds quantize every `f64` exactly as training does, without
+            // the division.
+            let mut same = [S::ZERO; D];
+            for (slot, &x) in self
+                .state_slots(&mut same, observation.len())?
+                .iter_mut()
+                .zip(observation)
+            {
+                *slot = S::from_f64(x);
+            }
+            return self.decide(same.get(..observation.len()).unwrap_or(&[]));
+        }
         let mut state = [S::ZERO; D];
-        for (k, (slot, &x)) in self
-            .state_slots(&mut state, observation.len())?
+        let slots = self.state_slots(&mut state, observation.len())?;
+        for (k, ((slot, &x), grid)) in slots
             .iter_mut()
             .zip(observation)
+            .zip(self.grids.iter())
             .enumerate()
         {
-            let grid = self.grids.get(k).ok_or(Error::EmptyRuleBase)?;
             *slot = S::from_f64(grid.quantize(x, k as u8)?);
         }
         self.decide_at(&state)
@@ -228,13 +238,16 @@ impl<S: ModelScalar, const D: usize, const N: usize, const P: usize> Controller<
         Ok(state.get_mut(..len).unwrap_or(&mut []))
     }
 
-    /// FIVE's greedy action at a quantized state, with its action value.
+    /// FIVE's greedy action at a quantized state (of a loaded model: `state_slots` checked),
+    /// with its action value.
     fn decide_at(&self, state: &[S; D]) -> Result<Decision<S>, Error> {
-        let space = self.space().ok_or(Error::EmptyRuleBase)?;
+        let space = &self.space;
         let greedy = five::best_action(space, &self.rules, state.get(..D - 1).unwrap_or(&[]))?;
+        // The argmax is an index into the (non-empty) action set: the fallback is never taken.
+        let value = space.actions().get(greedy.action).copied();
         Ok(Decision {
             action: greedy.action,
-            value: space.action(greedy.action)?,
+            value: value.unwrap_or(S::ZERO),
             q: greedy.value,
         })
     }

@@ -42,35 +42,42 @@ pub(super) fn bounds<S: ModelScalar, const P: usize>(
     Ok(())
 }
 
-/// The least `x` with `reaches(x)` (monotone), or `None` if no value of `S` reaches. Bisects
-/// the keys of [`ModelScalar::to_key`] between the ends of the range, after trying the estimate
-/// and its neighbours, which usually settle it.
+/// The least `x` with `reaches(x)` (monotone), or `None` if no value of `S` reaches: a search
+/// over the keys of [`ModelScalar::to_key`], from the estimate out and then by halves.
 fn least<S: ModelScalar>(estimate: S, reaches: impl Fn(S) -> bool) -> Option<S> {
     let at = |key: i64| reaches(S::from_key(key));
-    let (mut lo, mut hi) = (
+    let (min, max) = (
         S::from_f64(-f64::MAX).to_key(),
         S::from_f64(f64::MAX).to_key(),
     );
-    if !at(hi) {
+    if !at(max) {
         return None;
     }
-    if at(lo) {
-        return Some(S::from_key(lo));
+    if at(min) {
+        return Some(S::from_key(min));
     }
-    let e = estimate.to_key().clamp(lo, hi);
-    if at(e) {
-        hi = e;
-        lo = lo.max(e.saturating_sub(1));
-        if lo < hi && at(lo) {
-            lo = S::from_f64(-f64::MAX).to_key();
+    // Gallop from the estimate until the bound is bracketed: `!at(lo)` and `at(hi)`.
+    let e = estimate.to_key().clamp(min, max);
+    let reached = at(e);
+    let (mut lo, mut hi) = (e, e);
+    let mut stride: i64 = 1;
+    loop {
+        if reached {
+            lo = hi.saturating_sub(stride).max(min);
+            if !at(lo) {
+                break;
+            }
+            hi = lo;
+        } else {
+            hi = lo.saturating_add(stride).min(max);
+            if at(hi) {
+                break;
+            }
+            lo = hi;
         }
-    } else {
-        lo = e;
-        if e < hi && at(e + 1) {
-            hi = e + 1;
-        }
+        stride = stride.saturating_mul(2);
     }
-    // `!at(lo)` and `at(hi)`: halve until they are neighbours.
+    // Halve until they are neighbours.
     while i128::from(hi) - i128::from(lo) > 1 {
         let mid = ((i128::from(lo) + i128::from(hi)) / 2) as i64;
         if at(mid) {

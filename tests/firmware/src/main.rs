@@ -238,6 +238,8 @@ fn main() -> ! {
             break;
         }
     }
+    let mean = |t: &[u32]| instr(t.iter().map(|&x| u64::from(x)).sum()) / t.len() as u64;
+    let (mean, mean_f64) = (mean(&ticks[..steps]), mean(&ticks_f64[..steps]));
     let (median, min, max) = spread(&mut ticks[..steps]);
     let (median_f64, min_f64, max_f64) = spread(&mut ticks_f64[..steps]);
 
@@ -315,6 +317,7 @@ fn main() -> ! {
         instr(u64::from(min_f64)),
         instr(u64::from(max_f64))
     );
+    hprintln!("decision_mean_instructions: {} (f64 observations {})", mean, mean_f64);
     hprintln!("exact_hit_instructions: {}", exact);
     hprintln!("interpolated_instructions: {}", interp);
     hprintln!(
