@@ -54,6 +54,13 @@ fn train_export_inspect_run() {
     ]);
     assert!(ok, "{err}");
     assert!(out.contains("110 rules"), "{out}");
+    // The smallest device controller for the file: 3 antecedents, 110 rules (128 slots), 41
+    // points per universe.
+    assert!(
+        out.lines()
+            .any(|l| l == "type Ctl = friq_core::model::Controller<f32, 3, 128, 41>;"),
+        "{out}"
+    );
     let a = std::fs::read(&trained).unwrap();
     assert_eq!(a, std::fs::read(&exported).unwrap());
     assert_eq!(a, std::fs::read(fixture("reference-f32.friq")).unwrap());
