@@ -176,14 +176,16 @@ fn firmware_decides_as_the_host() {
         );
         let (text, rodata, data, bss) = section_sizes(&elf);
         report.push(format!(
-            "{feature}: .text {text} .rodata {rodata} .data {data} .bss {bss} | steps {} | checksum {} | controller {} B | stack {} | decision {} | decision on f64 {} | exact hit {} | interpolated {} | load {}",
+            "{feature}: .text {text} .rodata {rodata} .data {data} .bss {bss} | steps {} | checksum {} | controller {} B | stack {} | decision {} | decision on f64 {} | mean {} | exact hit {} (on f64 {}) | interpolated {} | load {}",
             field(&out, "steps"),
             field(&out, "checksum"),
             field(&out, "controller_bytes"),
             field(&out, "stack_bytes"),
             field(&out, "decision_instructions"),
             field(&out, "decision_f64_instructions"),
+            field(&out, "decision_mean_instructions"),
             field(&out, "exact_hit_instructions"),
+            field(&out, "exact_hit_f64_instructions"),
             field(&out, "interpolated_instructions"),
             field(&out, "load_instructions"),
         ));

@@ -1,7 +1,7 @@
 //! The fixed-capacity [`Controller`] that loads a model file and decides.
 
 use super::decode::{decode, ModelInfo, Parts, Text};
-use super::quantize;
+use super::quantize::ScalarGrid;
 use super::wire::ModelScalar;
 use crate::env::ObservationGrid;
 use crate::error::Error;
@@ -33,8 +33,8 @@ pub struct Controller<S, const D: usize, const N: usize, const P: usize> {
     loaded: bool,
     rules: RuleBase<S, D, N>,
     grids: Vec<ObservationGrid<P>, D>,
-    // Per grid, the least observation in `S` quantized to each of its points after the first.
-    bounds: Vec<Vec<S, P>, D>,
+    // The grids in `S`, for observations in `S`.
+    scalar_grids: Vec<ScalarGrid<S, P>, D>,
 }
 
 impl<S: ModelScalar, const D: usize, const N: usize, const P: usize> Default
@@ -50,7 +50,7 @@ impl<S: ModelScalar, const D: usize, const N: usize, const P: usize> Default
             loaded: false,
             rules: RuleBase::default(),
             grids: crate::rulebase::empty(),
-            bounds: crate::rulebase::empty(),
+            scalar_grids: crate::rulebase::empty(),
         }
     }
 }
@@ -65,7 +65,7 @@ impl<S: ModelScalar, const D: usize, const N: usize, const P: usize> Controller<
             loaded: false,
             rules: RuleBase::new(),
             grids: Vec::new(),
-            bounds: Vec::new(),
+            scalar_grids: Vec::new(),
         }
     }
 
@@ -93,21 +93,21 @@ impl<S: ModelScalar, const D: usize, const N: usize, const P: usize> Controller<
         self.loaded = false;
         self.rules.clear();
         self.grids.clear();
-        self.bounds.clear();
+        self.scalar_grids.clear();
         let parts = Parts {
             space: &mut self.space,
             rules: &mut self.rules,
             grids: &mut self.grids,
         };
         let result = decode(bytes, parts, text).and_then(|info| {
-            self.find_bounds()?;
+            self.build_scalar_grids()?;
             Ok(info)
         });
         self.loaded = result.is_ok();
         if result.is_err() {
             self.rules.clear();
             self.grids.clear();
-            self.bounds.clear();
+            self.scalar_grids.clear();
         }
         result
     }
@@ -141,9 +141,11 @@ impl<S: ModelScalar, const D: usize, const N: usize, const P: usize> Controller<
     pub fn quantize(&self, observation: &[S]) -> Result<[S; D], Error> {
         let mut state = [S::ZERO; D];
         let slots = self.state_slots(&mut state, observation.len())?;
-        let grids = self.grids.iter().zip(self.bounds.iter());
-        for (k, ((slot, &x), (grid, bounds))) in
-            slots.iter_mut().zip(observation).zip(grids).enumerate()
+        for (k, ((slot, &x), grid)) in slots
+            .iter_mut()
+            .zip(observation)
+            .zip(self.scalar_grids.iter())
+            .enumerate()
         {
             if !x.is_finite() {
                 return Err(Error::NotFinite {
@@ -151,8 +153,7 @@ impl<S: ModelScalar, const D: usize, const N: usize, const P: usize> Controller<
                     value: x.to_f64(),
                 });
             }
-            let point = grid.values().get(quantize::index(bounds, x)).copied();
-            *slot = S::from_f64(point.unwrap_or(0.0));
+            *slot = grid.quantize(x);
         }
         Ok(state)
     }
@@ -252,14 +253,14 @@ impl<S: ModelScalar, const D: usize, const N: usize, const P: usize> Controller<
         })
     }
 
-    /// The quantization bounds of every grid, after a successful decode.
-    fn find_bounds(&mut self) -> Result<(), Error> {
+    /// The grids in `S`, after a successful decode.
+    fn build_scalar_grids(&mut self) -> Result<(), Error> {
         for (k, grid) in self.grids.iter().enumerate() {
-            self.bounds
-                .push(Vec::new())
+            self.scalar_grids
+                .push(ScalarGrid::new())
                 .map_err(|_| Error::CapacityExceeded { capacity: D as u32 })?;
-            if let Some(bounds) = self.bounds.last_mut() {
-                quantize::bounds(grid, k as u8, bounds)?;
+            if let Some(g) = self.scalar_grids.last_mut() {
+                g.rebuild(grid, k as u8)?;
             }
         }
         Ok(())

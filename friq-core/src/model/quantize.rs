@@ -9,37 +9,61 @@
 use super::wire::ModelScalar;
 use crate::env::ObservationGrid;
 use crate::error::Error;
-use crate::scalar::Scalar;
 use heapless::Vec;
 
-/// Writes to `bounds` the least value of `S` that `grid` quantizes to each grid point after the
-/// first.
-///
-/// # Errors
-/// [`Error::InvalidGrid`] naming the grid point whose bound lies beyond the range of `S`.
-pub(super) fn bounds<S: ModelScalar, const P: usize>(
-    grid: &ObservationGrid<P>,
-    dim: u8,
-    bounds: &mut Vec<S, P>,
-) -> Result<(), Error> {
-    bounds.clear();
-    let values = grid.values();
-    let offset = values.first().map_or(0.0, |g| g.abs());
-    for (w, &point) in values.iter().enumerate().skip(1) {
-        // `x` reaches grid point `w` (or beyond) where `(x + |G₀|) / step` reaches `w − ½`.
-        let reaches = |x: S| match grid.quantize(x.to_f64(), dim) {
-            Ok(g) => g >= point,
-            Err(_) => x.to_f64() > 0.0,
-        };
-        let estimate = S::from_f64((w as f64 - 0.5) * grid.step() - offset);
-        let bound = least(estimate, reaches).ok_or(Error::InvalidGrid {
-            dim,
-            index: w as u16,
-        })?;
-        // At most `P` grid points, so at most `P − 1` bounds: the push cannot fail.
-        let _ = bounds.push(bound);
+/// One observation grid in `S`: its points, and the least observation quantized to each point
+/// after the first.
+#[derive(Clone, Debug)]
+pub(super) struct ScalarGrid<S, const P: usize> {
+    bounds: Vec<S, P>,
+    points: Vec<S, P>,
+}
+
+impl<S: ModelScalar, const P: usize> ScalarGrid<S, P> {
+    /// An empty grid (quantizing everything to zero).
+    pub const fn new() -> Self {
+        Self {
+            bounds: Vec::new(),
+            points: Vec::new(),
+        }
     }
-    Ok(())
+
+    /// The grid of `grid` in `S`.
+    ///
+    /// # Errors
+    /// [`Error::InvalidGrid`] naming the grid point whose bound lies beyond the range of `S`.
+    pub fn rebuild(&mut self, grid: &ObservationGrid<P>, dim: u8) -> Result<(), Error> {
+        self.bounds.clear();
+        self.points.clear();
+        let values = grid.values();
+        let offset = values.first().map_or(0.0, |g| g.abs());
+        for (w, &point) in values.iter().enumerate() {
+            // At most `P` grid points: neither push can fail.
+            let _ = self.points.push(S::from_f64(point));
+            if w == 0 {
+                continue;
+            }
+            // `x` reaches grid point `w` (or beyond) where `(x + |G₀|) / step` reaches `w − ½`.
+            let reaches = |x: S| match grid.quantize(x.to_f64(), dim) {
+                Ok(g) => g >= point,
+                Err(_) => x.to_f64() > 0.0,
+            };
+            let estimate = S::from_f64((w as f64 - 0.5) * grid.step() - offset);
+            let bound = least(estimate, reaches).ok_or(Error::InvalidGrid {
+                dim,
+                index: w as u16,
+            })?;
+            let _ = self.bounds.push(bound);
+        }
+        Ok(())
+    }
+
+    /// The grid point of `x` (finite): the point after as many bounds as lie at or below it.
+    #[inline]
+    pub fn quantize(&self, x: S) -> S {
+        let w = self.bounds.partition_point(|&b| b <= x);
+        self.points.get(w).copied().unwrap_or(S::ZERO)
+    }
 }
 
 /// The least `x` with `reaches(x)` (monotone), or `None` if no value of `S` reaches: a search
@@ -87,10 +111,4 @@ fn least<S: ModelScalar>(estimate: S, reaches: impl Fn(S) -> bool) -> Option<S> 
         }
     }
     Some(S::from_key(hi))
-}
-
-/// The grid index of `x`: the number of `bounds` at or below it.
-#[inline]
-pub(super) fn index<S: Scalar>(bounds: &[S], x: S) -> usize {
-    bounds.partition_point(|&b| b <= x)
 }

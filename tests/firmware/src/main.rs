@@ -284,6 +284,21 @@ fn main() -> ! {
         core::hint::black_box(acc);
         instr(u64::from(ticks_since(t))) / u64::from(REPEAT)
     };
+    let time_f64 = |s: Option<[S; 2]>| -> u64 {
+        let Some(s) = s else { return 0 };
+        let o = [friq_core::Scalar::to_f64(s[0]), friq_core::Scalar::to_f64(s[1])];
+        let t = now();
+        let mut acc = 0usize;
+        for _ in 0..REPEAT {
+            match decide_f64(c, core::hint::black_box(&o)) {
+                Ok(d) => acc += d.action,
+                Err(_) => fail("a timed decision failed"),
+            }
+        }
+        core::hint::black_box(acc);
+        instr(u64::from(ticks_since(t))) / u64::from(REPEAT)
+    };
+    let exact_f64 = time_f64(exact_state);
     let exact = time_state(exact_state);
     let interp = time_state(interp_state);
     let decide_stack = stack_used_below(mark);
@@ -318,6 +333,7 @@ fn main() -> ! {
         instr(u64::from(max_f64))
     );
     hprintln!("decision_mean_instructions: {} (f64 observations {})", mean, mean_f64);
+    hprintln!("exact_hit_f64_instructions: {}", exact_f64);
     hprintln!("exact_hit_instructions: {}", exact);
     hprintln!("interpolated_instructions: {}", interp);
     hprintln!(
