@@ -320,7 +320,7 @@ impl<'a, S, const D: usize> Known<'a, S, D> {
     }
 
     /// `Q(s, a)`, where known: the conclusion at the located `prev` exactly as
-    /// `five::conclusion_cached` gives it against the current rule base and cache (the greedy
+    /// `Cached::conclusion` gives it against the current rule base and cache (the greedy
     /// step's, when its state shares the cell).
     pub(crate) fn q_now(self, now: Option<Conclusion<S>>) -> Self {
         Self { q_now: now, ..self }

@@ -115,7 +115,7 @@ impl Policy {
 /// [`Policy::choose`] at a located state with the greedy step's memo of the last state it
 /// evaluated (see [`GreedyMemo`]), kept by the caller across the steps of one space and rule
 /// base; and, for action `also`, its conclusion at `state` where the greedy pass computed it as
-/// the learner would (see `five::best_action_hit`; never after an exploration or an expert's
+/// the learner would (see `greedy_memo::best_action_hit`; never after an exploration or an expert's
 /// action).
 pub(crate) fn choose_remembering<
     S: Scalar,
