@@ -1,7 +1,7 @@
 //! Error values of the core. Small, `Copy`, and carrying the context needed to say what is wrong
 //! and where (which dimension, which index, which value).
 
-use crate::model::ModelError;
+use crate::model::error::ModelError;
 use core::fmt;
 
 /// Everything that can go wrong in the core. No function of the crate panics; each failure is one

@@ -67,7 +67,7 @@
 mod controller;
 mod decode;
 mod encode;
-mod error;
+pub(crate) mod error;
 mod quantize;
 mod wire;
 
