@@ -551,7 +551,6 @@ pub fn learn(data: &[u8]) {
     let capacity = config.capacity.min(LN);
     let mut agent: Box<Agent<f64, 3, LN, FP, StateWeightCache<f64>>> = Box::new(Agent::new(
         space,
-        RuleBase::new(),
         learner,
         match input.u8() % 3 {
             0 => Policy::Greedy,

@@ -32,19 +32,15 @@ pub struct Agent<S, const D: usize, const N: usize, const P: usize, C = NoCache>
 }
 
 impl<S: Scalar, const D: usize, const N: usize, const P: usize, C> Agent<S, D, N, P, C> {
-    /// An agent of these parts, with empty working memory. Inlined, so that an agent built
-    /// straight into its heap allocation (`Box::write`) is built there, not moved.
+    /// An agent of these parts with an empty rule base (push the initial rules into
+    /// `rules`) and empty working memory. Inlined, and the rule base made here rather than
+    /// passed in, so that an agent built straight into its heap allocation (`Box::write`) is
+    /// built there, not moved: a moved rule base is copied whole, however few rules it holds.
     #[inline(always)]
-    pub fn new(
-        space: Space<S, D, P>,
-        rules: RuleBase<S, D, N>,
-        learner: Learner<S, D, P>,
-        policy: Policy,
-        cache: C,
-    ) -> Self {
+    pub fn new(space: Space<S, D, P>, learner: Learner<S, D, P>, policy: Policy, cache: C) -> Self {
         Self {
             space,
-            rules,
+            rules: RuleBase::default(),
             learner,
             policy,
             cache,

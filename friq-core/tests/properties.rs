@@ -292,13 +292,7 @@ fn mountain_agent(
         ],
     )
     .unwrap();
-    let mut agent = Box::new(Agent::new(
-        space,
-        RuleBase::new(),
-        learner,
-        policy,
-        five::NoCache,
-    ));
+    let mut agent = Box::new(Agent::new(space, learner, policy, five::NoCache));
     for j in 0..8usize {
         let pick = |bit: usize, lo: f64, hi: f64| if (j >> bit) & 1 == 1 { hi } else { lo };
         let r = Rule {

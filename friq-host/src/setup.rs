@@ -15,7 +15,6 @@ use friq_core::env::{
 use friq_core::learner::{Grid, Learner, LearnerConfig, UpdateMode};
 use friq_core::policy::Policy;
 use friq_core::rule::{Provenance, Rule};
-use friq_core::rulebase::RuleBase;
 use friq_core::space::{PowerMode, Shepard, Space};
 use friq_core::universe::{frirl_action_scaling_points, ScalingPoint, Universe};
 
@@ -287,7 +286,6 @@ pub fn agent<const D: usize>(
         Box::new_uninit(),
         HostAgent::<D>::new(
             Space::placeholder(),
-            RuleBase::default(),
             Learner::placeholder(),
             policy(p),
             Default::default(),
