@@ -122,14 +122,19 @@ impl<const D: usize> Observer<f64, D> for DynObserver<'_, '_> {
 /// # Errors
 /// [`HostError::Config`] for a profile the core refuses; [`HostError::Core`] if the run fails.
 ///
-/// The run happens on a thread of its own with a [`RUN_STACK`] stack, whatever stack the caller's
-/// thread (a test harness's or a thread pool's) has: an unoptimised build needs several MiB.
+/// An optimised build runs on the calling thread, which needs little stack
+/// (`tests/tests/stack_need.rs`). A debug build gives every temporary a stack slot of its own and
+/// needs several MiB, more than a main thread has, so there the run gets a thread of its own with
+/// a [`RUN_STACK`] stack.
 pub fn train(
     profile: &Profile,
     options: &TrainOptions,
     on_episode: &mut (dyn FnMut(&EpisodeRow) + Send),
     observer: Option<&mut (dyn FnMut(&StepInfo<'_>) + Send)>,
 ) -> Result<TrainOutcome, HostError> {
+    if !cfg!(debug_assertions) {
+        return train_here(profile, options, on_episode, observer);
+    }
     std::thread::scope(|scope| {
         std::thread::Builder::new()
             .name("friq-train".into())
@@ -141,7 +146,7 @@ pub fn train(
     })
 }
 
-/// Stack of the thread a run executes on.
+/// Stack of the thread a run of a debug build executes on.
 pub const RUN_STACK: usize = 64 << 20;
 
 /// [`train`] on the calling thread: little stack in a release build (`tests/tests/stack_need.rs`),
