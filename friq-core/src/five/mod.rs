@@ -8,7 +8,6 @@
 //! vectorizes) from the sums: on hosts in chunks of eight rules (32 with split sums), so that
 //! the processor overlaps one chunk's chain of additions with the next chunk's divisions; on
 //! 32-bit Arm in two phases per block of 64 rules, which suits an in-order core without SIMD.
-
 //!
 //! [`Five`] is the public face: a borrowed space and rule base, asked at a [`Query`] (a raw
 //! vector, or one already located) for a [`Conclusion`], normalised weights, every action's value
