@@ -16,6 +16,7 @@ pub mod config;
 pub mod deploy;
 pub mod error;
 pub mod expert;
+pub mod output;
 pub mod plots;
 pub mod setup;
 pub mod study;

@@ -248,16 +248,27 @@ fn sweep<DB: DrawingBackend>(
     root.present().map_err(|e| e.to_string())
 }
 
-/// Draws `$draw(&root, args…)` into `$path` as SVG or PNG, by the file's extension. `$draw`
-/// ends with `root.present()`, so that a failure to write the file is an error rather than
-/// lost in a drop.
+/// Draws `$draw(&root, args…)` in memory as SVG or PNG, by `$path`'s extension, and writes the
+/// file through [`crate::output::write`] (whole or not at all: plotters' own file writing
+/// replaces the file in place and loses the last write's error in a dropped buffer).
 macro_rules! by_extension {
     ($path:expr, $size:expr, $draw:ident, $($arg:expr),*) => {{
         register_font();
         let path: &Path = $path;
-        match path.extension().and_then(|e| e.to_str()) {
-            Some("svg") => $draw(&SVGBackend::new(path, $size).into_drawing_area(), $($arg),*),
-            Some("png") => $draw(&BitMapBackend::new(path, $size).into_drawing_area(), $($arg),*),
+        let bytes = match path.extension().and_then(|e| e.to_str()) {
+            Some("svg") => {
+                let mut text = String::new();
+                let drawn =
+                    $draw(&SVGBackend::with_string(&mut text, $size).into_drawing_area(), $($arg),*);
+                drawn.map(|()| text.into_bytes())
+            }
+            Some("png") => {
+                let (w, h): (u32, u32) = $size;
+                let mut rgb = vec![0u8; w as usize * h as usize * 3];
+                let drawn =
+                    $draw(&BitMapBackend::with_buffer(&mut rgb, $size).into_drawing_area(), $($arg),*);
+                drawn.and_then(|()| png(&rgb, $size))
+            }
             _ => {
                 return Err(HostError::Usage(format!(
                     "{}: the plot's file name must end in .svg or .png",
@@ -265,8 +276,20 @@ macro_rules! by_extension {
                 )))
             }
         }
-        .map_err(|e| err(path, e))
+        .map_err(|e| err(path, e))?;
+        crate::output::write(path, &bytes)
     }};
+}
+
+/// `rgb` (as [`BitMapBackend`] draws it) as a PNG file's bytes, encoded as plotters' own file
+/// output encodes it.
+fn png(rgb: &[u8], (w, h): (u32, u32)) -> Result<Vec<u8>, String> {
+    use image::ImageEncoder;
+    let mut bytes = Vec::new();
+    image::codecs::png::PngEncoder::new(&mut bytes)
+        .write_image(rgb, w, h, image::ColorType::Rgb8)
+        .map_err(|e| e.to_string())?;
+    Ok(bytes)
 }
 
 const SIZE: (u32, u32) = (1100, 680);

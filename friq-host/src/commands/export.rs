@@ -41,14 +41,14 @@ pub fn write_model(
 ) -> Result<(), HostError> {
     let origin = out.display().to_string();
     let (bytes, model) = deploy::export_loaded(profile, rows, scalar, &origin)?;
-    std::fs::write(out, &bytes).map_err(|e| HostError::io(out, &e))?;
-    println!(
+    friq_host::output::write(out, &bytes)?;
+    outln!(
         "model: {} ({} bytes, {} rules, scalar {})",
         origin,
         bytes.len(),
         rows.len(),
         scalar.name()
     );
-    println!("{}", model.controller_alias());
+    outln!("{}", model.controller_alias());
     Ok(())
 }

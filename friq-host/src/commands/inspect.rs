@@ -203,6 +203,6 @@ pub fn run(args: &InspectArgs) -> Result<(), HostError> {
     } else {
         None
     };
-    print!("{}", report(&model, &file, &terms, usage.as_ref()));
+    outp!("{}", report(&model, &file, &terms, usage.as_ref()));
     Ok(())
 }

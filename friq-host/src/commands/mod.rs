@@ -51,9 +51,10 @@ impl ProfileArgs {
     }
 }
 
-/// Writes `text` to `path`, naming the path on failure.
+/// Writes `text` to `path` whole or not at all ([`friq_host::output::write`]), naming the path on
+/// failure.
 pub fn write_file(path: &Path, text: &str) -> Result<(), HostError> {
-    std::fs::write(path, text).map_err(|e| HostError::io(path, &e))
+    friq_host::output::write(path, text.as_bytes())
 }
 
 /// Writes to standard output like `print!`, but a closed pipe (`friq train | head -1`) ends the

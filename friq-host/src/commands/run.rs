@@ -44,17 +44,17 @@ pub fn run(args: &RunArgs) -> Result<(), HostError> {
         &start,
         profile.run.max_steps,
     )?;
-    println!("steps: {}", r.steps);
-    println!("outcome: {}", if r.success { "goal" } else { "timeout" });
-    println!("total_reward: {:.6}", r.total_reward);
+    outln!("steps: {}", r.steps);
+    outln!("outcome: {}", if r.success { "goal" } else { "timeout" });
+    outln!("total_reward: {:.6}", r.total_reward);
     if args.actions {
         let seq: String = r
             .actions
             .iter()
             .map(|a| char::from(b'0' + (*a as u8 % 10)))
             .collect();
-        println!("actions: {seq}");
-        println!("checksum: {:08x}", deploy::action_checksum(&r.actions));
+        outln!("actions: {seq}");
+        outln!("checksum: {:08x}", deploy::action_checksum(&r.actions));
     }
     Ok(())
 }

@@ -4,10 +4,21 @@ use super::write_file;
 use clap::Args;
 use friq_host::config::{universe_range, Profile};
 use friq_host::error::HostError;
+use friq_host::output::dir::Staged;
 use friq_host::study::{self, StudyConfig};
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
 use std::time::Instant;
+
+/// What a study writes into `--out` (and all that directory may hold: it is replaced whole).
+const FILES: [&str; 6] = [
+    "runs.csv",
+    "summary.md",
+    "learning_curves.svg",
+    "learning_curves.png",
+    "eta_sweep.svg",
+    "eta_sweep.png",
+];
 
 /// Arguments of `friq study`.
 #[derive(Args, Debug)]
@@ -70,7 +81,8 @@ pub fn run(args: &StudyArgs) -> Result<(), HostError> {
         start_range: (args.start_min, args.start_max),
     };
     let total = study::jobs(&config).len();
-    std::fs::create_dir_all(&args.out).map_err(|e| HostError::io(&args.out, &e))?;
+    // Before the runs, so that a second study on the same `--out` fails at once.
+    let staged = Staged::begin(&args.out, &FILES)?;
     let bar = ProgressBar::new(total as u64);
     bar.set_style(
         ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} runs ({eta} left)")
@@ -82,16 +94,18 @@ pub fn run(args: &StudyArgs) -> Result<(), HostError> {
     bar.finish_and_clear();
     let results = results?;
     let wall = began.elapsed().as_secs_f64();
-    write_file(&args.out.join("runs.csv"), &study::runs_csv(&results))?;
+    write_file(&staged.path().join("runs.csv"), &study::runs_csv(&results))?;
     let summary = study::summary_md(&profile, &config, &results, Some(wall));
-    write_file(&args.out.join("summary.md"), &summary)?;
-    friq_host::plots::write_all(&args.out, &results)?;
+    write_file(&staged.path().join("summary.md"), &summary)?;
+    friq_host::plots::write_all(staged.path(), &results)?;
+    staged.commit()?;
     outp!("{summary}");
     outln!(
-        "study: {} runs in {wall:.1} s on {} threads; wrote {}/{{runs.csv,summary.md,learning_curves.svg,learning_curves.png,eta_sweep.svg,eta_sweep.png}}",
+        "study: {} runs in {wall:.1} s on {} threads; wrote {}/{{{}}}",
         results.len(),
         args.jobs.unwrap_or_else(rayon::current_num_threads),
-        args.out.display()
+        args.out.display(),
+        FILES.join(",")
     );
     Ok(())
 }
