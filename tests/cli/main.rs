@@ -5,6 +5,9 @@ mod commands;
 mod deploy;
 mod errors;
 mod instruction_budget;
+mod outputs;
+mod stdout;
+mod study_dir;
 
 /// The binary's test is declared by path, so a new file here runs only once it is declared
 /// above; this test says so instead of letting it sit.
