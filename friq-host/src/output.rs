@@ -1,4 +1,4 @@
-//! Every file the `friq` binary writes goes through [`write`]: the new contents go to a
+//! Every file the `friq` binary writes goes through [`write()`]: the new contents go to a
 //! temporary file beside the target, are flushed to the disk and renamed over the old file, so
 //! an existing output is replaced only by a complete new one, whatever fails or kills the writer.
 //! [`dir::Staged`] does the same for a directory of outputs (the study's).
@@ -44,7 +44,7 @@ fn target(path: &Path) -> Result<Target, HostError> {
 }
 
 /// Checks that `path` can be written as an output: not a symbolic link, not a directory. For
-/// options checked before a long run; [`write`] checks again.
+/// options checked before a long run; [`write()`] checks again.
 ///
 /// # Errors
 /// [`HostError::Io`] naming the path.

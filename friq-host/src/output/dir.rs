@@ -88,7 +88,7 @@ impl Staged {
         })
     }
 
-    /// The staging directory: write the outputs here (through [`super::write`]).
+    /// The staging directory: write the outputs here (through [`super::write()`]).
     pub fn path(&self) -> &Path {
         &self.stage
     }
