@@ -28,7 +28,7 @@ fn refused(path: &Path, why: &str) -> HostError {
 }
 
 /// What is at `path`; an error naming it if it is a symbolic link (friq replaces outputs and so
-/// would replace the link, not write where it points) or a directory.
+/// would replace the link, not write where it points), a directory or a read-only file.
 fn target(path: &Path) -> Result<Target, HostError> {
     match std::fs::symlink_metadata(path) {
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(Target::Absent),
@@ -38,13 +38,15 @@ fn target(path: &Path) -> Result<Target, HostError> {
             "is a symbolic link; friq writes outputs whole and does not follow links (name the file it points to)",
         )),
         Ok(m) if m.is_dir() => Err(refused(path, "is a directory")),
+        // Replacing it by a rename would get around its protection.
+        Ok(m) if m.permissions().readonly() => Err(refused(path, "is read-only")),
         Ok(m) if m.is_file() => Ok(Target::Regular(m.permissions())),
         Ok(_) => Ok(Target::Special),
     }
 }
 
-/// Checks that `path` can be written as an output: not a symbolic link, not a directory. For
-/// options checked before a long run; [`write()`] checks again.
+/// Checks that `path` can be written as an output: not a symbolic link, a directory or a
+/// read-only file. For options checked before a long run; [`write()`] checks again.
 ///
 /// # Errors
 /// [`HostError::Io`] naming the path.
@@ -159,6 +161,7 @@ mod tests {
         let link = dir.path().join("link.tsv");
         std::fs::write(&real, "good").unwrap();
         std::os::unix::fs::symlink(&real, &link).unwrap();
+        assert!(check(&link).is_err());
         let e = write(&link, b"bad").unwrap_err().to_string();
         assert!(e.starts_with(&link.display().to_string()), "{e}");
         assert!(e.contains("symbolic link"), "{e}");
@@ -167,6 +170,21 @@ mod tests {
         std::fs::remove_file(&real).unwrap();
         assert!(write(&link, b"bad").is_err());
         assert!(!real.exists());
+    }
+
+    #[test]
+    fn a_read_only_file_is_refused_and_kept() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("kept.tsv");
+        std::fs::write(&path, "good").unwrap();
+        let mut p = std::fs::metadata(&path).unwrap().permissions();
+        p.set_readonly(true);
+        std::fs::set_permissions(&path, p).unwrap();
+        let e = check(&path).unwrap_err().to_string();
+        assert!(e.ends_with("is read-only"), "{e}");
+        assert!(write(&path, b"bad").is_err());
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), "good");
+        assert_eq!(leftovers(dir.path()), ["kept.tsv"]);
     }
 
     #[test]

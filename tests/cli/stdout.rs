@@ -106,3 +106,30 @@ fn a_closed_pipe_on_stdout_ends_quietly_with_status_0() {
         assert_eq!(stderr, "", "{args:?}");
     }
 }
+
+/// `print!` and `println!` panic when standard output fails; the binary prints through
+/// `commands::out` (the `outln!`/`outp!` macros) instead.
+#[test]
+fn the_binary_has_no_print_macro_that_can_panic() {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut dirs = vec![src];
+    while let Some(dir) = dirs.pop() {
+        for entry in std::fs::read_dir(&dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                dirs.push(path);
+                continue;
+            }
+            let text = std::fs::read_to_string(&path).unwrap();
+            for (n, line) in text.lines().enumerate() {
+                let code = line.split("//").next().unwrap_or("");
+                for call in ["print!(", "println!(", "eprint!(", "eprintln!("] {
+                    let found = code.match_indices(call).any(|(at, _)| {
+                        !code[..at].ends_with(|c: char| c.is_alphanumeric() || c == '_')
+                    });
+                    assert!(!found, "{}:{}: {line}", path.display(), n + 1);
+                }
+            }
+        }
+    }
+}
