@@ -5,6 +5,7 @@
 //! line and column, and the key. The plants' tables deserialize into the core's parameter
 //! structs; every bound is a row of a check table ([`friq_core::check`]).
 
+mod start;
 mod validate;
 
 use crate::error::{locate_key, HostError};
@@ -287,9 +288,10 @@ impl Profile {
     /// Loads a profile file.
     ///
     /// # Errors
-    /// [`HostError::Io`] if it cannot be read, otherwise as [`Profile::parse`].
+    /// [`HostError::Io`] if it cannot be read or exceeds [`crate::input::PROFILE`], otherwise as
+    /// [`Profile::parse`].
     pub fn load(path: &Path) -> Result<Self, HostError> {
-        let text = std::fs::read_to_string(path).map_err(|e| HostError::io(path, &e))?;
+        let text = crate::input::read_text(path, crate::input::PROFILE)?;
         Self::parse(&text, &path.display().to_string())
     }
 

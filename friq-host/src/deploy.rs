@@ -127,12 +127,7 @@ pub fn export_loaded(
     scalar: ScalarType,
     origin: &str,
 ) -> Result<(Vec<u8>, LoadedModel), HostError> {
-    if profile.antecedents() != HOST_DIMS {
-        return Err(profile.invalid(
-            "state",
-            "the host exports models with exactly 2 state dimensions",
-        ));
-    }
+    exportable(profile)?;
     let scaling: Vec<Vec<ScalingPoint<f64>>> = (0..profile.state.len())
         .map(|k| state_scaling(profile, k))
         .collect();
@@ -220,6 +215,21 @@ pub fn export_loaded(
     Ok((bytes, loaded))
 }
 
+/// The model format holds `profile`'s plant: the host exports models with exactly 2 state
+/// dimensions (mountain car). `friq train --model-out` checks this before training.
+///
+/// # Errors
+/// [`HostError::Config`] at the profile's `state` otherwise.
+pub fn exportable(profile: &Profile) -> Result<(), HostError> {
+    if profile.antecedents() != HOST_DIMS {
+        return Err(profile.invalid(
+            "state",
+            "the host exports models with exactly 2 state dimensions",
+        ));
+    }
+    Ok(())
+}
+
 fn parse_provenance(s: &str) -> Option<Provenance> {
     match s {
         "corner" => Some(Provenance::Corner),
@@ -237,7 +247,7 @@ fn parse_provenance(s: &str) -> Option<Provenance> {
 ///
 /// # Errors
 /// [`HostError::Config`] naming `origin`, the line and the column of the first bad header name,
-/// field count, number or origin.
+/// field count, number or origin, or of the first row past [`crate::input::TSV_ROWS`].
 pub fn parse_rules(text: &str, origin: &str, profile: &Profile) -> Result<Vec<RuleRow>, HostError> {
     let bad = |line: usize, col: usize, message: String| HostError::Config {
         file: origin.to_string(),
@@ -284,6 +294,16 @@ pub fn parse_rules(text: &str, origin: &str, profile: &Profile) -> Result<Vec<Ru
         let line_no = n + 1;
         if line.trim().is_empty() {
             continue;
+        }
+        if rows.len() == crate::input::TSV_ROWS {
+            return Err(bad(
+                line_no,
+                1,
+                format!(
+                    "more than {} rules (the compiled rule capacity)",
+                    crate::input::TSV_ROWS
+                ),
+            ));
         }
         let fields: Vec<&str> = line.split('\t').collect();
         if fields.len() != expected.len() {

@@ -1,6 +1,8 @@
 //! Host errors: each names what is wrong and where (file, line, column, key or value), and maps
 //! to the exit status of the CLI.
 
+use crate::escape::escape;
+use std::cell::Cell;
 use std::fmt;
 use std::path::Path;
 
@@ -81,18 +83,19 @@ impl HostError {
 }
 
 impl fmt::Display for HostError {
+    /// One line: every text from a file or an argument is escaped ([`escape`]).
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            HostError::Usage(m) => write!(f, "{m}"),
-            HostError::Io { path, message } => write!(f, "{path}: {message}"),
+            HostError::Usage(m) => write!(f, "{}", escape(m)),
+            HostError::Io { path, message } => write!(f, "{}: {}", escape(path), escape(message)),
             HostError::Config {
                 file,
                 line,
                 col,
                 message,
-            } => write!(f, "{file}:{line}:{col}: {message}"),
-            HostError::Core { context, error } => write!(f, "{context}: {error}"),
-            HostError::Model { path, error } => write!(f, "{path}: {error}"),
+            } => write!(f, "{}:{line}:{col}: {}", escape(file), escape(message)),
+            HostError::Core { context, error } => write!(f, "{}: {error}", escape(context)),
+            HostError::Model { path, error } => write!(f, "{}: {error}", escape(path)),
         }
     }
 }
@@ -105,6 +108,50 @@ pub fn line_col(text: &str, offset: usize) -> (usize, usize) {
     let line = before.matches('\n').count() + 1;
     let col = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
     (line, col)
+}
+
+/// Line starts of a text, found once, so that each byte offset's line is a binary search and
+/// locating every rule of a large file stays linear.
+pub struct LineIndex<'a> {
+    text: &'a str,
+    /// Byte offset of the start of every line.
+    starts: Vec<usize>,
+    /// The last offset located and its column: offsets located in increasing order on one line
+    /// count only the characters in between.
+    last: Cell<(usize, usize)>,
+}
+
+impl<'a> LineIndex<'a> {
+    /// Indexes the lines of `text`.
+    pub fn new(text: &'a str) -> Self {
+        let starts = std::iter::once(0)
+            .chain(text.match_indices('\n').map(|(i, _)| i + 1))
+            .collect();
+        Self {
+            text,
+            starts,
+            last: Cell::new((0, 1)),
+        }
+    }
+
+    /// 1-based line and column (in characters) of byte offset `offset`, as [`line_col`].
+    pub fn line_col(&self, offset: usize) -> (usize, usize) {
+        let offset = offset.min(self.text.len());
+        let line = self.starts.partition_point(|&s| s <= offset);
+        let start = self.starts.get(line - 1).copied().unwrap_or(0);
+        let (last, last_col) = self.last.get();
+        let (from, col) = if last >= start && last <= offset {
+            (last, last_col)
+        } else {
+            (start, 1)
+        };
+        let between = self
+            .text
+            .get(from..offset)
+            .map_or(offset - from, |t| t.chars().count());
+        self.last.set((offset, col + between));
+        (line, col + between)
+    }
 }
 
 /// Line and column of a dotted key path such as `learning.alpha`, `state[1].grid` or `name` in a
@@ -189,5 +236,28 @@ mod tests {
     fn line_and_column_of_offsets() {
         assert_eq!(line_col("ab\ncd", 4), (2, 2));
         assert_eq!(line_col("ab", 0), (1, 1));
+    }
+
+    #[test]
+    fn the_line_index_agrees_with_line_col_in_any_order() {
+        let text = "ab\nγδ x\n\n[[rule]]\né = 1\n";
+        let offsets: Vec<usize> = (0..=text.len() + 2)
+            .filter(|&o| o >= text.len() || text.is_char_boundary(o))
+            .collect();
+        let index = LineIndex::new(text);
+        for &o in offsets.iter().chain(offsets.iter().rev()) {
+            assert_eq!(index.line_col(o), line_col(text, o), "offset {o}");
+        }
+    }
+
+    #[test]
+    fn messages_are_one_line_with_their_controls_escaped() {
+        let e = HostError::Config {
+            file: "a\nb.toml".into(),
+            line: 1,
+            col: 2,
+            message: "`na\u{1b}[31mme`".into(),
+        };
+        assert_eq!(e.to_string(), "a\\nb.toml:1:2: `na\\u{1b}[31mme`");
     }
 }

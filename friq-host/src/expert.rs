@@ -16,7 +16,8 @@
 //! Every error names the file, the line and column, the rule and the field.
 
 use crate::config::{universe_range, Profile};
-use crate::error::{line_col, HostError};
+use crate::error::{HostError, LineIndex};
+use crate::input;
 use crate::setup;
 use crate::train::{RuleRow, StepInfo};
 use friq_core::error::{Error, ExpertProblem};
@@ -58,8 +59,8 @@ pub struct ExpertFile {
     pub rules: Vec<ExpertEntry>,
 }
 
-fn config_error(origin: &str, text: &str, offset: usize, message: String) -> HostError {
-    let (line, col) = line_col(text, offset);
+fn config_error(origin: &str, lines: &LineIndex<'_>, offset: usize, message: String) -> HostError {
+    let (line, col) = lines.line_col(offset);
     HostError::Config {
         file: origin.to_string(),
         line,
@@ -88,7 +89,8 @@ impl ExpertFile {
     /// [`HostError::Config`] with file, line, column, rule and field.
     pub fn parse(text: &str, origin: &str, profile: &Profile) -> Result<Self, HostError> {
         let doc = DeTable::parse(text).map_err(|e| HostError::from_toml(origin, text, &e))?;
-        let err = |offset: usize, m: String| config_error(origin, text, offset, m);
+        let lines = LineIndex::new(text);
+        let err = |offset: usize, m: String| config_error(origin, &lines, offset, m);
         let mut allow_duplicates = false;
         let mut tables = None;
         for (key, value) in doc.get_ref().iter() {
@@ -125,6 +127,17 @@ impl ExpertFile {
                 "no [[rule]] tables: an expert file needs at least one rule".into(),
             ));
         };
+        if let Some(extra) = tables.get(input::EXPERT_RULES) {
+            return Err(err(
+                extra.span().start,
+                format!(
+                    "rule {}: an expert file holds at most {} rules (the compiled rule capacity), this one {}",
+                    input::EXPERT_RULES + 1,
+                    input::EXPERT_RULES,
+                    tables.len()
+                ),
+            ));
+        }
         let names: Vec<&str> = profile.state.iter().map(|s| s.name.as_str()).collect();
         let actions = profile.actions();
         let ranges: Vec<(f64, f64)> = profile
@@ -227,7 +240,7 @@ impl ExpertFile {
             let Some(action) = action else {
                 return Err(err(start, format!("rule {n}: missing field `action`")));
             };
-            let (line, col) = line_col(text, start);
+            let (line, col) = lines.line_col(start);
             rules.push(ExpertEntry {
                 state: values,
                 action,
@@ -250,9 +263,10 @@ impl ExpertFile {
     /// Reads and parses an expert file.
     ///
     /// # Errors
-    /// [`HostError::Io`] if it cannot be read, otherwise as [`ExpertFile::parse`].
+    /// [`HostError::Io`] if it cannot be read or exceeds [`input::EXPERT`], otherwise as
+    /// [`ExpertFile::parse`].
     pub fn load(path: &Path, profile: &Profile) -> Result<Self, HostError> {
-        let text = std::fs::read_to_string(path).map_err(|e| HostError::io(path, &e))?;
+        let text = input::read_text(path, input::EXPERT)?;
         Self::parse(&text, &path.display().to_string(), profile)
     }
 
@@ -261,14 +275,15 @@ impl ExpertFile {
     /// reward), then the corner rules not replaced by an expert rule on their universe point.
     ///
     /// # Errors
-    /// [`HostError::Config`] naming the rule's line for a rule the core refuses (duplicates);
-    /// [`HostError::Core`] for γ ≥ 1 without `q_init` or a bad η.
+    /// [`HostError::Config`] naming the rule's line for a rule the core refuses (duplicates)
+    /// and for a merged rule base over the compiled rule capacity; [`HostError::Core`] for
+    /// γ ≥ 1 without `q_init` or a bad η.
     pub fn merged(
         &self,
         profile: &Profile,
         eta: f64,
     ) -> Result<(Vec<RuleRow>, MergeSummary), HostError> {
-        match profile.antecedents() {
+        let merged = match profile.antecedents() {
             3 => self.merged_d::<3>(profile, eta),
             5 => self.merged_d::<5>(profile, eta),
             n => Err(profile.invalid(
@@ -278,7 +293,32 @@ impl ExpertFile {
                     n - 1
                 ),
             )),
+        }?;
+        self.fits(&merged.1)?;
+        Ok(merged)
+    }
+
+    /// The merged rule base fits the compiled capacity; if not, the error names this file at
+    /// the first rule that does not fit (the last expert rule when the corner rules overflow).
+    fn fits(&self, summary: &MergeSummary) -> Result<(), HostError> {
+        let total = summary.total();
+        if total <= crate::RULE_CAPACITY {
+            return Ok(());
         }
+        let k = crate::RULE_CAPACITY.min(self.rules.len().saturating_sub(1));
+        let (line, col) = self.rules.get(k).map_or((1, 1), |r| (r.line, r.col));
+        Err(HostError::Config {
+            file: self.origin.clone(),
+            line,
+            col,
+            message: format!(
+                "rule {}: the merged initial rule base would hold {total} rules ({} expert and {} corner rules), more than the compiled capacity of {}",
+                k + 1,
+                summary.experts,
+                summary.corners_kept,
+                crate::RULE_CAPACITY
+            ),
+        })
     }
 
     fn check(&self, profile: &Profile) -> Result<(), HostError> {

@@ -271,6 +271,21 @@ macro_rules! by_extension {
 
 const SIZE: (u32, u32) = (1100, 680);
 
+/// A plot's file name ends in `.svg` or `.png` (what [`episode_curve`] can draw); checked
+/// before a run, so that a wrong name is refused before the training.
+///
+/// # Errors
+/// [`HostError::Usage`] naming the path otherwise.
+pub fn check_extension(path: &Path) -> Result<(), HostError> {
+    match path.extension().and_then(|e| e.to_str()) {
+        Some("svg" | "png") => Ok(()),
+        _ => Err(HostError::Usage(format!(
+            "{}: the plot's file name must end in .svg or .png",
+            path.display()
+        ))),
+    }
+}
+
 /// Writes `learning_curves.{svg,png}` and `eta_sweep.{svg,png}` into `dir`.
 ///
 /// # Errors

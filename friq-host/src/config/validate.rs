@@ -78,7 +78,8 @@ impl Profile {
         self.validate_states()?;
         self.validate_action()?;
         self.validate_environment()?;
-        self.validate_quantizer()
+        self.validate_quantizer()?;
+        self.validate_start()
     }
 
     /// Runs `table` against the section `item` at `prefix`.
@@ -91,7 +92,7 @@ impl Profile {
         self.invalid(&format!("{prefix}.{}", e.key), e.problem.to_string())
     }
 
-    /// The capacity holds the corner rules; the start has one finite value per state.
+    /// The capacity holds the corner rules (the start is checked last: `validate_start`).
     fn validate_run(&self) -> Result<(), HostError> {
         let r = &self.run;
         let corners = 1usize << self.antecedents();
@@ -100,19 +101,6 @@ impl Profile {
                 "run.capacity",
                 format!("{} cannot even hold the {corners} corner rules", r.capacity),
             ));
-        }
-        if r.start.len() != self.state.len() {
-            return Err(self.invalid(
-                "run.start",
-                format!(
-                    "has {} components but the profile has {} state dimensions",
-                    r.start.len(),
-                    self.state.len()
-                ),
-            ));
-        }
-        for &v in &r.start {
-            check::real(v, Real::Finite).map_err(|e| self.invalid("run.start", e.to_string()))?;
         }
         Ok(())
     }

@@ -1,0 +1,141 @@
+//! A start state: one finite value per state dimension, inside the plant's limits and inside
+//! the dimension's universe (a run locates the raw start before its first decision). The
+//! profile's `run.start` and the `--start` of `friq run` and `friq inspect` pass this one check.
+
+use super::{universe_range, Profile};
+use crate::error::HostError;
+use friq_core::check::{self, Real};
+
+/// The plant's limits on one state dimension and the keys they come from.
+struct Limit {
+    low: f64,
+    high: f64,
+    keys: &'static str,
+}
+
+impl Limit {
+    const NONE: Limit = Limit {
+        low: f64::NEG_INFINITY,
+        high: f64::INFINITY,
+        keys: "",
+    };
+
+    fn symmetric(limit: f64, key: &'static str) -> Limit {
+        Limit {
+            low: -limit,
+            high: limit,
+            keys: key,
+        }
+    }
+}
+
+impl Profile {
+    /// Why `start` cannot start an episode of this profile, if it cannot: the wrong number of
+    /// components, or a component that is not finite, lies outside the plant's limits or
+    /// outside its dimension's universe.
+    pub fn start_problem(&self, start: &[f64]) -> Option<String> {
+        if start.len() != self.state.len() {
+            return Some(format!(
+                "has {} components but the profile has {} state dimensions",
+                start.len(),
+                self.state.len()
+            ));
+        }
+        for (k, (&x, dim)) in start.iter().zip(&self.state).enumerate() {
+            let what = format!("component {k} (`{}`)", dim.name);
+            if let Err(e) = check::real(x, Real::Finite) {
+                return Some(format!("{what}: {e}"));
+            }
+            let limit = self.plant_limit(k);
+            if x < limit.low || x > limit.high {
+                return Some(format!(
+                    "{what} = {x} lies outside the plant's limits [{}, {}] (`{}`)",
+                    limit.low, limit.high, limit.keys
+                ));
+            }
+            let (lo, hi) = universe_range(dim.universe_points, dim.universe_step);
+            if x < lo || x > hi {
+                return Some(format!(
+                    "{what} = {x} lies outside the universe [{lo}, {hi}]"
+                ));
+            }
+        }
+        None
+    }
+
+    /// The profile's own `run.start` passes [`Profile::start_problem`]; run after every other
+    /// check, so that the universes and the plant's constants are valid.
+    pub(super) fn validate_start(&self) -> Result<(), HostError> {
+        match self.start_problem(&self.run.start) {
+            Some(problem) => Err(self.invalid("run.start", problem)),
+            None => Ok(()),
+        }
+    }
+
+    /// The states the plant's step keeps a state within, or ends the episode outside of.
+    fn plant_limit(&self, k: usize) -> Limit {
+        if let Some(p) = &self.mountain_car {
+            return match k {
+                0 => Limit {
+                    low: p.min_position,
+                    high: f64::INFINITY,
+                    keys: "mountain_car.min_position",
+                },
+                1 => Limit::symmetric(p.max_speed, "mountain_car.max_speed"),
+                _ => Limit::NONE,
+            };
+        }
+        if let Some(p) = &self.cartpole {
+            return match k {
+                0 => Limit::symmetric(p.x_limit, "cartpole.x_limit"),
+                2 => Limit::symmetric(p.theta_limit, "cartpole.theta_limit"),
+                _ => Limit::NONE,
+            };
+        }
+        if let Some(p) = &self.acrobot {
+            return match k {
+                0 | 1 => Limit::symmetric(p.angle_limit, "acrobot.angle_limit"),
+                2 => Limit::symmetric(p.max_speed1, "acrobot.max_speed1"),
+                3 => Limit::symmetric(p.max_speed2, "acrobot.max_speed2"),
+                _ => Limit::NONE,
+            };
+        }
+        Limit::NONE
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn problem(start: &[f64]) -> String {
+        Profile::builtin("reference")
+            .unwrap()
+            .start_problem(start)
+            .unwrap_or_default()
+    }
+
+    #[test]
+    fn every_builtin_start_is_accepted() {
+        for (name, _) in crate::config::BUILTIN_PROFILES {
+            let p = Profile::builtin(name).unwrap();
+            assert_eq!(p.start_problem(&p.run.start), None, "{name}");
+        }
+    }
+
+    #[test]
+    fn a_start_names_its_offending_component() {
+        assert!(problem(&[0.0]).contains("has 1 components"));
+        assert!(problem(&[f64::NAN, 0.0]).starts_with("component 0 (`position`)"));
+        assert!(problem(&[-0.5, f64::INFINITY]).starts_with("component 1 (`velocity`)"));
+        let speed = problem(&[-0.5, 0.09]);
+        assert!(
+            speed.contains("0.09 lies outside the plant's limits [-0.07, 0.07]"),
+            "{speed}"
+        );
+        let wall = problem(&[-1.6, 0.0]);
+        assert!(wall.contains("mountain_car.min_position"), "{wall}");
+        let far = problem(&[3.0, 0.0]);
+        assert!(far.contains("3 lies outside the universe [-2, 2]"), "{far}");
+    }
+}
