@@ -16,10 +16,20 @@ pub struct BenchArgs {
     pub runs: usize,
 }
 
+/// The most `--runs`: each is a whole construction by both implementations, and their times
+/// are kept for the median; 1000 are hours of CPU time.
+pub const MOST_RUNS: usize = 1000;
+
 /// `friq bench`.
 pub fn run(args: &BenchArgs) -> Result<(), HostError> {
     if args.runs == 0 {
         return Err(HostError::Usage("--runs must be at least 1".into()));
+    }
+    if args.runs > MOST_RUNS {
+        return Err(HostError::Usage(format!(
+            "--runs {}: at most {MOST_RUNS}",
+            args.runs
+        )));
     }
     let profile = args.profile.load()?;
     let runs = args.runs;

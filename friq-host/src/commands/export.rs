@@ -4,6 +4,7 @@ use super::ProfileArgs;
 use clap::Args;
 use friq_host::deploy::{self, ScalarType};
 use friq_host::error::HostError;
+use friq_host::input;
 use std::path::PathBuf;
 
 /// Arguments of `friq export`.
@@ -26,7 +27,7 @@ pub struct ExportArgs {
 /// `friq export`.
 pub fn run(args: &ExportArgs) -> Result<(), HostError> {
     let profile = args.profile.load()?;
-    let text = std::fs::read_to_string(&args.rules).map_err(|e| HostError::io(&args.rules, &e))?;
+    let text = input::read_text(&args.rules, input::RULES_TSV)?;
     let rows = deploy::parse_rules(&text, &args.rules.display().to_string(), &profile)?;
     write_model(&profile, &rows, args.scalar, &args.out)
 }

@@ -5,6 +5,8 @@ use clap::Args;
 use friq_core::model::KindName;
 use friq_host::deploy::{self, LoadedModel};
 use friq_host::error::HostError;
+use friq_host::escape::escape;
+use friq_host::input;
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
@@ -51,7 +53,7 @@ pub fn q_label(q: f64, max_abs: f64) -> &'static str {
 /// The term of `value` on a grid: the term of the grid point it sits on (within a thousandth
 /// of the smallest grid spacing, which absorbs the rounding of f32 and fixed-point models), the
 /// nearest point's term marked `~` with the value otherwise, or the value when there are no
-/// terms.
+/// terms. Terms come from a file, so they are escaped.
 fn term(value: f64, grid: &[f64], terms: &[String]) -> String {
     let spacing = grid
         .windows(2)
@@ -67,10 +69,22 @@ fn term(value: f64, grid: &[f64], terms: &[String]) -> String {
         .enumerate()
         .min_by(|a, b| (a.1 - value).abs().total_cmp(&(b.1 - value).abs()));
     match nearest.and_then(|(i, &g)| terms.get(i).map(|t| (t, g))) {
-        Some((t, g)) if (g - value).abs() <= tolerance => t.clone(),
-        Some((t, _)) => format!("~{t}({value})"),
+        Some((t, g)) if (g - value).abs() <= tolerance => escape(t).into_owned(),
+        Some((t, _)) => format!("~{}({value})", escape(t)),
         None => format!("{value}"),
     }
+}
+
+/// `cell` padded with spaces to `width` characters. By hand, not with a formatting width:
+/// those are limited to 16 bits and panic beyond, and a name or term can be longer.
+fn pad(cell: &str, width: usize) -> String {
+    let mut out = String::with_capacity(width.max(cell.len()));
+    out.push_str(cell);
+    out.extend(std::iter::repeat_n(
+        ' ',
+        width.saturating_sub(cell.chars().count()),
+    ));
+    out
 }
 
 /// Renders the report of `friq inspect`.
@@ -82,7 +96,7 @@ pub fn report(
 ) -> String {
     let mut o = String::new();
     let i = &model.info;
-    let _ = writeln!(o, "model: {file}");
+    let _ = writeln!(o, "model: {}", escape(file));
     let _ = writeln!(
         o,
         "format: version {}, scalar {}, CRC-32 {:#010x}",
@@ -103,7 +117,7 @@ pub fn report(
     );
     let grids = model.grids();
     for (k, (points, min, max, ve)) in model.universes().iter().enumerate() {
-        let name = model.names.get(k).map_or("", String::as_str);
+        let name = escape(model.names.get(k).map_or("", String::as_str));
         let _ = write!(
             o,
             "dimension {k} `{name}`: universe {points} points [{min}, {max}], VE extent {ve:.6}"
@@ -120,7 +134,7 @@ pub fn report(
     let rules = model.rules();
     let _ = writeln!(o, "rules: {}", rules.len());
     let max_abs = rules.iter().map(|r| r.q.abs()).fold(0.0, f64::max);
-    let mut header: Vec<String> = model.names.clone();
+    let mut header: Vec<String> = model.names.iter().map(|n| escape(n).into_owned()).collect();
     header.insert(0, "#".into());
     header.extend(["q".into(), "label".into(), "origin".into()]);
     if usage.is_some() {
@@ -156,11 +170,7 @@ pub fn report(
         })
         .collect();
     for row in &table {
-        let line: Vec<String> = row
-            .iter()
-            .zip(&widths)
-            .map(|(s, w)| format!("{s:<w$}"))
-            .collect();
+        let line: Vec<String> = row.iter().zip(&widths).map(|(s, &w)| pad(s, w)).collect();
         let _ = writeln!(o, "  {}", line.join("  ").trim_end());
     }
     if let Some(u) = usage {
@@ -178,10 +188,11 @@ pub fn report(
 /// `friq inspect`.
 pub fn run(args: &InspectArgs) -> Result<(), HostError> {
     let file = args.model.display().to_string();
-    let bytes = std::fs::read(&args.model).map_err(|e| HostError::io(&args.model, &e))?;
+    let bytes = input::read_bytes(&args.model, input::MODEL)?;
     let model = deploy::load(&bytes, &file)?;
     let explicit = args.profile.profile.is_some() || args.profile.config.is_some();
     let profile = args.profile.load()?;
+    let start = super::start_state(&profile, args.start.as_deref())?;
     let terms: Vec<Vec<String>> = if explicit {
         let mut t: Vec<Vec<String>> = profile.state.iter().map(|d| d.terms.clone()).collect();
         t.push(profile.action.terms.clone());
@@ -190,10 +201,6 @@ pub fn run(args: &InspectArgs) -> Result<(), HostError> {
         model.terms.clone()
     };
     let usage = if args.usage {
-        let start = args
-            .start
-            .clone()
-            .unwrap_or_else(|| profile.run.start.clone());
         Some(model.run(
             deploy::mountain_car_params(&profile)?,
             profile.trig,

@@ -51,6 +51,45 @@ impl ProfileArgs {
     }
 }
 
+/// An output file can be created: its directory exists and it is not a directory itself.
+/// Checked before a run, so that a mistyped path is refused before the work, not after it.
+pub fn check_output(path: &Path) -> Result<(), HostError> {
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let problem = if !dir.is_dir() {
+        format!("the directory {} does not exist", dir.display())
+    } else if path.is_dir() {
+        "is a directory".to_string()
+    } else {
+        return Ok(());
+    };
+    Err(HostError::Io {
+        path: path.display().to_string(),
+        message: problem,
+    })
+}
+
+/// The start state of a greedy episode: `--start` if given, refused as the profile's own
+/// `run.start` would be ([`Profile::start_problem`]), else the profile's.
+pub fn start_state(profile: &Profile, start: Option<&[f64]>) -> Result<Vec<f64>, HostError> {
+    let Some(start) = start else {
+        return Ok(profile.run.start.clone());
+    };
+    match profile.start_problem(start) {
+        None => Ok(start.to_vec()),
+        Some(problem) => {
+            let values: Vec<String> = start.iter().map(f64::to_string).collect();
+            Err(HostError::Usage(format!(
+                "--start {}: {problem} (of profile {})",
+                values.join(","),
+                profile.origin
+            )))
+        }
+    }
+}
+
 /// Writes `text` to `path`, naming the path on failure.
 pub fn write_file(path: &Path, text: &str) -> Result<(), HostError> {
     std::fs::write(path, text).map_err(|e| HostError::io(path, &e))

@@ -4,6 +4,7 @@ use super::ProfileArgs;
 use clap::Args;
 use friq_host::deploy;
 use friq_host::error::HostError;
+use friq_host::input;
 use std::path::PathBuf;
 
 /// Arguments of `friq run`.
@@ -32,12 +33,9 @@ pub struct RunArgs {
 /// `friq run`.
 pub fn run(args: &RunArgs) -> Result<(), HostError> {
     let profile = args.profile.load()?;
-    let bytes = std::fs::read(&args.model).map_err(|e| HostError::io(&args.model, &e))?;
+    let start = super::start_state(&profile, args.start.as_deref())?;
+    let bytes = input::read_bytes(&args.model, input::MODEL)?;
     let model = deploy::load(&bytes, &args.model.display().to_string())?;
-    let start = args
-        .start
-        .clone()
-        .unwrap_or_else(|| profile.run.start.clone());
     let r = model.run(
         deploy::mountain_car_params(&profile)?,
         profile.trig,

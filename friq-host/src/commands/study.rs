@@ -35,10 +35,28 @@ pub struct StudyArgs {
     config: Option<PathBuf>,
 }
 
+/// The most `--runs`: a hundred times the paper's 10. The study holds every run's job and
+/// per-episode steps in memory until it writes its files (about 4 KB a run at 999 episodes, 10
+/// configurations a run number), and 1000 runs are already days of CPU time.
+pub const MOST_RUNS: usize = 1000;
+
+/// The most `--jobs`: each worker thread reserves a stack of [`study::WORKER_STACK`], and more
+/// threads than cores only share them.
+pub const MOST_JOBS: usize = 256;
+
 /// `friq study`.
 pub fn run(args: &StudyArgs) -> Result<(), HostError> {
-    if args.runs == 0 {
-        return Err(HostError::Usage("--runs must be at least 1".into()));
+    if !(1..=MOST_RUNS).contains(&args.runs) {
+        return Err(HostError::Usage(format!(
+            "--runs {}: must be between 1 and {MOST_RUNS}",
+            args.runs
+        )));
+    }
+    if args.jobs.is_some_and(|j| j > MOST_JOBS) {
+        return Err(HostError::Usage(format!(
+            "--jobs {}: at most {MOST_JOBS} worker threads",
+            args.jobs.unwrap_or(0)
+        )));
     }
     if !(args.start_min.is_finite()
         && args.start_max.is_finite()

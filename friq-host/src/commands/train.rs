@@ -1,6 +1,6 @@
 //! `friq train`: construct a rule base and report it.
 
-use super::{write_file, ProfileArgs};
+use super::{check_output, write_file, ProfileArgs};
 use clap::Args;
 use friq_host::error::HostError;
 use friq_host::train::{train, EpisodeRow, TrainOptions};
@@ -49,6 +49,35 @@ pub struct TrainArgs {
     report: Option<PathBuf>,
 }
 
+/// Every option that can be refused is refused here, before the expert file is merged and the
+/// training starts: output paths, the plot's and the report's extensions, a model file for a
+/// plant the format cannot hold. Returns the report's format.
+fn check(
+    args: &TrainArgs,
+    profile: &friq_host::config::Profile,
+) -> Result<Option<super::expert::ReportFormat>, HostError> {
+    let outputs = [
+        &args.episodes_out,
+        &args.rules_out,
+        &args.plot,
+        &args.model_out,
+        &args.report,
+    ];
+    for path in outputs.into_iter().flatten() {
+        check_output(path)?;
+    }
+    if let Some(path) = &args.plot {
+        friq_host::plots::check_extension(path)?;
+    }
+    if args.model_out.is_some() {
+        friq_host::deploy::exportable(profile)?;
+    }
+    args.report
+        .as_deref()
+        .map(super::expert::ReportFormat::of)
+        .transpose()
+}
+
 /// `friq train`.
 pub fn run(args: &TrainArgs) -> Result<(), HostError> {
     let mut profile = args.profile.load()?;
@@ -56,10 +85,7 @@ pub fn run(args: &TrainArgs) -> Result<(), HostError> {
         seed: args.seed,
         ..TrainOptions::default()
     };
-    let report_format = match &args.report {
-        Some(path) => Some(super::expert::ReportFormat::of(path)?),
-        None => None,
-    };
+    let report_format = check(args, &profile)?;
     let expert = match &args.expert {
         Some(path) => Some(super::expert::prepare(
             &mut profile,
