@@ -4,6 +4,7 @@
 mod commands;
 mod deploy;
 mod errors;
+mod inputs;
 mod instruction_budget;
 
 /// The binary's test is declared by path, so a new file here runs only once it is declared
