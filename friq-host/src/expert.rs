@@ -24,6 +24,7 @@ use friq_core::error::{Error, ExpertProblem};
 use friq_core::expert::{self as core_expert, ExpertRule, MergeSummary, QInit};
 use friq_core::five::Five;
 use friq_core::rule::Provenance;
+use std::collections::HashMap;
 use std::fmt::Write as _;
 use std::path::Path;
 use toml::de::{DeTable, DeValue};
@@ -335,10 +336,42 @@ impl ExpertFile {
         }
     }
 
+    /// The core's check, with its errors in its order, in linear time: the core compares every
+    /// pair of rules (it has no memory to spare), so each rule is checked alone and duplicates
+    /// are found with a map from universe point to the first rule on it.
     fn check_d<const D: usize>(&self, profile: &Profile) -> Result<(), HostError> {
         let space = setup::space::<D>(profile)?;
-        core_expert::check(&space, &self.experts::<D>(), self.allow_duplicates)
-            .map_err(|e| self.core_error(e))
+        let experts = self.experts::<D>();
+        if experts.len() > usize::from(u16::MAX) {
+            return core_expert::check(&space, &experts, self.allow_duplicates)
+                .map_err(|e| self.core_error(e));
+        }
+        let mut first: HashMap<[u16; D], u16> = HashMap::with_capacity(experts.len());
+        for (r, k) in experts.iter().zip(0u16..) {
+            let renumbered = |e: Error| match e {
+                Error::InvalidExpertRule { problem, .. } => {
+                    Error::InvalidExpertRule { rule: k, problem }
+                }
+                e => e,
+            };
+            core_expert::check(&space, std::slice::from_ref(r), true)
+                .map_err(|e| self.core_error(renumbered(e)))?;
+            if self.allow_duplicates {
+                continue;
+            }
+            let point = space
+                .locate(&r.antecedents)
+                .map_err(|e| self.core_error(e))?
+                .index;
+            if let Some(&of) = first.get(&point) {
+                return Err(self.core_error(Error::InvalidExpertRule {
+                    rule: k,
+                    problem: ExpertProblem::Duplicate { of },
+                }));
+            }
+            first.insert(point, k);
+        }
+        Ok(())
     }
 
     /// The rules in the core's shape: states then the action value.
@@ -366,6 +399,8 @@ impl ExpertFile {
         profile: &Profile,
         eta: f64,
     ) -> Result<(Vec<RuleRow>, MergeSummary), HostError> {
+        // Checked here in linear time, so the core's merge need not compare every pair again.
+        self.check_d::<D>(profile)?;
         let space = setup::space::<D>(profile)?;
         let experts = self.experts::<D>();
         let q = QInit {
@@ -379,7 +414,7 @@ impl ExpertFile {
             &experts,
             &setup::corner_rules::<D>(profile),
             &q,
-            self.allow_duplicates,
+            true,
             |r| {
                 rows.push(RuleRow {
                     antecedents: r.antecedents.to_vec(),
@@ -582,12 +617,12 @@ impl ValidationReport {
         )
     }
 
-    /// A fixed-width table for the terminal, with the summary line last.
+    /// A fixed-width table for the terminal, with the summary line last (names escaped).
     pub fn text(&self) -> String {
         let mut out = String::new();
         let _ = write!(out, "{:>4}", "rule");
         for n in &self.state_names {
-            let _ = write!(out, " {n:>9}");
+            let _ = write!(out, " {:>9}", crate::escape::escape(n));
         }
         let _ = writeln!(
             out,

@@ -255,6 +255,51 @@ fn an_expert_file_at_the_rule_capacity_parses_in_linear_time() {
 }
 
 #[test]
+fn duplicates_among_many_distinct_expert_rules_are_found_in_linear_time() {
+    // The core compares every pair of rules: on universes of 1001 points, checking these 16384
+    // rules took 4.5 s; the host's map takes milliseconds.
+    let dir = scratch();
+    let d = dir.path();
+    let wide = read("profiles/paper.toml")
+        .replacen(
+            "universe_points = 41\nuniverse_step = 0.1\nterms = [\"LEFT8\"",
+            "universe_points = 1001\nuniverse_step = 0.004\nterms = [\"LEFT8\"",
+            1,
+        )
+        .replacen(
+            "universe_points = 41\nuniverse_step = 0.005",
+            "universe_points = 1001\nuniverse_step = 0.0002",
+            1,
+        );
+    let profile = d.join("wide.toml");
+    std::fs::write(&profile, wide).unwrap();
+    let rule = |k: usize| {
+        let position = -1.5 + (k % 400) as f64 * 0.004;
+        let velocity = -0.05 + (k / 400) as f64 * 0.0002;
+        format!("[[rule]]\nposition = {position:?}\nvelocity = {velocity:?}\naction = -1.0\n")
+    };
+    let mut text: String = (0..RULE_CAPACITY - 1).map(rule).collect();
+    text.push_str(&rule(0));
+    let expert = d.join("distinct.toml");
+    std::fs::write(&expert, text).unwrap();
+    let began = Instant::now();
+    let out = friq(
+        d,
+        &["train", "--config", arg(&profile), "--expert", arg(&expert)],
+    );
+    let took = began.elapsed();
+    let line = refused(&out, "late duplicate");
+    let at = format!("error: {}:{}:1: ", expert.display(), 4 * RULE_CAPACITY - 3);
+    assert!(line.starts_with(&at), "{line}");
+    assert!(
+        line.contains("rule 16384: lies on the same universe point"),
+        "{line}"
+    );
+    assert!(line.contains("as rule 1 (line 1)"), "{line}");
+    assert!(took < Duration::from_secs(2), "{took:?}");
+}
+
+#[test]
 fn an_expert_file_that_overflows_the_rule_base_is_blamed_not_the_profile() {
     // 16380 expert rules off the corners and the 8 corner rules exceed the compiled capacity.
     let dir = scratch();
