@@ -82,7 +82,7 @@ pub fn start_state(profile: &Profile, start: Option<&[f64]>) -> Result<Vec<f64>,
         Some(problem) => {
             let values: Vec<String> = start.iter().map(f64::to_string).collect();
             Err(HostError::Usage(format!(
-                "--start {}: {problem} (of profile {})",
+                "--start {} (profile {}): {problem}",
                 values.join(","),
                 profile.origin
             )))
