@@ -255,6 +255,7 @@ macro_rules! by_extension {
     ($path:expr, $size:expr, $draw:ident, $($arg:expr),*) => {{
         register_font();
         let path: &Path = $path;
+        check_extension(path)?;
         let bytes = match path.extension().and_then(|e| e.to_str()) {
             Some("svg") => {
                 let mut text = String::new();
@@ -269,12 +270,8 @@ macro_rules! by_extension {
                     $draw(&BitMapBackend::with_buffer(&mut rgb, $size).into_drawing_area(), $($arg),*);
                 drawn.and_then(|()| png(&rgb, $size))
             }
-            _ => {
-                return Err(HostError::Usage(format!(
-                    "{}: the plot's file name must end in .svg or .png",
-                    path.display()
-                )))
-            }
+            // `check_extension` let only the two through.
+            _ => Err("not an .svg or .png name".to_string()),
         }
         .map_err(|e| err(path, e))?;
         crate::output::write(path, &bytes)
@@ -293,6 +290,21 @@ fn png(rgb: &[u8], (w, h): (u32, u32)) -> Result<Vec<u8>, String> {
 }
 
 const SIZE: (u32, u32) = (1100, 680);
+
+/// A plot's file name ends in `.svg` or `.png` (what [`episode_curve`] can draw); checked
+/// before a run, so that a wrong name is refused before the training.
+///
+/// # Errors
+/// [`HostError::Usage`] naming the path otherwise.
+pub fn check_extension(path: &Path) -> Result<(), HostError> {
+    match path.extension().and_then(|e| e.to_str()) {
+        Some("svg" | "png") => Ok(()),
+        _ => Err(HostError::Usage(format!(
+            "{}: the plot's file name must end in .svg or .png",
+            path.display()
+        ))),
+    }
+}
 
 /// Writes `learning_curves.{svg,png}` and `eta_sweep.{svg,png}` into `dir`.
 ///

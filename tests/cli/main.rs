@@ -4,6 +4,7 @@
 mod commands;
 mod deploy;
 mod errors;
+mod inputs;
 mod instruction_budget;
 mod outputs;
 mod stdout;

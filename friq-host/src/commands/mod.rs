@@ -51,6 +51,42 @@ impl ProfileArgs {
     }
 }
 
+/// An output file can be written: its directory exists, and it is none of what
+/// [`friq_host::output::check`] refuses (a symbolic link, a directory, a read-only file).
+/// Checked before a run, so that a mistyped path is refused before the work, not after it.
+pub fn check_output(path: &Path) -> Result<(), HostError> {
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    if !dir.is_dir() {
+        return Err(HostError::Io {
+            path: path.display().to_string(),
+            message: format!("the directory {} does not exist", dir.display()),
+        });
+    }
+    friq_host::output::check(path)
+}
+
+/// The start state of a greedy episode: `--start` if given, refused as the profile's own
+/// `run.start` would be ([`Profile::start_problem`]), else the profile's.
+pub fn start_state(profile: &Profile, start: Option<&[f64]>) -> Result<Vec<f64>, HostError> {
+    let Some(start) = start else {
+        return Ok(profile.run.start.clone());
+    };
+    match profile.start_problem(start) {
+        None => Ok(start.to_vec()),
+        Some(problem) => {
+            let values: Vec<String> = start.iter().map(f64::to_string).collect();
+            Err(HostError::Usage(format!(
+                "--start {} (profile {}): {problem}",
+                values.join(","),
+                profile.origin
+            )))
+        }
+    }
+}
+
 /// Writes `text` to `path` whole or not at all ([`friq_host::output::write`]), naming the path on
 /// failure.
 pub fn write_file(path: &Path, text: &str) -> Result<(), HostError> {
