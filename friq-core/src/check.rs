@@ -25,6 +25,7 @@
 
 use core::fmt;
 
+pub mod bounds;
 pub mod list;
 
 /// An interval of reals, each end closed or open.
@@ -85,7 +86,22 @@ impl fmt::Display for Interval {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let open = if self.min_open { '(' } else { '[' };
         let close = if self.max_open { ')' } else { ']' };
-        write!(f, "{open}{}, {}{close}", self.min, self.max)
+        write!(f, "{open}{}, {}{close}", Short(self.min), Short(self.max))
+    }
+}
+
+/// A number as `Display` writes it, but with an exponent when that would spell out a hundred
+/// digits (`1e100`, `1e-100`).
+struct Short(f64);
+
+impl fmt::Display for Short {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let v = self.0.abs();
+        if v != 0.0 && v.is_finite() && !(1e-5..1e16).contains(&v) {
+            write!(f, "{:e}", self.0)
+        } else {
+            write!(f, "{}", self.0)
+        }
     }
 }
 
@@ -296,6 +312,15 @@ pub enum Problem {
         /// The maximum.
         max: u64,
     },
+    /// A universe step whose universe is too wide or too narrow.
+    WidthOutside {
+        /// The step.
+        step: f64,
+        /// The universe's width, `(points − 1) · step`.
+        width: f64,
+        /// Where the width must lie.
+        range: Interval,
+    },
     /// A relation names a key its table has no real row for: a mistake in the table.
     UnknownKey(&'static str),
 }
@@ -307,6 +332,7 @@ impl Problem {
             Problem::NotFinite(v) | Problem::NotPositive(v) | Problem::Subnormal(v) => v,
             Problem::Outside { value, .. } | Problem::Above { value, .. } => value,
             Problem::TooFew { value, .. } | Problem::CountOutside { value, .. } => value as f64,
+            Problem::WidthOutside { step, .. } => step,
             Problem::UnknownKey(_) => f64::NAN,
         }
     }
@@ -326,6 +352,10 @@ impl fmt::Display for Problem {
             Problem::CountOutside { value, min, max } => {
                 write!(f, "{value} is outside {min}..={max}")
             }
+            Problem::WidthOutside { step, width, range } => write!(
+                f,
+                "{step:e} makes the universe {width:e} wide, outside {range}"
+            ),
             Problem::UnknownKey(key) => write!(f, "is checked against `{key}`, which has no check"),
         }
     }

@@ -1,6 +1,7 @@
 //! Checks of lists of values (grids, actions, scaling points), which a row of a table cannot
-//! state: each element finite, the list strictly increasing, inside a universe.
+//! state: each element finite, the list strictly increasing, inside a universe; names distinct.
 
+use super::bounds::{SLOPE, SLOPE_RANGE};
 use core::fmt;
 
 /// What is wrong with a list. The messages name the element, not the key.
@@ -39,6 +40,20 @@ pub enum ListProblem {
     PointNotFinite(usize),
     /// A scaling point has a slope that is not positive.
     SlopeNotPositive(usize),
+    /// A scaling point has a slope outside [`SLOPE`].
+    SlopeOutside {
+        /// Its index.
+        index: usize,
+        /// The slope.
+        value: f64,
+    },
+    /// Two dimensions have one name.
+    SameName {
+        /// The second dimension with it.
+        index: usize,
+        /// The first.
+        first: usize,
+    },
     /// A scaling point's position is not greater than the one before.
     PointNotIncreasing {
         /// Its index.
@@ -53,11 +68,16 @@ pub enum ListProblem {
 /// # Errors
 /// The first element that breaks it.
 pub fn increasing(values: &[f64]) -> Result<(), ListProblem> {
-    if values.is_empty() {
-        return Err(ListProblem::Empty);
-    }
+    increasing_in(values.iter().copied())
+}
+
+/// [`increasing`] over values read one by one (a model's values in its scalar type).
+///
+/// # Errors
+/// As [`increasing`].
+pub fn increasing_in(values: impl IntoIterator<Item = f64>) -> Result<(), ListProblem> {
     let mut before = None;
-    for (index, &value) in values.iter().enumerate() {
+    for (index, value) in values.into_iter().enumerate() {
         if !value.is_finite() {
             return Err(ListProblem::NotFinite { index, value });
         }
@@ -72,7 +92,10 @@ pub fn increasing(values: &[f64]) -> Result<(), ListProblem> {
             _ => before = Some(value),
         }
     }
-    Ok(())
+    match before {
+        None => Err(ListProblem::Empty),
+        Some(_) => Ok(()),
+    }
 }
 
 /// Every value lies in `[min, max]`.
@@ -80,12 +103,24 @@ pub fn increasing(values: &[f64]) -> Result<(), ListProblem> {
 /// # Errors
 /// The first value outside.
 pub fn inside(values: &[f64], min: f64, max: f64) -> Result<(), ListProblem> {
+    inside_in(values.iter().copied(), min, max)
+}
+
+/// [`inside`] over values read one by one.
+///
+/// # Errors
+/// As [`inside`].
+pub fn inside_in(
+    values: impl IntoIterator<Item = f64>,
+    min: f64,
+    max: f64,
+) -> Result<(), ListProblem> {
     match values
-        .iter()
+        .into_iter()
         .enumerate()
-        .find(|&(_, &v)| v < min || v > max)
+        .find(|&(_, v)| !(v >= min && v <= max))
     {
-        Some((index, &value)) => Err(ListProblem::Outside {
+        Some((index, value)) => Err(ListProblem::Outside {
             index,
             value,
             min,
@@ -95,8 +130,24 @@ pub fn inside(values: &[f64], min: f64, max: f64) -> Result<(), ListProblem> {
     }
 }
 
-/// Scaling points `[position, left slope, right slope]`: a non-empty list, finite, positive
-/// slopes, strictly increasing positions.
+/// No two of `names` are the same (empty names, unnamed dimensions, aside).
+///
+/// # Errors
+/// [`ListProblem::SameName`] for the first repeated one.
+pub fn distinct(names: &[&str]) -> Result<(), ListProblem> {
+    for (index, name) in names.iter().enumerate() {
+        let first = names
+            .get(..index)
+            .and_then(|before| before.iter().position(|n| n == name));
+        if let (false, Some(first)) = (name.is_empty(), first) {
+            return Err(ListProblem::SameName { index, first });
+        }
+    }
+    Ok(())
+}
+
+/// Scaling points `[position, left slope, right slope]`: a non-empty list, finite, slopes in
+/// [`SLOPE`], strictly increasing positions.
 ///
 /// # Errors
 /// The first point that breaks it.
@@ -104,13 +155,26 @@ pub fn scaling(points: &[[f64; 3]]) -> Result<(), ListProblem> {
     if points.is_empty() {
         return Err(ListProblem::Empty);
     }
+    scaling_in(points.iter().copied())
+}
+
+/// [`scaling`] over points read one by one, which may be none (a constant slope of one).
+///
+/// # Errors
+/// As [`scaling`].
+pub fn scaling_in(points: impl IntoIterator<Item = [f64; 3]>) -> Result<(), ListProblem> {
     let mut before = None;
-    for (index, &[point, left, right]) in points.iter().enumerate() {
+    for (index, [point, left, right]) in points.into_iter().enumerate() {
         if !(point.is_finite() && left.is_finite() && right.is_finite()) {
             return Err(ListProblem::PointNotFinite(index));
         }
         if left <= 0.0 || right <= 0.0 {
             return Err(ListProblem::SlopeNotPositive(index));
+        }
+        for value in [left, right] {
+            if super::real(value, SLOPE).is_err() {
+                return Err(ListProblem::SlopeOutside { index, value });
+            }
         }
         if before.is_some_and(|before| before >= point) {
             return Err(ListProblem::PointNotIncreasing { index, point });
@@ -150,6 +214,15 @@ impl fmt::Display for ListProblem {
             }
             ListProblem::SlopeNotPositive(index) => {
                 write!(f, "point {index} has a slope that is not positive")
+            }
+            ListProblem::SlopeOutside { index, value } => {
+                write!(
+                    f,
+                    "point {index} has a slope {value:e} outside {SLOPE_RANGE}"
+                )
+            }
+            ListProblem::SameName { index, first } => {
+                write!(f, "dimension {index} has the name of dimension {first}")
             }
             ListProblem::PointNotIncreasing { index, point } => {
                 write!(

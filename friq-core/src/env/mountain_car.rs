@@ -51,14 +51,19 @@ impl Default for MountainCarParams {
 }
 
 impl MountainCarParams {
-    /// The bounds of every constant: finite.
+    /// The bounds of every constant: finite; a positive maximum speed, and the wall not above
+    /// the goal (else no episode can end at the goal).
     pub const CHECKS: &'static [Check<Self>] = &[
         Check::real("force", |p| p.force, Real::Finite),
         Check::real("gravity", |p| p.gravity, Real::Finite),
         Check::real("hill_frequency", |p| p.hill_frequency, Real::Finite),
         Check::real("friction", |p| p.friction, Real::Finite),
-        Check::real("max_speed", |p| p.max_speed, Real::Finite),
-        Check::real("min_position", |p| p.min_position, Real::Finite),
+        Check::real("max_speed", |p| p.max_speed, Real::Positive),
+        Check::real(
+            "min_position",
+            |p| p.min_position,
+            Real::NotAbove("goal_position"),
+        ),
         Check::real("goal_position", |p| p.goal_position, Real::Finite),
         Check::real("goal_reward", |p| p.goal_reward, Real::Finite),
         Check::real("step_reward", |p| p.step_reward, Real::Finite),
