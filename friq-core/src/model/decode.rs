@@ -1,6 +1,7 @@
 //! The decoder: a model file, read in place one postcard item at a time, straight into the parts
 //! of a controller (its space, rule base and observation grids), one section per function.
 
+use super::checks;
 use super::error::ModelError;
 use super::wire::{frame, ModelScalar, WireProvenance, FIXED_HEADER, TRAILER};
 use crate::env::ObservationGrid;
@@ -145,19 +146,29 @@ pub(super) fn decode<'a, S: ModelScalar, const D: usize, const N: usize, const P
     // The space, the grids and the actions are read straight into the controller: built
     // elsewhere and moved in, each would put its whole capacity on the stack.
     let (universes, actions) = space.parts_mut();
-    for (k, universe) in universes.iter_mut().enumerate() {
+    let mut names = [""; D];
+    for ((k, universe), slot) in universes.iter_mut().enumerate().zip(names.iter_mut()) {
         let dim = k as u8;
         let name: &'a str = r.take("a dimension name")?;
         text(Text::Name { dim, name });
+        *slot = name;
         r.universe(dim, universe)?;
         let terms = if k + 1 < D {
-            r.grid(dim, grids)?
+            let n = r.grid(dim, grids)?;
+            if let Some(grid) = grids.last() {
+                checks::grid(dim, grid, universe)?;
+            }
+            n
         } else {
             header.actions
         };
         r.terms(dim, terms, text)?;
     }
+    checks::names(&names)?;
     r.actions(header.actions, actions)?;
+    if let Some(universe) = universes.last() {
+        checks::actions((D - 1) as u8, actions, universe)?;
+    }
     space.finish(header.shepard)?;
     let header_bytes = r.offset();
     let count = r.rules(space, rules)?;
@@ -243,10 +254,12 @@ impl<'a> Reader<'a> {
                 })
             }
         };
+        let shepard = Shepard { power, mode };
+        checks::shepard(shepard)?;
         Ok(Header {
             states,
             actions,
-            shepard: Shepard { power, mode },
+            shepard,
         })
     }
 
@@ -275,7 +288,9 @@ impl<'a> Reader<'a> {
                 .push(ScalingPoint { point, left, right })
                 .map_err(|_| too_many(dim, "scaling points", n_scaling, P))?;
         }
-        universe.regenerate(usize::from(points), step, &scaling, dim)
+        checks::universe(dim, points, step, &scaling)?;
+        universe.regenerate(usize::from(points), step, &scaling, dim)?;
+        checks::built(dim, universe).map_err(Error::from)
     }
 
     /// A state dimension's observation grid, appended to `grids`; returns its number of points.
@@ -354,10 +369,16 @@ impl<'a> Reader<'a> {
             }
             .into());
         }
-        for _ in 0..count {
+        if count == 0 {
+            return Err(ModelError::NoRules.into());
+        }
+        for i in 0..count {
             let mut antecedents = [S::ZERO; D];
             for a in antecedents.iter_mut() {
                 *a = self.scalar("a rule antecedent")?;
+            }
+            if let Some(&action) = antecedents.last() {
+                checks::rule_action(i, action, space.actions())?;
             }
             let q = self.scalar("a rule consequent")?;
             let provenance: WireProvenance = self.take("a rule provenance")?;

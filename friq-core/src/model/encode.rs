@@ -95,7 +95,8 @@ fn count_u16(n: usize, what: &'static str, dim: usize) -> Result<u16, ModelError
 ///
 /// # Errors
 /// [`ModelError::InvalidSpec`] for a spec whose dimension count is not `D` or whose term lists do
-/// not match their grids, [`ModelError::ValueOutOfRange`] for a value `S` cannot hold,
+/// not match their grids, [`ModelError::ValueOutOfRange`] for a value `S` cannot hold (a
+/// universe's width included),
 /// [`ModelError::BufferTooSmall`].
 pub fn encode<S: ModelScalar, const D: usize>(
     spec: &ModelSpec<'_>,
@@ -126,6 +127,7 @@ pub fn encode<S: ModelScalar, const D: usize>(
         w.put(dim.name)?;
         w.put(&dim.universe_points)?;
         w.scalar::<S>(dim.universe_step, "universe step", k)?;
+        super::checks::width_fits::<S>(k as u8, dim.universe_points, dim.universe_step)?;
         w.put(&count_u16(dim.scaling.len(), "too many scaling points", k)?)?;
         for (i, sp) in dim.scaling.iter().enumerate() {
             w.scalar::<S>(sp.point, "scaling point", i)?;

@@ -1,6 +1,8 @@
 //! [`ModelError`]: what can be wrong with a model file, or with a model to be written; and
 //! [`KindName`], the name of a scalar kind in its messages.
 
+use crate::check::list::ListProblem;
+use crate::check::Invalid;
 use crate::scalar::ScalarKind;
 use core::fmt;
 
@@ -119,6 +121,32 @@ pub enum ModelError {
         /// Its size.
         capacity: u32,
     },
+    /// A value a profile's check would refuse (the Shepard power, a universe's size or step).
+    Refused {
+        /// Dimension concerned (`None` for the Shepard power).
+        dim: Option<u8>,
+        /// The key and what is wrong with its value.
+        invalid: Invalid,
+    },
+    /// A list a profile's check would refuse (scaling points, a grid, the actions, names), or a
+    /// universe or vague environment that is not strictly increasing in the model's scalar type.
+    List {
+        /// Dimension concerned (the action is the last).
+        dim: u8,
+        /// Which list.
+        what: &'static str,
+        /// What is wrong with it.
+        problem: ListProblem,
+    },
+    /// A rule whose action coordinate is not one of the action values.
+    NotAnAction {
+        /// The rule's index.
+        rule: u32,
+        /// Its action coordinate.
+        value: f64,
+    },
+    /// The model has no rules.
+    NoRules,
 }
 
 impl fmt::Display for ModelError {
@@ -193,6 +221,19 @@ impl fmt::Display for ModelError {
             ModelError::BufferTooSmall { capacity } => {
                 write!(f, "the model does not fit in {capacity} bytes")
             }
+            ModelError::Refused { dim: None, invalid } => write!(f, "{invalid}"),
+            ModelError::Refused {
+                dim: Some(dim),
+                invalid,
+            } => write!(f, "dimension {dim}: {invalid}"),
+            ModelError::List { dim, what, problem } => {
+                write!(f, "dimension {dim}: {what}: {problem}")
+            }
+            ModelError::NotAnAction { rule, value } => write!(
+                f,
+                "rule {rule}: its action coordinate {value} is not an action value"
+            ),
+            ModelError::NoRules => write!(f, "the model has no rules"),
         }
     }
 }

@@ -64,6 +64,7 @@
 //! # }
 //! ```
 
+mod checks;
 mod controller;
 mod decode;
 mod encode;
