@@ -90,14 +90,14 @@ impl fmt::Display for Interval {
     }
 }
 
-/// A number as `Display` writes it, but with an exponent when that would spell out a hundred
-/// digits (`1e100`, `1e-100`).
+/// A number as `Display` writes it, but with an exponent from a million up and below 1e-5, where
+/// `Display` would spell out up to hundreds of digits (`1e100`, `1e-100`).
 struct Short(f64);
 
 impl fmt::Display for Short {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let v = self.0.abs();
-        if v != 0.0 && v.is_finite() && !(1e-5..1e16).contains(&v) {
+        if v != 0.0 && v.is_finite() && !(1e-5..1e6).contains(&v) {
             write!(f, "{:e}", self.0)
         } else {
             write!(f, "{}", self.0)
@@ -346,7 +346,9 @@ impl fmt::Display for Problem {
             Problem::Subnormal(v) => {
                 write!(f, "{v:e} is subnormal (below {:e})", f64::MIN_POSITIVE)
             }
-            Problem::Outside { value, range } => write!(f, "{value} is outside {range}"),
+            Problem::Outside { value, range } => {
+                write!(f, "{} is outside {range}", Short(value))
+            }
             Problem::Above { value, key, limit } => write!(f, "{value} is above {key} = {limit}"),
             Problem::TooFew { min, .. } => write!(f, "must be at least {min}"),
             Problem::CountOutside { value, min, max } => {

@@ -2,6 +2,7 @@
 //! state: each element finite, the list strictly increasing, inside a universe; names distinct.
 
 use super::bounds::{SLOPE, SLOPE_RANGE};
+use crate::scalar::Scalar;
 use core::fmt;
 
 /// What is wrong with a list. The messages name the element, not the key.
@@ -71,22 +72,26 @@ pub fn increasing(values: &[f64]) -> Result<(), ListProblem> {
     increasing_in(values.iter().copied())
 }
 
-/// [`increasing`] over values read one by one (a model's values in its scalar type).
+/// [`increasing`] over values read one by one, compared in their own type (a model's values in
+/// its scalar type, without converting each to `f64`).
 ///
 /// # Errors
 /// As [`increasing`].
-pub fn increasing_in(values: impl IntoIterator<Item = f64>) -> Result<(), ListProblem> {
-    let mut before = None;
+pub fn increasing_in<S: Scalar>(values: impl IntoIterator<Item = S>) -> Result<(), ListProblem> {
+    let mut before: Option<S> = None;
     for (index, value) in values.into_iter().enumerate() {
         if !value.is_finite() {
-            return Err(ListProblem::NotFinite { index, value });
+            return Err(ListProblem::NotFinite {
+                index,
+                value: value.to_f64(),
+            });
         }
         match before {
-            Some(before) if before >= value => {
+            Some(b) if b >= value => {
                 return Err(ListProblem::NotIncreasing {
                     index,
-                    value,
-                    before,
+                    value: value.to_f64(),
+                    before: b.to_f64(),
                 })
             }
             _ => before = Some(value),
@@ -106,14 +111,14 @@ pub fn inside(values: &[f64], min: f64, max: f64) -> Result<(), ListProblem> {
     inside_in(values.iter().copied(), min, max)
 }
 
-/// [`inside`] over values read one by one.
+/// [`inside`] over values read one by one, compared in their own type.
 ///
 /// # Errors
 /// As [`inside`].
-pub fn inside_in(
-    values: impl IntoIterator<Item = f64>,
-    min: f64,
-    max: f64,
+pub fn inside_in<S: Scalar>(
+    values: impl IntoIterator<Item = S>,
+    min: S,
+    max: S,
 ) -> Result<(), ListProblem> {
     match values
         .into_iter()
@@ -122,9 +127,9 @@ pub fn inside_in(
     {
         Some((index, value)) => Err(ListProblem::Outside {
             index,
-            value,
-            min,
-            max,
+            value: value.to_f64(),
+            min: min.to_f64(),
+            max: max.to_f64(),
         }),
         None => Ok(()),
     }

@@ -58,8 +58,10 @@ pub(super) fn built<S: ModelScalar, const P: usize>(
     dim: u8,
     universe: &Universe<S, P>,
 ) -> Result<(), ModelError> {
-    list::increasing_in(as_f64(universe.points())).map_err(in_list(dim, "universe points"))?;
-    list::increasing_in(as_f64(universe.ve())).map_err(in_list(dim, "vague environment"))
+    let points = universe.points().iter().copied();
+    list::increasing_in(points).map_err(in_list(dim, "universe points"))?;
+    let ve = universe.ve().iter().copied();
+    list::increasing_in(ve).map_err(in_list(dim, "vague environment"))
 }
 
 /// An observation grid: strictly increasing and inside its universe, as a profile's `grid`.
@@ -80,9 +82,9 @@ pub(super) fn actions<S: ModelScalar, const P: usize>(
     actions: &[S],
     universe: &Universe<S, P>,
 ) -> Result<(), ModelError> {
-    list::increasing_in(as_f64(actions)).map_err(in_list(dim, "actions"))?;
-    let (min, max) = (universe.min().to_f64(), universe.max().to_f64());
-    list::inside_in(as_f64(actions), min, max).map_err(in_list(dim, "actions"))
+    let values = || actions.iter().copied();
+    list::increasing_in(values()).map_err(in_list(dim, "actions"))?;
+    list::inside_in(values(), universe.min(), universe.max()).map_err(in_list(dim, "actions"))
 }
 
 /// The dimension names, distinct as a profile's.
@@ -118,9 +120,4 @@ pub(super) fn rule_action<S: ModelScalar>(
 
 fn in_list(dim: u8, what: &'static str) -> impl Fn(ListProblem) -> ModelError {
     move |problem| ModelError::List { dim, what, problem }
-}
-
-/// The values of `S` as `f64`s, for the list checks.
-fn as_f64<S: ModelScalar>(values: &[S]) -> impl Iterator<Item = f64> + '_ {
-    values.iter().map(|v| v.to_f64())
 }
