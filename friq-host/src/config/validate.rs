@@ -5,6 +5,7 @@
 use super::EnvironmentKind;
 use super::{universe_range, ActionDim, Learning, Profile, QuantizerKind, RunSettings, StateDim};
 use crate::error::HostError;
+use friq_core::check::bounds::{self, EPISODES, SHEPARD_POWER, STEPS};
 use friq_core::check::list::{self, ListProblem};
 use friq_core::check::{self, Check, Count, Interval, Invalid, Real};
 use friq_core::env::acrobot::AcrobotParams;
@@ -39,13 +40,15 @@ const LEARNING: &[Check<Learning>] = &[
     Check::real("insert_below", |l| l.insert_below, Real::NotAbove("insert_above")),
     Check::real("weight_threshold", |l| l.weight_threshold, BELOW_ONE),
     Check::real("epsilon", |l| l.epsilon, UNIT),
+    Check::optional_count("shepard_power", |l| l.shepard_power.map(u64::from), SHEPARD_POWER),
 ];
 
 /// `[run]` (its capacity and start depend on the state dimensions: [`Profile::validate_run`]).
 #[rustfmt::skip]
 const RUN: &[Check<RunSettings>] = &[
-    Check::count("max_steps", |r| r.max_steps.into(), Count::AtLeast(1)),
-    Check::count("max_episodes", |r| r.max_episodes.into(), Count::AtLeast(1)),
+    Check::count("max_steps", |r| r.max_steps.into(), STEPS),
+    Check::count("max_episodes", |r| r.max_episodes.into(), EPISODES),
+    Check::count("capacity", |r| r.capacity as u64, Count::Within { min: 1, max: crate::RULE_CAPACITY as u64 }),
     Check::real("stop_reward_above", |r| r.stop_reward_above, Real::Finite),
     Check::real("stop_q_tolerance", |r| r.stop_q_tolerance, Real::Finite),
 ];
@@ -55,7 +58,7 @@ const RUN: &[Check<RunSettings>] = &[
 const STATE: &[Check<StateDim>] = &[
     Check::optional_count("grid_points", |d| d.grid_points.map(|n| n as u64), GENERATED),
     Check::real("step", |d| d.step, Real::Positive),
-    Check::real("steepness", |d| d.steepness, Real::Positive),
+    bounds::slope("steepness", |d| d.steepness),
     Check::count("universe_points", |d| d.universe_points as u64, UNIVERSE_POINTS),
     Check::real("universe_step", |d| d.universe_step, Real::NormalPositive),
 ];
@@ -77,6 +80,7 @@ impl Profile {
         self.validate_run()?;
         self.validate_states()?;
         self.validate_action()?;
+        self.validate_names()?;
         self.validate_environment()?;
         self.validate_quantizer()
     }
@@ -129,7 +133,13 @@ impl Profile {
                 (&key("grid"), dim.grid.is_some()),
                 (&key("grid_points"), dim.grid_points.is_some()),
             )?;
+            self.universe(
+                &format!("state[{k}]"),
+                dim.universe_points,
+                dim.universe_step,
+            )?;
             let grid = self.grid(k);
+            self.size(&key("grid"), grid.len())?;
             self.list(&key("grid"), list::increasing(&grid))?;
             if let Some(points) = &dim.scaling {
                 self.list(&key("scaling"), list::scaling(points))?;
@@ -148,7 +158,9 @@ impl Profile {
             ("action.values", a.values.is_some()),
             ("action.count", a.count.is_some()),
         )?;
+        self.universe("action", a.universe_points, a.universe_step)?;
         let actions = self.actions();
+        self.size("action.values", actions.len())?;
         self.list("action.values", list::increasing(&actions))?;
         match &a.scaling {
             Some(points) => self.list("action.scaling", list::scaling(points))?,
@@ -167,6 +179,35 @@ impl Profile {
             a.universe_step,
         )?;
         self.terms("action.terms", a.terms.len(), actions.len(), "actions")
+    }
+
+    /// The universe of the section at `prefix`: the core's bounds of a universe (its width).
+    fn universe(&self, prefix: &str, points: usize, step: f64) -> Result<(), HostError> {
+        bounds::universe(points as u64, step).map_err(|e| self.refused(prefix, e))
+    }
+
+    /// A literal list holds no more values than a generated one may.
+    fn size(&self, key: &str, len: usize) -> Result<(), HostError> {
+        check::count(len as u64, GENERATED).map_err(|e| self.invalid(key, e.to_string()))
+    }
+
+    /// No two dimensions (the action included) share a name.
+    fn validate_names(&self) -> Result<(), HostError> {
+        let names: Vec<&str> = self
+            .state
+            .iter()
+            .map(|d| d.name.as_str())
+            .chain(std::iter::once(self.action.name.as_str()))
+            .collect();
+        list::distinct(&names).map_err(|e| {
+            let key = match e {
+                ListProblem::SameName { index, .. } if index < self.state.len() => {
+                    format!("state[{index}].name")
+                }
+                _ => "action.name".to_string(),
+            };
+            self.invalid(&key, e.to_string())
+        })
     }
 
     /// Exactly one of a literal list and a generated count, each `(key, given)`.
@@ -312,6 +353,60 @@ mod tests {
             });
             assert!(found, "`{prefix}.{key}` is in no built-in profile");
         }
+    }
+
+    /// The error of the reference profile with `from` replaced by `to` (which must occur).
+    fn refusal(from: &str, to: &str) -> String {
+        let text = BUILTIN_PROFILES
+            .iter()
+            .find(|(name, _)| *name == "reference")
+            .map(|(_, text)| *text)
+            .unwrap();
+        assert!(
+            text.contains(from),
+            "`{from}` is not in the reference profile"
+        );
+        match Profile::parse(&text.replacen(from, to, 1), "x.toml") {
+            Ok(_) => panic!("`{to}` is accepted"),
+            Err(e) => e.to_string(),
+        }
+    }
+
+    #[test]
+    fn every_number_has_an_upper_bound_as_well() {
+        let cases = [
+            ("shepard_power = 3", "shepard_power = 4294967295", "`learning.shepard_power`: 4294967295 is outside 0..=64"),
+            ("shepard_power = 3", "shepard_power = 65", "`learning.shepard_power`: 65 is outside 0..=64"),
+            ("max_steps = 1000", "max_steps = 4294967295", "`run.max_steps`: 4294967295 is outside 1..=1000000"),
+            ("max_episodes = 999", "max_episodes = 1000000000", "`run.max_episodes`: 1000000000 is outside 1..=1000000"),
+            ("capacity = 16384", "capacity = 1000000000", "`run.capacity`: 1000000000 is outside 1..=16384"),
+            ("steepness = 1.0", "steepness = 1e-300", "`state[0].steepness`: 1e-300 is outside [1e-6, 1e6]"),
+            ("steepness = 1.0", "steepness = 1e200", "`state[0].steepness`: 1e200 is outside [1e-6, 1e6]"),
+            ("universe_step = 0.1", "universe_step = 1e307", "`state[0].universe_step`: 1e307 makes the universe inf wide"),
+            ("universe_step = 0.1", "universe_step = 1e-300", "`state[0].universe_step`: 1e-300 makes the universe 4e-299 wide, outside [1e-100, 1e100]"),
+            ("universe_step = 0.1\nterms = [\"LEFT\"", "universe_step = 1e99\nterms = [\"LEFT\"", "`action.universe_step`: 1e99 makes the universe 4e100 wide"),
+            ("max_speed = 0.07", "max_speed = -0.07", "`mountain_car.max_speed`: -0.07 is not positive"),
+            ("goal_position = 0.45", "goal_position = -2.0", "`mountain_car.min_position`: -1.5 is above goal_position = -2"),
+            ("name = \"velocity\"", "name = \"position\"", "`state[1].name`: dimension 1 has the name of dimension 0"),
+            ("name = \"force\"", "name = \"velocity\"", "`action.name`: dimension 2 has the name of dimension 1"),
+        ];
+        for (from, to, message) in cases {
+            let e = refusal(from, to);
+            assert!(e.contains(message), "`{to}`: {e}");
+            assert!(e.starts_with("x.toml:"), "`{to}` is not located: {e}");
+        }
+    }
+
+    #[test]
+    fn explicit_scaling_slopes_are_bounded() {
+        let e = refusal(
+            "steepness = 1.0\nuniverse_points = 41\nuniverse_step = 0.005",
+            "steepness = 1.0\nscaling = [[0.0, 1e-300, 1.0]]\nuniverse_points = 41\nuniverse_step = 0.005",
+        );
+        assert!(
+            e.contains("`state[1].scaling`: point 0 has a slope 1e-300 outside [1e-6, 1e6]"),
+            "{e}"
+        );
     }
 
     #[test]
