@@ -1,6 +1,7 @@
 //! The `friq` binary's end-to-end suites, one test binary with a module per suite. friq-host
 //! declares it (`[[test]] cli`), so that it gets the binary as `CARGO_BIN_EXE_friq`.
 
+mod bounds;
 mod commands;
 mod deploy;
 mod errors;
