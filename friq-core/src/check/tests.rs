@@ -195,3 +195,58 @@ fn lists_name_the_first_bad_element() {
         Err(ListProblem::NotIncreasing { index: 1, .. })
     ));
 }
+
+#[test]
+fn slopes_names_and_values_in_their_own_type_are_checked() {
+    use list::{distinct, increasing_in, inside, inside_in, scaling, scaling_in, ListProblem};
+    let cases = [
+        (
+            scaling(&[[0.0, 1e-300, 1.0]]),
+            "point 0 has a slope 1e-300 outside [1e-6, 1e6]",
+        ),
+        (
+            scaling(&[[0.0, 1.0, 1e200]]),
+            "point 0 has a slope 1e200 outside [1e-6, 1e6]",
+        ),
+        (
+            distinct(&["position", "velocity", "position"]),
+            "dimension 2 has the name of dimension 0",
+        ),
+        (
+            inside(&[f64::NAN], -1.0, 1.0),
+            "value 0 (NaN) lies outside the universe [-1, 1]",
+        ),
+        (
+            increasing_in([0.5f32, 0.5]),
+            "value 1 (0.5) is not greater than value 0 (0.5)",
+        ),
+        (
+            inside_in([0.0f32, 2.0], -1.0, 1.0),
+            "value 1 (2) lies outside the universe [-1, 1]",
+        ),
+    ];
+    for (result, message) in cases {
+        assert_eq!(result.map_err(|e| e.to_string()), Err(message.to_string()));
+    }
+    // The bounds themselves pass; no scaling points (a model's constant slope) pass too.
+    assert_eq!(scaling(&[[0.0, 1e-6, 1e6]]), Ok(()));
+    assert_eq!(scaling_in([]), Ok(()));
+    // Unnamed dimensions are not one name; the action's name counts like any other.
+    assert_eq!(distinct(&["", "", "force"]), Ok(()));
+    assert_eq!(
+        distinct(&["force", "force"]),
+        Err(ListProblem::SameName { index: 1, first: 0 })
+    );
+}
+
+#[test]
+fn huge_and_tiny_values_are_written_with_an_exponent() {
+    let range = Interval::closed(1e-100, 1e100);
+    assert_eq!(range.to_string(), "[1e-100, 1e100]");
+    assert_eq!(Interval::closed(0.0, 1.0).to_string(), "[0, 1]");
+    let outside = Problem::Outside {
+        value: 1e-300,
+        range,
+    };
+    assert_eq!(outside.to_string(), "1e-300 is outside [1e-100, 1e100]");
+}
