@@ -48,7 +48,6 @@ const LEARNING: &[Check<Learning>] = &[
 const RUN: &[Check<RunSettings>] = &[
     Check::count("max_steps", |r| r.max_steps.into(), STEPS),
     Check::count("max_episodes", |r| r.max_episodes.into(), EPISODES),
-    Check::count("capacity", |r| r.capacity as u64, Count::Within { min: 1, max: crate::RULE_CAPACITY as u64 }),
     Check::real("stop_reward_above", |r| r.stop_reward_above, Real::Finite),
     Check::real("stop_q_tolerance", |r| r.stop_q_tolerance, Real::Finite),
 ];
@@ -379,7 +378,6 @@ mod tests {
             ("shepard_power = 3", "shepard_power = 65", "`learning.shepard_power`: 65 is outside 0..=64"),
             ("max_steps = 1000", "max_steps = 4294967295", "`run.max_steps`: 4294967295 is outside 1..=1000000"),
             ("max_episodes = 999", "max_episodes = 1000000000", "`run.max_episodes`: 1000000000 is outside 1..=1000000"),
-            ("capacity = 16384", "capacity = 1000000000", "`run.capacity`: 1000000000 is outside 1..=16384"),
             ("steepness = 1.0", "steepness = 1e-300", "`state[0].steepness`: 1e-300 is outside [1e-6, 1e6]"),
             ("steepness = 1.0", "steepness = 1e200", "`state[0].steepness`: 1e200 is outside [1e-6, 1e6]"),
             ("universe_step = 0.1", "universe_step = 1e307", "`state[0].universe_step`: 1e307 makes the universe inf wide"),
