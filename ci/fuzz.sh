@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Usage: ci/fuzz.sh [SECONDS] [TARGET ...]
+# Usage: [FUZZ_MAX_LEN=BYTES] ci/fuzz.sh [SECONDS] [TARGET ...]
 # Runs every fuzz target (or just the TARGETs named) for SECONDS seconds each (default 20):
 # installs cargo-fuzz from crates.io if missing, builds the targets with nightly, seeds each from a
 # copy of fixtures/fuzz/<target>/, prints the executions per target and exits non-zero on a crash.
@@ -14,6 +14,9 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 SECONDS_PER_TARGET="${1:-20}"
 TOOLCHAIN="${FUZZ_TOOLCHAIN:-nightly}"
+# Longest input the fuzzer makes; FUZZ_MAX_LEN=400000 lets expert_parse grow files as large as
+# its largest seed (fixtures/fuzz/expert_parse/large-5000.toml).
+MAX_LEN="${FUZZ_MAX_LEN:-4096}"
 
 if ! cargo +"$TOOLCHAIN" fuzz --version >/dev/null 2>&1; then
     echo "ci/fuzz.sh: installing cargo-fuzz" >&2
@@ -49,7 +52,7 @@ for target in "${targets[@]}"; do
     set +e
     cargo +"$TOOLCHAIN" fuzz run -a "$target" "$corpus" -- \
         -max_total_time="$SECONDS_PER_TARGET" -timeout=10 -rss_limit_mb=2048 \
-        -max_len=4096 -print_final_stats=1 >"$log" 2>&1
+        -max_len="$MAX_LEN" -print_final_stats=1 >"$log" 2>&1
     rc=$?
     set -e
     execs="$(grep -E '^stat::number_of_executed_units' "$log" | awk '{print $2}' | tail -1)"

@@ -378,6 +378,50 @@ fn control_characters_are_escaped_in_errors_and_in_inspect() {
 }
 
 #[test]
+fn control_characters_in_paths_are_escaped_on_stdout() {
+    // A file name may hold a newline and an escape sequence; echoed raw, it would forge lines.
+    let dir = scratch();
+    let d = dir.path();
+    let expert = d.join("e\u{1b}[2J\nexpert: forged.toml");
+    std::fs::copy(fixture("expert/proper.toml"), &expert).unwrap();
+    let model = d.join("m\nsummary: forged.friq");
+    let out = friq(
+        d,
+        &[
+            "train",
+            "--quiet",
+            "--profile",
+            "paper",
+            "--expert",
+            arg(&expert),
+            "--model-out",
+            arg(&model),
+        ],
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(!stdout.contains('\u{1b}'), "{stdout}");
+    assert!(
+        !stdout.lines().any(|l| l.starts_with("expert: forged")),
+        "{stdout}"
+    );
+    assert_eq!(
+        stdout.lines().filter(|l| l.starts_with("summary:")).count(),
+        1,
+        "{stdout}"
+    );
+    assert!(
+        stdout.contains("e\\u{1b}[2J\\nexpert: forged.toml"),
+        "{stdout}"
+    );
+    assert!(stdout.contains("m\\nsummary: forged.friq"), "{stdout}");
+}
+
+#[test]
 fn inspect_shows_names_and_terms_of_any_length() {
     // A formatting width above 65535 panics, and the table's widths come from the terms.
     let dir = scratch();

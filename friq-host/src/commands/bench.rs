@@ -4,6 +4,7 @@ use super::ProfileArgs;
 use clap::Args;
 use friq_host::bench::bench;
 use friq_host::error::HostError;
+use friq_host::escape::escape;
 use friq_host::train::RUN_STACK;
 
 /// Arguments of `friq bench`.
@@ -46,7 +47,7 @@ pub fn run(args: &BenchArgs) -> Result<(), HostError> {
     let w = report.work;
     outln!(
         "profile `{}`: {} runs of each, interleaved; thread CPU time of the construction",
-        profile.name,
+        escape(&profile.name),
         runs
     );
     outln!("friq      median {:>9.3} ms", ours * 1e3);

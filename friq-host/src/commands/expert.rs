@@ -3,6 +3,7 @@
 use super::write_file;
 use friq_host::config::{PolicyKind, Profile};
 use friq_host::error::HostError;
+use friq_host::escape::escape;
 use friq_host::expert::{ChangeTracker, ExpertFile, ValidationReport};
 use friq_host::train::{RuleRow, TrainOptions};
 use std::path::Path;
@@ -62,7 +63,7 @@ pub fn prepare(
     outln!(
         "expert: {} rules from {} merged with {} corner rules ({} replaced): {} initial rules{}",
         summary.experts,
-        path.display(),
+        escape(&path.display().to_string()),
         summary.corners_kept,
         summary.corners_replaced,
         summary.total(),

@@ -4,6 +4,7 @@ use super::ProfileArgs;
 use clap::Args;
 use friq_host::deploy::{self, ScalarType};
 use friq_host::error::HostError;
+use friq_host::escape::escape;
 use friq_host::input;
 use std::path::PathBuf;
 
@@ -45,7 +46,7 @@ pub fn write_model(
     friq_host::output::write(out, &bytes)?;
     outln!(
         "model: {} ({} bytes, {} rules, scalar {})",
-        origin,
+        escape(&origin),
         bytes.len(),
         rows.len(),
         scalar.name()

@@ -4,6 +4,7 @@ use super::write_file;
 use clap::Args;
 use friq_host::config::{universe_range, Profile};
 use friq_host::error::HostError;
+use friq_host::escape::escape;
 use friq_host::output::dir::Staged;
 use friq_host::study::{self, StudyConfig};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -122,7 +123,7 @@ pub fn run(args: &StudyArgs) -> Result<(), HostError> {
         "study: {} runs in {wall:.1} s on {} threads; wrote {}/{{{}}}",
         results.len(),
         args.jobs.unwrap_or_else(rayon::current_num_threads),
-        args.out.display(),
+        escape(&args.out.display().to_string()),
         FILES.join(",")
     );
     Ok(())
