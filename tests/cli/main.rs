@@ -5,6 +5,7 @@ mod bounds;
 mod commands;
 mod deploy;
 mod errors;
+mod heuristic;
 mod inputs;
 mod instruction_budget;
 mod outputs;

@@ -2,6 +2,7 @@
 
 use super::{check_output, write_file, ProfileArgs};
 use clap::Args;
+use friq_host::config::PolicyKind;
 use friq_host::error::HostError;
 use friq_host::train::{train, EpisodeRow, TrainOptions};
 use friq_host::tsv;
@@ -71,6 +72,13 @@ fn check(
     }
     if args.model_out.is_some() {
         friq_host::deploy::exportable(profile)?;
+    }
+    if profile.learning.policy == PolicyKind::Heuristic && args.expert.is_none() {
+        // Without expert rules eq. (9) has nothing to obey and would silently run greedily.
+        return Err(profile.invalid(
+            "learning.policy",
+            "\"heuristic\" follows expert rules: give them with --expert FILE, or choose \"greedy\"",
+        ));
     }
     args.report
         .as_deref()
@@ -158,6 +166,9 @@ pub fn run(args: &TrainArgs) -> Result<(), HostError> {
     if let Some(path) = &args.model_out {
         super::export::write_model(&profile, &run.rules, args.scalar, path)?;
     }
+    if profile.learning.policy == PolicyKind::Heuristic && !run.episodes.iter().any(|e| e.success) {
+        warn_never_succeeded(run.episodes.len());
+    }
     let last_steps = run.outcome.last.map_or(0, |l| l.steps);
     super::out(format_args!(
         "summary: episodes={} steps={} rules={} last_steps={} wall_ms={:.3}\n",
@@ -168,4 +179,15 @@ pub fn run(args: &TrainArgs) -> Result<(), HostError> {
         run.wall.as_secs_f64() * 1e3
     ));
     Ok(())
+}
+
+/// One line on stderr: a heuristic run that never reached the goal is more likely the expert
+/// rules' doing (eq. (9) obeys them wherever the state lies on one) than the learner's.
+fn warn_never_succeeded(episodes: usize) {
+    let _ = writeln!(
+        std::io::stderr().lock(),
+        "warning: the heuristic policy never reached the goal in {episodes} episodes: it takes the \
+         expert's action wherever the state lies on an expert rule, so these rules may hold the \
+         plant back; try without --heuristic"
+    );
 }
