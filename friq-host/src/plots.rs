@@ -2,7 +2,11 @@
 //! sweep, and a run's episode curve.
 
 use crate::error::HostError;
-use crate::study::{quantile, select, steps_at, Case, RunResult, CASES, CASE_ETA, PAPER_TABLE_4};
+use crate::study::stats::quantile;
+use crate::study::survival::KaplanMeier;
+use crate::study::{
+    observations, select, steps_at, Case, RunResult, CASES, CASE_ETA, PAPER_TABLE_4,
+};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
@@ -92,7 +96,12 @@ fn learning<DB: DrawingBackend>(
         let c = curve(runs, longest);
         let mut chart = ChartBuilder::on(panel)
             .caption(
-                format!("{} ({} runs)", case.name(), runs.len()),
+                format!(
+                    "{} ({} runs, {} censored)",
+                    case.name(),
+                    runs.len(),
+                    runs.iter().filter(|r| r.convergence.is_none()).count()
+                ),
                 ("sans-serif", 16),
             )
             .margin(8)
@@ -138,6 +147,14 @@ fn learning<DB: DrawingBackend>(
     root.present().map_err(|e| e.to_string())
 }
 
+/// Kaplan–Meier quartiles (25 %, median, 75 %) of the episodes to an event (`f`) over `runs`,
+/// censored runs included; `f64::INFINITY` for a quartile not reached (more runs censored).
+pub fn km_quartiles(runs: &[&RunResult], f: impl Fn(&RunResult) -> Option<u32>) -> (f64, f64, f64) {
+    let km = KaplanMeier::new(&observations(runs, f));
+    let q = |p| km.quantile(p).unwrap_or(f64::INFINITY);
+    (q(0.25), q(0.5), q(0.75))
+}
+
 /// The legend of the study's sweep: upper left, on a light background.
 fn upper_left_legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
     chart: &mut ChartContext<'a, DB, CT>,
@@ -161,17 +178,20 @@ fn sweep<DB: DrawingBackend>(
     let mut points = Vec::new();
     let mut ymax: f64 = 40.0;
     for (eta, paper) in PAPER_TABLE_4 {
-        let mut v: Vec<f64> = select(results, Case::Proper, Some(eta))
-            .iter()
-            .filter_map(|r| r.convergence.map(f64::from))
-            .collect();
-        v.sort_by(f64::total_cmp);
-        let q = (quantile(&v, 0.25), quantile(&v, 0.5), quantile(&v, 0.75));
-        if q.2.is_finite() {
-            ymax = ymax.max(q.2 * 1.1);
+        let runs = select(results, Case::Proper, Some(eta));
+        let q = km_quartiles(&runs, |r| r.convergence);
+        for v in [q.0, q.1, q.2] {
+            if v.is_finite() {
+                ymax = ymax.max(v * 1.1);
+            }
         }
         points.push((eta, paper, q));
     }
+    // A quartile not reached (too many runs censored) draws its bar to the top.
+    let mut points: Vec<_> = points
+        .into_iter()
+        .map(|(eta, paper, (lo, m, hi))| (eta, paper, (lo, m, hi.min(ymax))))
+        .collect();
     points.sort_by(|a, b| a.0.total_cmp(&b.0));
     let mut chart = ChartBuilder::on(root)
         .caption(
@@ -198,12 +218,10 @@ fn sweep<DB: DrawingBackend>(
     let firsts: Vec<(f64, f64)> = PAPER_TABLE_4
         .iter()
         .filter_map(|&(eta, _)| {
-            let mut v: Vec<f64> = select(results, Case::Proper, Some(eta))
-                .iter()
-                .filter_map(|r| r.first_success.map(f64::from))
-                .collect();
-            v.sort_by(f64::total_cmp);
-            let m = quantile(&v, 0.5);
+            let m = km_quartiles(&select(results, Case::Proper, Some(eta)), |r| {
+                r.first_success
+            })
+            .1;
             m.is_finite().then_some((eta, m))
         })
         .collect();
@@ -212,13 +230,13 @@ fn sweep<DB: DrawingBackend>(
     chart
         .draw_series(DashedLineSeries::new(firsts, 6, 4, first.stroke_width(2)))
         .map_err(|e| e.to_string())?
-        .label("friq: median first success")
+        .label("friq: median first success (Kaplan–Meier)")
         .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], first.stroke_width(2)));
     chart
         .draw_series(
             points
                 .iter()
-                .filter(|p| p.2 .1.is_finite())
+                .filter(|p| p.2 .0.is_finite())
                 .map(|&(eta, _, (lo, _, hi))| {
                     PathElement::new(vec![(eta, lo), (eta, hi)], ours.stroke_width(2))
                 }),
@@ -233,7 +251,7 @@ fn sweep<DB: DrawingBackend>(
             ours.stroke_width(2),
         ))
         .map_err(|e| e.to_string())?
-        .label("friq: median convergence, IQR")
+        .label("friq: median convergence, quartiles (Kaplan–Meier, censored runs included)")
         .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], ours.stroke_width(2)));
     chart
         .draw_series(

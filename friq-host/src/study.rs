@@ -7,7 +7,12 @@ use crate::error::HostError;
 use crate::expert::ExpertFile;
 use crate::train::{train, RuleRow, TrainOptions};
 use rand_core::{RngCore, SeedableRng};
+use stats::{sample, Sample};
 use std::fmt::Write as _;
+use survival::{time_to_event, Observation, TimeToEvent};
+
+pub mod stats;
+pub mod survival;
 
 /// The expert-knowledge cases of the paper's Table 11.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -362,94 +367,58 @@ pub fn runs_csv(results: &[RunResult]) -> String {
     out
 }
 
-/// Mean, median, 95 % confidence interval of the mean (Student t) of a sample.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Stats {
-    /// Sample size.
-    pub n: usize,
-    /// Mean.
-    pub mean: f64,
-    /// Median.
-    pub median: f64,
-    /// Half width of the 95 % confidence interval of the mean (NaN for n < 2).
-    pub ci: f64,
-}
-
-/// Two-sided 97.5 % quantile of Student's t with `df` degrees of freedom.
-pub fn t975(df: usize) -> f64 {
-    const T: [f64; 30] = [
-        12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160,
-        2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064, 2.060, 2.056,
-        2.052, 2.048, 2.045, 2.042,
-    ];
-    match df {
-        0 => f64::NAN,
-        1..=30 => T[df - 1],
-        _ => {
-            // Cornish–Fisher expansion around the normal quantile.
-            let z: f64 = 1.959_964;
-            let d = df as f64;
-            z + (z.powi(3) + z) / (4.0 * d)
-                + (5.0 * z.powi(5) + 16.0 * z.powi(3) + 3.0 * z) / (96.0 * d * d)
-        }
-    }
-}
-
-/// Statistics of `values` (`None` if empty).
-pub fn stats(values: &[f64]) -> Option<Stats> {
-    if values.is_empty() {
-        return None;
-    }
-    let n = values.len();
-    let mean = values.iter().sum::<f64>() / n as f64;
-    let mut sorted = values.to_vec();
-    sorted.sort_by(f64::total_cmp);
-    let median = quantile(&sorted, 0.5);
-    let ci = if n > 1 {
-        let var = values.iter().map(|v| (v - mean) * (v - mean)).sum::<f64>() / (n - 1) as f64;
-        t975(n - 1) * (var / n as f64).sqrt()
+/// One decimal, or `∞` for a statistic that is not reached.
+fn num(v: f64) -> String {
+    if v.is_infinite() {
+        "∞".into()
     } else {
-        f64::NAN
-    };
-    Some(Stats {
-        n,
-        mean,
-        median,
-        ci,
-    })
-}
-
-/// Linear-interpolation quantile of sorted values.
-pub fn quantile(sorted: &[f64], p: f64) -> f64 {
-    match sorted.len() {
-        0 => f64::NAN,
-        1 => sorted[0],
-        n => {
-            let h = p * (n - 1) as f64;
-            let lo = h.floor() as usize;
-            let hi = (lo + 1).min(n - 1);
-            sorted[lo] + (h - lo as f64) * (sorted[hi] - sorted[lo])
-        }
+        format!("{v:.1}")
     }
 }
 
-fn fmt_stats(s: Option<Stats>, censored: usize) -> String {
-    let c = if censored > 0 {
-        format!(" ({censored} NA)")
-    } else {
-        String::new()
-    };
-    match s {
-        None => format!("–{c}"),
-        Some(s) if s.ci.is_nan() => format!("{:.1} / {:.1} / –{c}", s.mean, s.median),
-        Some(s) => format!(
-            "{:.1} / {:.1} / [{:.1}, {:.1}]{c}",
-            s.mean,
-            s.median,
-            s.mean - s.ci,
-            s.mean + s.ci
-        ),
+/// An interval after a space, `[lo, ∞)` when its upper end is not reached, `(> last, ∞)` when
+/// neither is; nothing when there is none (fewer than 2 runs).
+fn interval(i: Option<(f64, f64)>, last: u32) -> String {
+    match i {
+        None => String::new(),
+        Some((lo, _)) if lo.is_infinite() => format!(" (> {last}, ∞)"),
+        Some((lo, hi)) if hi.is_infinite() => format!(" [{}, ∞)", num(lo)),
+        Some((lo, hi)) => format!(" [{}, {}]", num(lo), num(hi)),
     }
+}
+
+/// `mean [interval] / median`, or `–` for no values.
+fn fmt_sample(s: Option<Sample>) -> String {
+    s.map_or_else(
+        || "–".into(),
+        |s| {
+            format!(
+                "{} {} / {}",
+                num(s.mean),
+                interval(s.interval, 0),
+                num(s.median)
+            )
+        },
+    )
+}
+
+/// The three cells of an event: Kaplan–Meier median [interval]; censored count; the
+/// uncensored runs' mean [interval] / median (their count).
+fn fmt_event(t: Option<TimeToEvent>) -> String {
+    let Some(t) = t else {
+        return "– | – | –".into();
+    };
+    let median = t.median.map_or_else(|| format!("> {}", t.last), num);
+    let uncensored = match t.uncensored {
+        Some(u) => format!("{} ({} runs)", fmt_sample(Some(u)), u.n),
+        None => "–".into(),
+    };
+    format!(
+        "{median}{} | {} of {} | {uncensored}",
+        interval(t.interval, t.last),
+        t.censored,
+        t.n
+    )
 }
 
 /// Runs of one configuration.
@@ -460,10 +429,25 @@ pub fn select(results: &[RunResult], case: Case, eta: Option<f64>) -> Vec<&RunRe
         .collect()
 }
 
-fn column(runs: &[&RunResult], f: impl Fn(&RunResult) -> Option<f64>) -> (Option<Stats>, usize) {
-    let values: Vec<f64> = runs.iter().filter_map(|r| f(r)).collect();
-    let censored = runs.len() - values.len();
-    (stats(&values), censored)
+/// Episodes to an event (`f`) of each run, censored at the run's last episode if it never had it.
+pub fn observations(
+    runs: &[&RunResult],
+    f: impl Fn(&RunResult) -> Option<u32>,
+) -> Vec<Observation> {
+    runs.iter()
+        .map(|r| Observation {
+            time: f(r).unwrap_or(r.episodes),
+            censored: f(r).is_none(),
+        })
+        .collect()
+}
+
+fn event(runs: &[&RunResult], f: impl Fn(&RunResult) -> Option<u32>) -> Option<TimeToEvent> {
+    time_to_event(&observations(runs, f))
+}
+
+fn rules(runs: &[&RunResult]) -> Option<Sample> {
+    sample(&runs.iter().map(|r| r.rules as f64).collect::<Vec<_>>())
 }
 
 /// `summary.md`: our Table 11 and Table 4 next to the paper's.
@@ -477,7 +461,7 @@ pub fn summary_md(
     let _ = writeln!(out, "# friq study: expert heuristic on the mountain car\n");
     let _ = writeln!(
         out,
-        "Profile `{}` (γ {}, g_max {}, step reward {}; the paper gives no step reward, −10 is FRIRL's), {} runs per configuration, seed {}, start positions uniform in [{}, {}] with velocity 0 (run k starts at the same position in every configuration). Cells: mean / median / 95 % CI of the mean; `(k NA)` = runs censored at the episode cap, left out of the statistics.{}\n",
+        "Profile `{}` (γ {}, g_max {}, step reward {}; the paper gives no step reward, −10 is FRIRL's), {} runs per configuration, seed {}, start positions uniform in [{}, {}] with velocity 0 (run k starts at the same position in every configuration).{}\n\nEpisodes to an event (first success; convergence, the stop criterion) are right-censored: a run without the event within the episode cap (`run.max_episodes` = {}; `NA` in `runs.csv`) counts as censored at its last episode, not dropped. Per event, three columns: the Kaplan–Meier median (`> T`: not reached, more than half the runs censored before it) with its 95 % percentile-bootstrap interval over the runs ({} resamples, fixed seed {:#x}; `∞`: not reached in the upper resamples); `censored`: runs without the event; `uncensored`: mean [95 % bootstrap interval] / median of the runs that had it, and their count (biased low when runs are censored; what the paper's means compare with). Rules at the end: mean [95 % bootstrap interval] / median of every run. Bootstrap intervals lie within the range of the data, so never below 1 episode.\n",
         profile.name,
         profile.learning.gamma,
         crate::expert::goal_reward(profile),
@@ -486,7 +470,10 @@ pub fn summary_md(
         config.seed,
         config.start_range.0,
         config.start_range.1,
-        wall_seconds.map_or(String::new(), |w| format!(" Wall time {w:.1} s."))
+        wall_seconds.map_or(String::new(), |w| format!(" Wall time {w:.1} s.")),
+        profile.run.max_episodes,
+        stats::RESAMPLES,
+        stats::BOOTSTRAP_SEED
     );
     let _ = writeln!(
         out,
@@ -494,9 +481,9 @@ pub fn summary_md(
     );
     let _ = writeln!(
         out,
-        "| case | first success (episode) | convergence (episodes, stop criterion) | rules at the end | paper: convergence stated / row mean | paper: rules stated / row mean |"
+        "| case | first success: KM median [95 %] | censored | uncensored: mean [95 %] / median | convergence (stop criterion): KM median [95 %] | censored | uncensored: mean [95 %] / median | rules at the end: mean [95 %] / median | paper: convergence stated / row mean | paper: rules stated / row mean |"
     );
-    let _ = writeln!(out, "|---|---|---|---|---|---|");
+    let _ = writeln!(out, "|---|---|---|---|---|---|---|---|---|---|");
     for case in CASES {
         let eta = if case == Case::Empty {
             None
@@ -504,18 +491,17 @@ pub fn summary_md(
             Some(CASE_ETA)
         };
         let runs = select(results, case, eta);
-        let (fs, fsc) = column(&runs, |r| r.first_success.map(f64::from));
-        let (cv, cvc) = column(&runs, |r| r.convergence.map(f64::from));
-        let (ru, _) = column(&runs, |r| Some(r.rules as f64));
+        let fs = event(&runs, |r| r.first_success);
+        let cv = event(&runs, |r| r.convergence);
         let p = case.paper();
         let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
         let _ = writeln!(
             out,
             "| {} | {} | {} | {} | {:.1} / {:.1} (Table {}) | {:.1} / {:.1} |",
             case.name(),
-            fmt_stats(fs, fsc),
-            fmt_stats(cv, cvc),
-            fmt_stats(ru, 0),
+            fmt_event(fs),
+            fmt_event(cv),
+            fmt_sample(rules(&runs)),
             p.stated_convergence,
             mean(&p.convergence),
             p.table,
@@ -530,14 +516,13 @@ pub fn summary_md(
     let _ = writeln!(out, "## Table 4: η sweep (proper rules)\n");
     let _ = writeln!(
         out,
-        "| η | Q_init | first success | convergence | rules | paper: convergence |"
+        "| η | Q_init | first success: KM median [95 %] | censored | uncensored: mean [95 %] / median | convergence: KM median [95 %] | censored | uncensored: mean [95 %] / median | rules: mean [95 %] / median | paper: convergence |"
     );
-    let _ = writeln!(out, "|---|---|---|---|---|---|");
+    let _ = writeln!(out, "|---|---|---|---|---|---|---|---|---|---|");
     for (eta, paper) in PAPER_TABLE_4 {
         let runs = select(results, Case::Proper, Some(eta));
-        let (fs, fsc) = column(&runs, |r| r.first_success.map(f64::from));
-        let (cv, cvc) = column(&runs, |r| r.convergence.map(f64::from));
-        let (ru, _) = column(&runs, |r| Some(r.rules as f64));
+        let fs = event(&runs, |r| r.first_success);
+        let cv = event(&runs, |r| r.convergence);
         let _ = writeln!(
             out,
             "| {eta} | {:.1} | {} | {} | {} | {paper} |",
@@ -547,9 +532,9 @@ pub fn summary_md(
                 gamma: profile.learning.gamma,
             })
             .unwrap_or(f64::NAN),
-            fmt_stats(fs, fsc),
-            fmt_stats(cv, cvc),
-            fmt_stats(ru, 0)
+            fmt_event(fs),
+            fmt_event(cv),
+            fmt_sample(rules(&runs))
         );
     }
     if let Ok(reference) = Profile::builtin("reference") {
@@ -565,7 +550,7 @@ pub fn summary_md(
     }
     let _ = writeln!(
         out,
-        "\nPlots: `learning_curves.{{svg,png}}` (median steps per episode, interquartile band; a run that stopped keeps its last episode's steps), `eta_sweep.{{svg,png}}` (the paper's Figure 2)."
+        "\nPlots: `learning_curves.{{svg,png}}` (median steps per episode, interquartile band; a run that stopped keeps its last episode's steps; each panel names its runs censored at the cap), `eta_sweep.{{svg,png}}` (the paper's Figure 2: Kaplan–Meier median and quartiles of the episodes to convergence, censored runs included, a bar reaching the top where a quartile is not reached)."
     );
     out
 }

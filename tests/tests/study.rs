@@ -72,16 +72,75 @@ fn censored_runs_write_na() {
     let empty = csv.lines().nth(1).unwrap();
     assert!(empty.starts_with("empty,NA,1,"), "{empty}");
     assert!(empty.split(',').nth(5) == Some("NA"), "{empty}");
-    assert!(study::summary_md(&profile, &config, &results, None).contains("NA)"));
+    // In the summary the censored run is counted, and the median it hides is not reached.
+    let summary = study::summary_md(&profile, &config, &results, None);
+    let row = summary
+        .lines()
+        .find(|l| l.starts_with("| empty |"))
+        .unwrap();
+    let cells: Vec<&str> = row.split(" | ").collect();
+    assert_eq!(cells[4], "> 2", "{row}");
+    assert_eq!(cells[5], "1 of 1", "{row}");
+}
+
+/// Every interval in the tables of `summary_md`: `[lo, hi]`, or `[lo, ∞)` for an upper end not
+/// reached.
+fn intervals(summary: &str) -> Vec<(f64, f64)> {
+    summary
+        .lines()
+        .filter(|l| l.starts_with('|'))
+        .flat_map(|l| l.split('[').skip(1))
+        .filter_map(|rest| {
+            let end = rest.find([']', ')'])?;
+            let (lo, hi) = rest[..end].split_once(", ")?;
+            let hi = if hi == "∞" {
+                f64::INFINITY
+            } else {
+                hi.parse().ok()?
+            };
+            Some((lo.parse().ok()?, hi))
+        })
+        .collect()
 }
 
 #[test]
-fn statistics() {
-    let s = study::stats(&[1.0, 2.0, 3.0, 4.0]).unwrap();
-    assert_eq!((s.n, s.mean, s.median), (4, 2.5, 2.5));
-    // sd = 1.2909944, t(3) = 3.182: half width 2.054
-    assert!((s.ci - 3.182 * 1.290_994_448_735_805_6 / 2.0).abs() < 1e-12);
-    assert!(study::stats(&[]).is_none());
-    assert!(study::stats(&[5.0]).unwrap().ci.is_nan());
-    assert!((study::t975(1000) - 1.962_339).abs() < 1e-4);
+fn no_interval_of_the_summary_reaches_below_one() {
+    // Profile `paper`, seed 1, 10 runs: the empty case's convergence had the Student-t
+    // interval [-33.6, 275.8].
+    let profile = Profile::builtin("paper").unwrap();
+    let config = StudyConfig::default();
+    let results = study::run_all(&profile, &config, None, &|| {}).unwrap();
+    let summary = study::summary_md(&profile, &config, &results, None);
+    let found = intervals(&summary);
+    // 11 configurations: two events with two intervals each, and the rules' interval.
+    assert_eq!(found.len(), 11 * 5, "{summary}");
+    for (lo, hi) in found {
+        assert!(1.0 <= lo && lo <= hi, "[{lo}, {hi}] in\n{summary}");
+    }
+    let empty = summary
+        .lines()
+        .find(|l| l.starts_with("| empty |"))
+        .unwrap();
+    assert!(empty.contains("| 53.0 [35.0, 79.0] | 0 of 10 |"), "{empty}");
+}
+
+#[test]
+fn the_sweep_plot_counts_censored_runs() {
+    let run = |convergence: Option<u32>| study::RunResult {
+        job: study::jobs(&StudyConfig::default())[0],
+        first_success: Some(3),
+        convergence,
+        rules: 100,
+        final_steps: 200,
+        episodes: convergence.unwrap_or(999),
+        steps: vec![],
+    };
+    let results = [run(Some(10)), run(Some(20)), run(None), run(None)];
+    let runs: Vec<&study::RunResult> = results.iter().collect();
+    // Without the censored half, the median would be 15; with it, survival is 3/4 after
+    // episode 10 and 1/2 after 20, and a quarter of the runs is never reached.
+    assert_eq!(
+        friq_host::plots::km_quartiles(&runs, |r| r.convergence),
+        (15.0, 20.0, f64::INFINITY)
+    );
 }
