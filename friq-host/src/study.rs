@@ -393,7 +393,7 @@ fn fmt_sample(s: Option<Sample>) -> String {
         || "–".into(),
         |s| {
             format!(
-                "{} {} / {}",
+                "{}{} / {}",
                 num(s.mean),
                 interval(s.interval, 0),
                 num(s.median)

@@ -121,7 +121,11 @@ fn no_interval_of_the_summary_reaches_below_one() {
         .lines()
         .find(|l| l.starts_with("| empty |"))
         .unwrap();
-    assert!(empty.contains("| 53.0 [35.0, 79.0] | 0 of 10 |"), "{empty}");
+    // Kaplan–Meier median [interval] | censored | uncensored mean [interval] / median (count).
+    assert!(
+        empty.contains("| 53.0 [35.0, 79.0] | 0 of 10 | 121.1 [43.0, 260.1] / 53.0 (10 runs) |"),
+        "{empty}"
+    );
 }
 
 #[test]
