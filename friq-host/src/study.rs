@@ -395,6 +395,7 @@ fn fmt_sample(s: Option<Sample>) -> String {
             format!(
                 "{}{} / {}",
                 num(s.mean),
+                // A mean is always reached: `last` is never printed.
                 interval(s.interval, 0),
                 num(s.median)
             )
@@ -550,7 +551,7 @@ pub fn summary_md(
     }
     let _ = writeln!(
         out,
-        "\nPlots: `learning_curves.{{svg,png}}` (median steps per episode, interquartile band; a run that stopped keeps its last episode's steps; each panel names its runs censored at the cap), `eta_sweep.{{svg,png}}` (the paper's Figure 2: Kaplan–Meier median and quartiles of the episodes to convergence, censored runs included, a bar reaching the top where a quartile is not reached)."
+        "\nPlots: `learning_curves.{{svg,png}}` (median steps per episode, interquartile band; a run that stopped keeps its last episode's steps; each panel names its runs censored at the cap, without convergence), `eta_sweep.{{svg,png}}` (the paper's Figure 2: Kaplan–Meier median and quartiles of the episodes to convergence, censored runs included, a bar reaching the top where a quartile is not reached)."
     );
     out
 }

@@ -10,7 +10,8 @@ use super::stats::{percentile_interval, sample, Sample};
 pub struct Observation {
     /// 1-based episode of the event, or of the last episode run when censored.
     pub time: u32,
-    /// `false` for a censored run. Sorted before `true`: see [`sorted`].
+    /// `true` for a censored run (no event within the cap). `false` sorts first, so that at
+    /// the same time events come before censorings: see [`sorted`].
     pub censored: bool,
 }
 
@@ -40,8 +41,8 @@ impl KaplanMeier {
         Self::weighted(&s, &vec![1; s.len()])
     }
 
-    /// The curve of `sorted` (as [`sorted`] returns) with each run counted `counts[i]` times (a
-    /// bootstrap resample).
+    /// The curve of `sorted` (as [`sorted`] returns) with run `i` counted `counts[i]` times (a
+    /// bootstrap resample; `counts` has one entry per run).
     pub fn weighted(sorted: &[Observation], counts: &[u32]) -> Self {
         let mut at_risk: u64 = counts.iter().map(|&c| u64::from(c)).sum();
         let mut survival = 1.0;
