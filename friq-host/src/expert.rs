@@ -24,6 +24,7 @@ use friq_core::error::{Error, ExpertProblem};
 use friq_core::expert::{self as core_expert, ExpertRule, MergeSummary, QInit};
 use friq_core::five::Five;
 use friq_core::rule::Provenance;
+use friq_core::space::Space;
 use std::collections::HashMap;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -341,9 +342,17 @@ impl ExpertFile {
     /// are found with a map from universe point to the first rule on it.
     fn check_d<const D: usize>(&self, profile: &Profile) -> Result<(), HostError> {
         let space = setup::space::<D>(profile)?;
-        let experts = self.experts::<D>();
+        self.check_on(&space, &self.experts::<D>())
+    }
+
+    /// [`Self::check_d`] on a space and expert list already built.
+    fn check_on<const D: usize>(
+        &self,
+        space: &Space<f64, D, { crate::UNIVERSE_CAPACITY }>,
+        experts: &[ExpertRule<f64, D>],
+    ) -> Result<(), HostError> {
         if experts.len() > usize::from(u16::MAX) {
-            return core_expert::check(&space, &experts, self.allow_duplicates)
+            return core_expert::check(space, experts, self.allow_duplicates)
                 .map_err(|e| self.core_error(e));
         }
         let mut first: HashMap<[u16; D], u16> = HashMap::with_capacity(experts.len());
@@ -354,7 +363,7 @@ impl ExpertFile {
                 }
                 e => e,
             };
-            core_expert::check(&space, std::slice::from_ref(r), true)
+            core_expert::check(space, std::slice::from_ref(r), true)
                 .map_err(|e| self.core_error(renumbered(e)))?;
             if self.allow_duplicates {
                 continue;
@@ -399,10 +408,10 @@ impl ExpertFile {
         profile: &Profile,
         eta: f64,
     ) -> Result<(Vec<RuleRow>, MergeSummary), HostError> {
-        // Checked here in linear time, so the core's merge need not compare every pair again.
-        self.check_d::<D>(profile)?;
         let space = setup::space::<D>(profile)?;
         let experts = self.experts::<D>();
+        // Checked here in linear time, so the core's merge need not compare every pair again.
+        self.check_on(&space, &experts)?;
         let q = QInit {
             eta,
             g_max: goal_reward(profile),
