@@ -45,12 +45,18 @@ fn target(path: &Path) -> Result<Target, HostError> {
     }
 }
 
-/// Checks that `path` can be written as an output: not a symbolic link, a directory or a
-/// read-only file. For options checked before a long run; [`write()`] checks again.
+/// Checks that `path` can be written as an output: its directory exists, and it is not a
+/// symbolic link, a directory or a read-only file. For options checked before a long run, so
+/// that a mistyped path is refused before the work; [`write()`] checks again.
 ///
 /// # Errors
 /// [`HostError::Io`] naming the path.
 pub fn check(path: &Path) -> Result<(), HostError> {
+    let dir = parent(path);
+    if !dir.is_dir() {
+        let why = format!("the directory {} does not exist", dir.display());
+        return Err(refused(path, &why));
+    }
     target(path).map(|_| ())
 }
 

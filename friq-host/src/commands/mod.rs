@@ -51,23 +51,6 @@ impl ProfileArgs {
     }
 }
 
-/// An output file can be written: its directory exists, and it is none of what
-/// [`friq_host::output::check`] refuses (a symbolic link, a directory, a read-only file).
-/// Checked before a run, so that a mistyped path is refused before the work, not after it.
-pub fn check_output(path: &Path) -> Result<(), HostError> {
-    let dir = path
-        .parent()
-        .filter(|d| !d.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    if !dir.is_dir() {
-        return Err(HostError::Io {
-            path: path.display().to_string(),
-            message: format!("the directory {} does not exist", dir.display()),
-        });
-    }
-    friq_host::output::check(path)
-}
-
 /// The start state of a greedy episode: `--start` if given, refused as the profile's own
 /// `run.start` would be ([`Profile::start_problem`]), else the profile's.
 pub fn start_state(profile: &Profile, start: Option<&[f64]>) -> Result<Vec<f64>, HostError> {

@@ -1,6 +1,6 @@
 //! `friq train`: construct a rule base and report it.
 
-use super::{check_output, write_file, ProfileArgs};
+use super::{write_file, ProfileArgs};
 use clap::Args;
 use friq_host::config::PolicyKind;
 use friq_host::error::HostError;
@@ -65,7 +65,7 @@ fn check(
         &args.report,
     ];
     for path in outputs.into_iter().flatten() {
-        check_output(path)?;
+        friq_host::output::check(path)?;
     }
     if let Some(path) = &args.plot {
         friq_host::plots::check_extension(path)?;
