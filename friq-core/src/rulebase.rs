@@ -4,7 +4,7 @@
 use crate::error::{Error, Result};
 use crate::rule::{Provenance, Rule};
 use crate::scalar::Scalar;
-use crate::space::Space;
+use crate::space::{Located, Space};
 use core::hash::Hasher;
 use heapless::Vec;
 
@@ -270,6 +270,29 @@ impl<S: Scalar, const D: usize, const N: usize> RuleBase<S, D, N> {
         space: &Space<S, D, P>,
         rule: Rule<S, D>,
     ) -> Result<usize> {
+        if self.len() >= N {
+            return Err(Error::CapacityExceeded { capacity: N as u32 });
+        }
+        if !rule.q.is_finite() {
+            return Err(Error::NotFinite {
+                dim: D as u8,
+                value: rule.q.to_f64(),
+            });
+        }
+        let located = space.locate(&rule.antecedents)?;
+        self.push_located(rule, &located)
+    }
+
+    /// [`RuleBase::push`] of a rule already located (its universe indices and VE values), for a
+    /// controller that keeps no universes.
+    ///
+    /// # Errors
+    /// As [`RuleBase::push`], but for the location.
+    pub(crate) fn push_located(
+        &mut self,
+        rule: Rule<S, D>,
+        located: &Located<S, D>,
+    ) -> Result<usize> {
         let full = Error::CapacityExceeded { capacity: N as u32 };
         if self.len() >= N {
             return Err(full);
@@ -280,7 +303,6 @@ impl<S: Scalar, const D: usize, const N: usize> RuleBase<S, D, N> {
                 value: rule.q.to_f64(),
             });
         }
-        let located = space.locate(&rule.antecedents)?;
         let id = self.len();
         if self.exact(&located.index).is_none()
             && !self.cells.insert(&self.index, id, &located.index)

@@ -195,22 +195,23 @@ impl<S: Scalar, const D: usize, const P: usize> Space<S, D, P> {
         Ok(())
     }
 
-    /// The universes and the action values of a space being rebuilt in place by the model
-    /// decoder, which reads each from its stream between other fields (universes first, the
-    /// actions last); [`Space::finish`] must follow. The space is not to be used until then.
-    pub(crate) fn parts_mut(&mut self) -> (&mut [Universe<S, P>; D], &mut Vec<S, P>) {
-        (&mut self.universes, &mut self.actions)
-    }
-
-    /// Completes a space whose parts were written through [`Space::parts_mut`]: the space
-    /// [`Space::new`] builds from those universes and actions and `shepard`.
-    ///
-    /// # Errors
-    /// As [`Space::new`]; the space is then not to be used.
-    pub(crate) fn finish(&mut self, shepard: Shepard) -> Result<()> {
-        self.index_actions()?;
+    /// The action set of a space whose universes are left [unbuilt](Space::unbuilt): the model
+    /// controller keeps no universes, only what FIVE reads at a located query (the actions with
+    /// their universe indices and VE values, and the Shepard weighting). The vectors are cleared
+    /// for the caller to fill in action order; such a space is never asked to locate.
+    pub(crate) fn located_actions_mut(
+        &mut self,
+        shepard: Shepard,
+    ) -> (&mut Vec<S, P>, &mut Vec<u16, P>, &mut Vec<S, P>) {
         self.shepard = shepard;
-        Ok(())
+        self.actions.clear();
+        self.action_index.clear();
+        self.action_ve.clear();
+        (
+            &mut self.actions,
+            &mut self.action_index,
+            &mut self.action_ve,
+        )
     }
 
     /// Number of antecedents (state dimensions plus the action).

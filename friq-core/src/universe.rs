@@ -38,28 +38,42 @@ pub fn generate_points<S: Scalar, const P: usize>(n: usize, step: S, dim: u8) ->
 /// [`check_points`] accepted (a larger `n` than `P` is cut at `P`).
 fn write_points<S: Scalar, const P: usize>(out: &mut Vec<S, P>, n: usize, step: S) {
     out.clear();
-    let from = -(S::from_f64((n - 1) as f64) * step) / S::from_f64(2.0);
-    let half = n / 2;
     for i in 0..n {
-        let value = if i <= half {
-            from + step * S::from_f64(i as f64)
-        } else {
-            // Exact mirror of an already generated point: `u[i] = −u[n−1−i]`, which exists
-            // because `n−1−i < i` here.
-            -out.get(n - 1 - i).copied().unwrap_or(S::ZERO)
-        };
         // At most `P` points (`check_points`): the push cannot fail.
-        let _ = out.push(value);
+        let _ = out.push(point_at(n, step, i));
+    }
+}
+
+/// Point `i` of the `n` points of [`generate_points`], computed alone: the first half is
+/// `from + step·i`, the second half the negated mirror `−u[n−1−i]` (the same arithmetic, so the
+/// same bits, as generating them all).
+#[inline]
+pub(crate) fn point_at<S: Scalar>(n: usize, step: S, i: usize) -> S {
+    let from = -(S::from_f64(n.saturating_sub(1) as f64) * step) / S::from_f64(2.0);
+    if i <= n / 2 {
+        from + step * S::from_f64(i as f64)
+    } else {
+        -(from + step * S::from_f64((n - 1 - i) as f64))
     }
 }
 
 /// The errors of [`generate_points`].
 fn check_points<S: Scalar, const P: usize>(n: usize, step: S, dim: u8) -> Result<()> {
-    if n == 0 || n > P || !step.is_finite() || step <= S::ZERO {
+    check_points_within(n, step, dim, P)
+}
+
+/// The errors of [`generate_points`] for a capacity of `capacity` points.
+pub(crate) fn check_points_within<S: Scalar>(
+    n: usize,
+    step: S,
+    dim: u8,
+    capacity: usize,
+) -> Result<()> {
+    if n == 0 || n > capacity || !step.is_finite() || step <= S::ZERO {
         return Err(Error::InvalidUniverse {
             dim,
             points: n as u32,
-            capacity: P as u32,
+            capacity: capacity as u32,
         });
     }
     if step.to_f64() < S::MIN_NORMAL {
@@ -72,7 +86,7 @@ fn check_points<S: Scalar, const P: usize>(n: usize, step: S, dim: u8) -> Result
 }
 
 /// Checks scaling points: finite positions in strictly increasing order, positive finite slopes.
-fn check_scaling<S: Scalar>(scaling: &[ScalingPoint<S>], dim: u8) -> Result<()> {
+pub(crate) fn check_scaling<S: Scalar>(scaling: &[ScalingPoint<S>], dim: u8) -> Result<()> {
     for (i, sp) in scaling.iter().enumerate() {
         for slope in [sp.left, sp.right] {
             if !slope.is_finite() || slope <= S::ZERO {
@@ -224,26 +238,10 @@ impl<S: Scalar, const P: usize> Universe<S, P> {
             _ => (S::ZERO, S::ZERO),
         };
         self.resolution = (last - first) / S::from_f64((n - 1) as f64);
-        let scale = |j: usize, x: S| {
-            if scaling.is_empty() {
-                S::ONE
-            } else {
-                scaling_at(scaling, x, j + 1 == n)
-            }
-        };
         self.ve.clear();
-        let mut acc = S::ZERO;
-        let half = S::from_f64(0.5);
-        let mut prev_x = first;
-        let mut prev_scale = scale(0, first);
         // As many values as points, at most `P`: the pushes cannot fail.
-        let _ = self.ve.push(acc);
-        for (j, &x) in self.points.iter().enumerate().skip(1) {
-            let s = scale(j, x);
-            acc = acc + ((x - prev_x) * (prev_scale + s)) * half;
-            let _ = self.ve.push(acc);
-            prev_x = x;
-            prev_scale = s;
+        for (_, ve) in VeWalk::new(n, step, scaling) {
+            let _ = self.ve.push(ve);
         }
         Ok(())
     }
@@ -315,20 +313,13 @@ impl<S: Scalar, const P: usize> Universe<S, P> {
                 max: max.to_f64(),
             });
         }
-        let last = self.points.len().saturating_sub(1);
-        let low = ((x - min) / self.resolution).trunc_to_i64();
-        let low = if low < 0 { 0 } else { (low as usize).min(last) };
-        let chosen = match (self.points.get(low), self.points.get(low + 1)) {
-            (Some(&lo), Some(&hi)) => {
-                if (lo - x).abs() <= (hi - x).abs() {
-                    low
-                } else {
-                    low + 1
-                }
-            }
-            _ => low,
-        };
-        Ok(chosen as u16)
+        Ok(nearest_index(
+            x,
+            min,
+            self.resolution,
+            self.points.len(),
+            |i| self.points.get(i).copied(),
+        ))
     }
 
     /// [`Universe::index`] of `x` and the VE value there: where a value sits in the vague
@@ -350,6 +341,84 @@ impl<S: Scalar, const P: usize> Universe<S, P> {
         let (i, j) = (self.index(p, dim)?, self.index(q, dim)?);
         let (lo, hi) = if i <= j { (i, j) } else { (j, i) };
         Ok(self.ve_at(hi) - self.ve_at(lo))
+    }
+}
+
+/// FRIRL's fixed-resolution lookup ([`Universe::index`]) of a finite `x` inside a universe of
+/// `len` points from `min`, its points read through `point`.
+#[inline(always)]
+pub(crate) fn nearest_index<S: Scalar>(
+    x: S,
+    min: S,
+    resolution: S,
+    len: usize,
+    point: impl Fn(usize) -> Option<S>,
+) -> u16 {
+    let last = len.saturating_sub(1);
+    let low = ((x - min) / resolution).trunc_to_i64();
+    let low = if low < 0 { 0 } else { (low as usize).min(last) };
+    let chosen = match (point(low), point(low + 1)) {
+        (Some(lo), Some(hi)) => {
+            if (lo - x).abs() <= (hi - x).abs() {
+                low
+            } else {
+                low + 1
+            }
+        }
+        _ => low,
+    };
+    chosen as u16
+}
+
+/// The points of a universe of `n` points with their vague-environment values, one by one:
+/// the trapezoid recurrence of [`Universe::generate`], in its order and arithmetic, for callers
+/// that keep only some of them (a device's controller keeps the values at its levels).
+pub(crate) struct VeWalk<'a, S> {
+    scaling: &'a [ScalingPoint<S>],
+    n: usize,
+    step: S,
+    j: usize,
+    prev: Option<(S, S, S)>,
+}
+
+impl<'a, S: Scalar> VeWalk<'a, S> {
+    /// The walk over the universe `n`, `step`, `scaling` (already checked).
+    pub(crate) fn new(n: usize, step: S, scaling: &'a [ScalingPoint<S>]) -> Self {
+        Self {
+            scaling,
+            n,
+            step,
+            j: 0,
+            prev: None,
+        }
+    }
+}
+
+impl<S: Scalar> Iterator for VeWalk<'_, S> {
+    /// `(u[j], VE[j])`.
+    type Item = (S, S);
+
+    #[inline]
+    fn next(&mut self) -> Option<(S, S)> {
+        if self.j >= self.n {
+            return None;
+        }
+        let j = self.j;
+        let x = point_at(self.n, self.step, j);
+        let s = if self.scaling.is_empty() {
+            S::ONE
+        } else {
+            scaling_at(self.scaling, x, j + 1 == self.n)
+        };
+        let acc = match self.prev {
+            None => S::ZERO,
+            Some((prev_x, prev_scale, acc)) => {
+                acc + ((x - prev_x) * (prev_scale + s)) * S::from_f64(0.5)
+            }
+        };
+        self.prev = Some((x, s, acc));
+        self.j += 1;
+        Some((x, acc))
     }
 }
 

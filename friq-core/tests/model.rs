@@ -1,7 +1,9 @@
 //! The `.friq` model format: golden bytes, round trips and every typed error.
 
+use friq_core::env::ObservationGrid;
 use friq_core::model::{
-    crc32, encode, frame, Controller, DimSpec, ModelError, ModelScalar, ModelSpec, Text,
+    crc32, encode, frame, Controller, DimSpec, ModelError, ModelScalar, ModelSpec, PlantSpec,
+    QuantizerSpec, Recorded, Text,
 };
 use friq_core::prelude::*;
 use friq_core::{Error, ScalarKind};
@@ -35,6 +37,8 @@ fn small(buf: &mut [u8]) -> usize {
         },
     ];
     let spec = ModelSpec {
+        quantizer: QuantizerSpec::Grid,
+        recorded: Recorded::new(PlantSpec::External, &[0.0], 100),
         shepard: Shepard {
             power: 2,
             mode: PowerMode::Multiplied,
@@ -92,10 +96,21 @@ fn golden_bytes_are_stable() {
 fn golden_file_loads_with_names_and_terms() {
     let mut c: Controller<f32, 2, 8, 8> = Controller::new();
     let mut texts = Vec::new();
-    let info = c.load_with(GOLDEN, &mut |t| texts.push(t)).unwrap();
+    let info = c
+        .load_with(GOLDEN, &mut |t| {
+            if matches!(t, Text::Name { .. } | Text::Term { .. }) {
+                texts.push(t)
+            }
+        })
+        .unwrap();
     assert_eq!(info.rules, 4);
     assert_eq!(info.states, 1);
     assert_eq!(info.actions, 2);
+    assert_eq!(info.version, 2);
+    assert_eq!(info.quantizer, QuantizerSpec::Grid);
+    let recorded = info.recorded.unwrap();
+    assert_eq!(recorded.plant, PlantSpec::External);
+    assert_eq!((recorded.start(), recorded.max_steps), (&[0.0][..], 100));
     assert_eq!(info.bytes as usize, GOLDEN.len());
     assert_eq!(info.header_bytes + info.rule_bytes + 4, info.bytes);
     assert_eq!(texts[0], Text::Name { dim: 0, name: "x" });
@@ -117,10 +132,9 @@ fn golden_file_loads_with_names_and_terms() {
     // -0.7 quantizes to -1.0: action -1 (q = 1).
     assert_eq!(c.decide(&[-0.7]).unwrap().action, 0);
     assert_eq!(c.decide(&[-0.7]).unwrap().value, -1.0);
-    // Unquantized 0.0 interpolates between the corners.
-    let mut q = [0.0; 2];
-    c.action_values(&[0.0], &mut q).unwrap();
-    assert!(q[1] > 0.0 && q[1] < 2.0);
+    // 0.1 quantizes to 0.0, where no rule lies: the rules interpolate, +1 the better.
+    let d = c.decide(&[0.1]).unwrap();
+    assert!(d.action == 1 && d.q > 0.0 && d.q < 2.0, "{d:?}");
 }
 
 #[test]
@@ -153,12 +167,12 @@ fn typed_errors() {
     );
 
     let mut b = bytes.clone();
-    b[4] = 2;
+    b[4] = 3;
     assert_eq!(
         c32.load(&b),
         Err(Error::Model(ModelError::VersionTooNew {
-            found: 2,
-            supported: 1
+            found: 3,
+            supported: 2
         }))
     );
     b[4] = 0;
@@ -224,16 +238,22 @@ fn typed_errors() {
             capacity: 2
         }))
     );
-    let mut tiny_universe: Controller<f32, 2, 8, 4> = Controller::new();
+    // Capacity `P` bounds the levels, not the universe (5 points here): 3 grid points need 3.
+    let mut two_levels: Controller<f32, 2, 8, 2> = Controller::new();
     assert!(matches!(
-        tiny_universe.load(&bytes),
+        two_levels.load(&bytes),
         Err(Error::Model(ModelError::TooManyPoints {
             dim: 0,
-            what: "universe points",
-            count: 5,
-            capacity: 4
+            what: "grid points",
+            count: 3,
+            capacity: 2
         }))
     ));
+    let mut three_levels: Controller<f32, 2, 8, 3> = Controller::new();
+    assert_eq!(
+        three_levels.load(&bytes).map(|i| i.capacities()),
+        Ok([2, 4, 3])
+    );
     let mut three: Controller<f32, 3, 8, 8> = Controller::new();
     assert_eq!(
         three.load(&bytes),
@@ -244,7 +264,7 @@ fn typed_errors() {
     );
 
     let f = frame(&bytes).unwrap();
-    assert_eq!((f.version, f.kind, f.len), (1, ScalarKind::F32, n));
+    assert_eq!((f.version, f.kind, f.len), (2, ScalarKind::F32, n));
     // A failed load leaves the controller empty, never half-loaded.
     c32.load(&bytes).unwrap();
     assert!(c32.load(&bytes[..10]).is_err());
@@ -275,6 +295,8 @@ fn values_outside_the_scalar_range_are_refused() {
         },
     ];
     let spec = ModelSpec {
+        quantizer: QuantizerSpec::Grid,
+        recorded: Recorded::new(PlantSpec::External, &[0.0], 100),
         shepard: Shepard {
             power: 2,
             mode: PowerMode::Multiplied,
@@ -312,9 +334,9 @@ fn values_outside_the_scalar_range_are_refused() {
     );
 }
 
-/// A fingerprint of everything a load builds: every universe (points, vague environment,
-/// resolution), the actions with their indices and VE values, the Shepard weighting, the grids
-/// and the rules. FNV-1a over the values' bits.
+/// A fingerprint of everything a load builds: every dimension's quantization levels with their
+/// universe indices and VE values, the actions with theirs, and the rules with theirs. FNV-1a
+/// over the values' bits.
 fn fingerprint<S: ModelScalar, const D: usize, const N: usize, const P: usize>(
     c: &Controller<S, D, N, P>,
 ) -> u64 {
@@ -324,33 +346,27 @@ fn fingerprint<S: ModelScalar, const D: usize, const N: usize, const P: usize>(
             h = (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3);
         }
     };
-    if let Some(space) = c.space() {
-        for u in space.universes() {
-            eat(u.len() as u64);
-            u.points().iter().for_each(|p| eat(p.to_f64().to_bits()));
-            u.ve().iter().for_each(|v| eat(v.to_f64().to_bits()));
-            eat(u.resolution().to_f64().to_bits());
+    for k in 0..D - 1 {
+        let levels = c.levels(k);
+        eat(levels.len() as u64);
+        for &v in levels {
+            eat(v.to_f64().to_bits());
+            let mut obs = [S::ZERO; 8];
+            obs[k] = v;
+            if let Ok(located) = c.locate(&obs[..D - 1]) {
+                eat(u64::from(located.index[k]));
+                eat(located.ve[k].to_f64().to_bits());
+            }
         }
-        space
-            .actions()
-            .iter()
-            .for_each(|a| eat(a.to_f64().to_bits()));
-        space
-            .action_indices()
-            .iter()
-            .for_each(|&i| eat(u64::from(i)));
-        space
-            .action_ves()
-            .iter()
-            .for_each(|v| eat(v.to_f64().to_bits()));
-        let shepard = space.shepard();
-        eat(u64::from(shepard.power));
-        eat(shepard.mode as u64);
     }
-    for g in c.grids() {
-        eat(g.values().len() as u64);
-        g.values().iter().for_each(|v| eat(v.to_bits()));
-        eat(g.step().to_bits());
+    c.actions().iter().for_each(|a| eat(a.to_f64().to_bits()));
+    c.action_indices().iter().for_each(|&i| eat(u64::from(i)));
+    c.action_ves()
+        .iter()
+        .for_each(|v| eat(v.to_f64().to_bits()));
+    for (ve, index) in c.rules().ve_rows().zip(c.rules().indices()) {
+        ve.iter().for_each(|v| eat(v.to_f64().to_bits()));
+        index.iter().for_each(|&i| eat(u64::from(i)));
     }
     for r in c.rules().iter() {
         r.antecedents.iter().for_each(|a| eat(a.to_f64().to_bits()));
@@ -372,7 +388,7 @@ fn outcome<S: ModelScalar, const D: usize, const N: usize, const P: usize>(
     match c.load(bytes) {
         Ok(info) => format!("ok rules={} {:016x}", info.rules, fingerprint(c)),
         Err(e) => {
-            assert!(!c.is_loaded() && c.rules().is_empty() && c.grids().is_empty());
+            assert!(!c.is_loaded() && c.rules().is_empty() && c.levels(0).is_empty());
             // The fixture records the model error itself, and the core's refusals as they are.
             match e {
                 Error::Model(m) => format!("{m:?}"),
@@ -438,35 +454,82 @@ fn every_corruption_of_a_header_decodes_as_recorded() {
     );
 }
 
-/// Quantized in `S`, every observation goes to the grid point training's `f64` quantizer sends
-/// its value to: on a dense sweep of each grid and at both sides of every bound.
-fn quantizes_as_training<S: ModelScalar>(bytes: &[u8]) {
-    let mut c: Box<Controller<S, 3, 128, 64>> = Box::default();
+/// The observation grids a model file holds (values and step per state dimension).
+fn file_grids<S: ModelScalar>(bytes: &[u8]) -> Vec<(Vec<f64>, f64)> {
+    let mut c: Box<Controller<S, 5, 512, 64>> = Box::default();
+    let mut grids: Vec<(Vec<f64>, f64)> = Vec::new();
+    let _ = c.load_with(bytes, &mut |item| match item {
+        Text::GridPoint {
+            index: 0, value, ..
+        } => grids.push((vec![value], 0.0)),
+        Text::GridPoint { value, .. } => grids.last_mut().unwrap().0.push(value),
+        Text::GridStep { step, .. } => grids.last_mut().unwrap().1 = step,
+        _ => {}
+    });
+    grids
+}
+
+/// Quantized in `S`, every observation goes where training's `f64` quantizer (`q`, per
+/// dimension) sends its value: on a dense sweep around each grid of `bytes` and at both sides of
+/// every bound between its points; and `decide(x)` is `decide_f64(x as f64)`.
+fn quantizes_as<S: ModelScalar, const D: usize>(
+    bytes: &[u8],
+    n: usize,
+    q: impl Fn(usize, f64) -> f64,
+) {
+    let mut c: Box<Controller<S, D, 512, 64>> = Box::default();
     c.load(bytes).unwrap();
     let check = |k: usize, x: S| {
-        let mut obs = [S::ZERO; 2];
+        let mut obs = [S::ZERO; 8];
         obs[k] = x;
-        let got = c.quantize(&obs).unwrap()[k];
-        let want = S::from_f64(c.grids()[k].quantize(x.to_f64(), k as u8).unwrap());
+        let obs = &obs[..D - 1];
+        let got = c.quantize(obs).unwrap()[k];
+        let want = S::from_f64(q(k, x.to_f64()));
         assert_eq!(got, want, "{:?} dim {k} at {x:?}", S::KIND);
-        let d = c.decide(&obs).unwrap();
-        assert_eq!(d, c.decide_f64(&obs.map(|v| v.to_f64())).unwrap());
+        let d = c.decide(obs).unwrap();
+        let widened: Vec<f64> = obs.iter().map(|v| v.to_f64()).collect();
+        assert_eq!(d, c.decide_f64(&widened).unwrap());
     };
-    for (k, grid) in c.grids().iter().enumerate() {
-        let (lo, hi) = (grid.values()[0], *grid.values().last().unwrap());
-        let n = 20_000;
+    for (k, (grid, step)) in file_grids::<S>(bytes).iter().enumerate() {
+        let (lo, hi) = (grid[0], *grid.last().unwrap());
         for i in 0..=n {
-            let x = lo - grid.step() + (hi - lo + 2.0 * grid.step()) * i as f64 / n as f64;
+            let x = lo - step + (hi - lo + 2.0 * step) * i as f64 / n as f64;
             check(k, S::from_f64(x));
         }
-        for w in 1..grid.values().len() {
-            let mid = (grid.values()[w - 1] + grid.values()[w]) / 2.0;
-            let key = S::from_f64(mid).to_key();
+        // Both sides of every place a bound can be: between grid points (round to grid), at
+        // and between the levels (floor, round, sign).
+        let levels: Vec<f64> = c.levels(k).iter().map(|v| v.to_f64()).collect();
+        let mids = |v: &[f64]| {
+            v.windows(2)
+                .map(|w| (w[0] + w[1]) / 2.0)
+                .collect::<Vec<_>>()
+        };
+        let places = mids(grid)
+            .into_iter()
+            .chain(mids(&levels))
+            .chain(levels.clone());
+        for x in places {
+            let key = S::from_f64(x).to_key();
             for d in -3..=3 {
                 check(k, S::from_key(key + d));
             }
         }
+        for x in [0.0, -0.0, 1e-30, -1e-30, 1e30, -1e30] {
+            check(k, S::from_f64(x));
+            check(k, S::from_key(S::from_f64(x).to_key() + 1));
+            check(k, S::from_key(S::from_f64(x).to_key() - 1));
+        }
     }
+}
+
+/// [`quantizes_as`] with the grid quantizer of the file's grids.
+fn quantizes_as_training<S: ModelScalar>(bytes: &[u8]) {
+    let grids: Vec<ObservationGrid<64>> = file_grids::<S>(bytes)
+        .iter()
+        .enumerate()
+        .map(|(k, (g, step))| ObservationGrid::new(g, *step, k as u8).unwrap())
+        .collect();
+    quantizes_as::<S, 3>(bytes, 20_000, |k, x| grids[k].quantize(x, k as u8).unwrap());
 }
 
 #[test]
@@ -495,4 +558,51 @@ fn observations_in_the_scalar_type_quantize_as_training() {
         c.decide(&[f32::NAN, 0.0]),
         Err(Error::NotFinite { dim: 0, .. })
     ));
+}
+
+/// The cart-pole models: quantized in `S` as FRIRL's cart-pole quantizer (sign, round, floor,
+/// sign) sends the `f64` value, and the models record their plant and quantizer.
+#[test]
+fn cartpole_observations_quantize_as_training() {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../fixtures/models/");
+    let read = |name: &str| std::fs::read(format!("{dir}{name}")).unwrap();
+    let bytes = read("cartpole-f64.friq");
+    let mut c: Box<Controller<f64, 5, 256, 32>> = Box::default();
+    let info = c.load(&bytes).unwrap();
+    let QuantizerSpec::CartPole(q) = info.quantizer else {
+        panic!("{:?}", info.quantizer)
+    };
+    assert!(matches!(
+        info.recorded.unwrap().plant,
+        PlantSpec::CartPole(_)
+    ));
+    let q = move |k: usize, x: f64| q.quantize_dim(k, x);
+    quantizes_as::<f64, 5>(&bytes, 2_000, q);
+    quantizes_as::<f32, 5>(&read("cartpole-f32.friq"), 2_000, q);
+    quantizes_as::<friq_core::fixed_point::Fx16, 5>(&read("cartpole-i16f16.friq"), 300, q);
+    quantizes_as::<friq_core::fixed_point::Fx32, 5>(&read("cartpole-i32f32.friq"), 300, q);
+    // The levels are the quantizer's outputs: three signs, three rounded velocities, nine angles.
+    let counts: Vec<usize> = (0..4).map(|k| c.levels(k).len()).collect();
+    assert_eq!(counts, [3, 3, 9, 3]);
+}
+
+/// A version-1 file (the reference run's f32 model as format 1 wrote it) still loads, records
+/// no plant, and decides as the version-2 file of the same training run, everywhere.
+#[test]
+fn version_1_files_load_and_decide_as_before() {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/../fixtures/models/");
+    let read = |name: &str| std::fs::read(format!("{dir}{name}")).unwrap();
+    let mut v1: Box<Controller<f32, 3, 128, 10>> = Box::default();
+    let mut v2: Box<Controller<f32, 3, 128, 10>> = Box::default();
+    let info = v1.load(&read("v1/reference-f32.friq")).unwrap();
+    assert_eq!((info.version, info.recorded), (1, None));
+    assert_eq!(info.quantizer, QuantizerSpec::Grid);
+    assert_eq!(v2.load(&read("reference-f32.friq")).unwrap().version, 2);
+    for i in 0..=400 {
+        for j in 0..=100 {
+            let p = -1.7 + 2.4 * i as f32 / 400.0;
+            let v = -0.08 + 0.16 * j as f32 / 100.0;
+            assert_eq!(v1.decide(&[p, v]), v2.decide(&[p, v]), "at ({p}, {v})");
+        }
+    }
 }

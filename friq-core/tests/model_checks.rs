@@ -4,7 +4,10 @@
 use friq_core::check::list::ListProblem;
 use friq_core::check::Problem;
 use friq_core::fixed_point::Fx16;
-use friq_core::model::{crc32, encode, Controller, DimSpec, ModelError, ModelScalar, ModelSpec};
+use friq_core::model::{
+    crc32, encode, Controller, DimSpec, ModelError, ModelScalar, ModelSpec, PlantSpec,
+    QuantizerSpec, Recorded,
+};
 use friq_core::prelude::*;
 use friq_core::Error;
 
@@ -52,6 +55,8 @@ fn bytes_of<S: ModelScalar>(spec: &Spec) -> Result<Vec<u8>, ModelError> {
     let grid: &'static [f64] = spec.grid.clone().leak();
     let dims = [dim(0, grid), dim(1, &[])];
     let model = ModelSpec {
+        quantizer: QuantizerSpec::Grid,
+        recorded: Recorded::new(PlantSpec::External, &[0.0], 100),
         shepard: Shepard {
             power: spec.power,
             mode: PowerMode::Multiplied,
@@ -299,12 +304,12 @@ fn a_fixed_point_universe_wider_than_the_type_is_refused_at_export_and_at_load()
         wide.to_string(),
         "universe width of dimension 0 (40000.0) cannot be represented in the model's scalar type"
     );
-    // 4 · 8000 fits; one more point (byte 19, the universe size, CRC resealed) makes it 40000.
+    // 4 · 8000 fits; one more point (byte 30, the universe size, CRC resealed) makes it 40000.
     spec.steps[0] = 8_000.0;
     let mut bytes = bytes_of::<Fx16>(&spec).unwrap();
     assert_eq!(load::<Fx16>(&bytes), Ok(()));
-    assert_eq!(bytes[19], 5);
-    bytes[19] = 6;
+    assert_eq!(bytes[30], 5);
+    bytes[30] = 6;
     reseal(&mut bytes);
     assert_eq!(load::<Fx16>(&bytes), Err(Error::Model(wide)));
 }

@@ -5,7 +5,8 @@
 use friq_core::check::{bounds, list};
 use friq_core::fixed_point::Fx16;
 use friq_core::model::{
-    crc32, encode, Controller, DimSpec, ModelInfo, ModelScalar, ModelSpec, Text,
+    crc32, encode, Controller, DimSpec, ModelInfo, ModelScalar, ModelSpec, PlantSpec,
+    QuantizerSpec, Recorded, Text,
 };
 use friq_core::prelude::*;
 use friq_core::Error;
@@ -107,6 +108,8 @@ fn encoded<S: ModelScalar>(v: &Valid) -> Vec<u8> {
     let grid_static: &'static [f64] = grid.clone().leak();
     let dims = [dim(0, grid_static), dim(1, &[])];
     let spec = ModelSpec {
+        quantizer: QuantizerSpec::Grid,
+        recorded: Recorded::new(PlantSpec::External, &[0.0], 100),
         shepard: Shepard {
             power: v.power,
             mode: PowerMode::Multiplied,
@@ -136,27 +139,41 @@ fn loads<S: ModelScalar>(bytes: &[u8]) -> Result<ModelInfo, Error> {
     c.load(bytes)
 }
 
-/// What a profile's checks say of the model `c` holds (`names` as it loaded them).
-fn profile_checks<S: ModelScalar>(c: &Small<S>, info: &ModelInfo, names: &[&str]) {
+/// What the file says of each dimension: universe size and step, grid.
+#[derive(Default)]
+struct Dim {
+    points: u16,
+    step: f64,
+    grid: Vec<f64>,
+}
+
+/// What a profile's checks say of the model `c` holds (`dims` and `names` as it loaded them).
+fn profile_checks<S: ModelScalar>(c: &Small<S>, info: &ModelInfo, dims: &[Dim], names: &[&str]) {
     bounds::shepard_power(info.shepard.power).unwrap();
-    let space = c.space().unwrap();
-    for (k, u) in space.universes().iter().enumerate() {
-        let step = (u.max().to_f64() - u.min().to_f64()) / (u.len() - 1) as f64;
-        bounds::universe(u.len() as u64, step).unwrap_or_else(|e| panic!("{k}: {e}"));
+    let range = |d: &Dim| {
+        let u = friq_core::universe::Universe::<S, 64>::generate(
+            usize::from(d.points),
+            S::from_f64(d.step),
+            &[],
+            0,
+        )
+        .unwrap();
+        (u.min(), u.max())
+    };
+    for (k, d) in dims.iter().enumerate() {
+        bounds::universe(u64::from(d.points), d.step).unwrap_or_else(|e| panic!("{k}: {e}"));
     }
-    let [state, action] = space.universes();
-    for grid in c.grids() {
-        list::increasing(grid.values()).unwrap();
-        list::inside(grid.values(), state.min().to_f64(), state.max().to_f64()).unwrap();
-    }
-    let actions = space.actions().iter().copied();
+    let (state, action) = (range(&dims[0]), range(&dims[1]));
+    list::increasing(&dims[0].grid).unwrap();
+    list::inside(&dims[0].grid, state.0.to_f64(), state.1.to_f64()).unwrap();
+    let actions = c.actions().iter().copied();
     list::increasing_in(actions.clone()).unwrap();
-    list::inside_in(actions, action.min(), action.max()).unwrap();
+    list::inside_in(actions, action.0, action.1).unwrap();
     list::distinct(names).unwrap();
     assert!(!c.rules().is_empty());
     for r in 0..c.rules().len() {
         let rule = c.rules().rule(r).unwrap();
-        assert!(space.actions().contains(&rule.antecedents[1]));
+        assert!(c.actions().contains(&rule.antecedents[1]));
     }
 }
 
@@ -164,14 +181,22 @@ fn profile_checks<S: ModelScalar>(c: &Small<S>, info: &ModelInfo, names: &[&str]
 fn accepted_passes<S: ModelScalar>(bytes: &[u8]) -> bool {
     let mut c: Box<Small<S>> = Box::default();
     let mut names = Vec::new();
-    let loaded = c.load_with(bytes, &mut |t| {
-        if let Text::Name { name, .. } = t {
-            names.push(name)
+    let mut dims: Vec<Dim> = Vec::new();
+    let loaded = c.load_with(bytes, &mut |t| match t {
+        Text::Name { name, .. } => {
+            names.push(name);
+            dims.push(Dim::default());
         }
+        Text::Universe { points, step, .. } => {
+            let d = dims.last_mut().unwrap();
+            (d.points, d.step) = (points, step);
+        }
+        Text::GridPoint { value, .. } => dims.last_mut().unwrap().grid.push(value),
+        _ => {}
     });
     match loaded {
         Ok(info) => {
-            profile_checks(&c, &info, &names);
+            profile_checks(&c, &info, &dims, &names);
             true
         }
         Err(_) => false,

@@ -78,7 +78,7 @@ pub enum QuantizerKind {
 }
 
 /// Where the plant's trigonometric functions come from.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Default)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Default, clap::ValueEnum)]
 #[serde(rename_all = "snake_case")]
 pub enum TrigSource {
     /// The platform's C library through `std` (what the C reference used).

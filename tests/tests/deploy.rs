@@ -7,7 +7,7 @@ use friq_core::fast_math::FastF32;
 use friq_core::fixed_point::{Fx16, Fx32};
 use friq_core::model::ModelScalar;
 use friq_host::config::{Profile, TrigSource};
-use friq_host::deploy::{self, HostController, ScalarType};
+use friq_host::deploy::{self, HostController, ScalarType, TrainingView};
 use friq_host::train::{train, TrainOptions};
 use std::path::PathBuf;
 
@@ -29,41 +29,59 @@ const TYPES: [ScalarType; 4] = [
     ScalarType::I32f32,
 ];
 
-#[test]
-fn committed_models_are_what_training_exports() {
-    let profile = Profile::builtin("reference").unwrap();
+/// The committed models of `profile` (`fixtures/models/{prefix}-{scalar}.friq`) are what training
+/// exports (`FRIQ_BLESS=1` rewrites them).
+fn committed_models(profile: &str, prefix: &str, rules: usize) -> Vec<friq_host::train::RuleRow> {
+    let profile = Profile::builtin(profile).unwrap();
     let run = train(&profile, &TrainOptions::default(), &mut |_| {}, None).unwrap();
-    assert_eq!(run.rules.len(), 110);
+    assert_eq!(run.rules.len(), rules);
     for t in TYPES {
         let bytes = deploy::export(&profile, &run.rules, t, "export").unwrap();
+        let name = format!("{prefix}-{}.friq", t.name());
         if std::env::var_os("FRIQ_BLESS").is_some() {
-            std::fs::write(fixture(&format!("reference-{}.friq", t.name())), &bytes).unwrap();
+            std::fs::write(fixture(&name), &bytes).unwrap();
         }
-        assert_eq!(
-            bytes,
-            model_bytes(t),
-            "fixtures/models/reference-{}.friq is stale",
-            t.name()
-        );
+        let committed = std::fs::read(fixture(&name)).unwrap();
+        assert_eq!(bytes, committed, "fixtures/models/{name} is stale");
     }
+    run.rules
+}
+
+#[test]
+fn committed_models_are_what_training_exports() {
+    let rules = committed_models("reference", "reference", 110);
     // The f64 model holds the trained rules exactly.
     let model = deploy::load(&model_bytes(ScalarType::F64), "f64").unwrap();
-    assert_eq!(model.rules(), run.rules);
+    assert_eq!(model.rules(), rules);
+    committed_models("cartpole", "cartpole", 182);
+    committed_models("acrobot", "acrobot", 367);
 }
 
 #[test]
 fn f64_model_rebuilds_the_training_space_bit_for_bit() {
     let profile = Profile::builtin("reference").unwrap();
     let space = friq_host::setup::space::<3>(&profile).unwrap();
-    let mut c: Box<HostController<f64>> = Box::default();
-    c.load(&model_bytes(ScalarType::F64)).unwrap();
-    let loaded = c.space().unwrap();
-    for (a, b) in space.universes().iter().zip(loaded.universes()) {
+    let view = deploy::training_view::<f64, 3>(&model_bytes(ScalarType::F64), "f64").unwrap();
+    for (a, b) in space.universes().iter().zip(view.space.universes()) {
         assert_eq!(a.points(), b.points());
         assert_eq!(a.ve(), b.ve());
     }
-    assert_eq!(space.actions(), loaded.actions());
-    assert_eq!(space.shepard(), loaded.shepard());
+    assert_eq!(space.actions(), view.space.actions());
+    assert_eq!(space.shepard(), view.space.shepard());
+    // The controller streamed the universes: every level sits where the training space puts it,
+    // and every rule where the training space's rule base puts it.
+    let c = &view.controller;
+    assert_eq!(c.action_indices(), space.action_indices());
+    assert_eq!(c.action_ves(), space.action_ves());
+    for &p in c.levels(0) {
+        for &v in c.levels(1) {
+            let training = space.locate_state(&[p, v]).unwrap();
+            assert_eq!(c.locate(&[p, v]).unwrap(), training);
+        }
+    }
+    assert_eq!(c.rules().indices(), view.rules.indices());
+    let rows = |r: &friq_core::rulebase::RuleBase<f64, 3, 4096>| r.ve_rows().collect::<Vec<_>>();
+    assert_eq!(rows(c.rules()), rows(&view.rules));
 }
 
 /// One row of the numeric table.
@@ -113,7 +131,9 @@ fn grid_state(i: usize, j: usize) -> [f64; 2] {
     [p, v]
 }
 
-fn q_values<S: ModelScalar>(c: &HostController<S>, state: [f64; 2]) -> Vec<f64> {
+/// `Q(s, a)` at an unquantized state, over the model's training space (the controller evaluates
+/// only quantized observations).
+fn q_values<S: ModelScalar>(c: &TrainingView<S, 3>, state: [f64; 2]) -> Vec<f64> {
     let s = [S::from_f64(state[0]), S::from_f64(state[1])];
     let mut out = vec![S::ZERO; 3];
     c.action_values(&s, &mut out).unwrap();
@@ -136,8 +156,8 @@ fn measure<S: ModelScalar>(
     reference: &[Vec<f64>],
     decisions: &[usize],
 ) -> Row {
-    let mut c: Box<HostController<S>> = Box::default();
-    c.load(bytes).unwrap();
+    let view = deploy::training_view::<S, 3>(bytes, name).unwrap();
+    let c = &view.controller;
     let mut agree = 0;
     let mut decide_agree = 0;
     let mut decide_f64_agree = 0;
@@ -145,7 +165,7 @@ fn measure<S: ModelScalar>(
     for i in 0..GRID {
         for j in 0..GRID {
             let state = grid_state(i, j);
-            let q = q_values(&c, state);
+            let q = q_values(&view, state);
             let r = &reference[i * GRID + j];
             if argmax(&q) == argmax(r) {
                 agree += 1;
@@ -163,8 +183,8 @@ fn measure<S: ModelScalar>(
             decide_agree += usize::from(d.action == decisions[i * GRID + j]);
         }
     }
-    let (steps, success) = closed_loop(&*c, false);
-    let (steps_f64, _) = closed_loop(&*c, true);
+    let (steps, success) = closed_loop(c, false);
+    let (steps_f64, _) = closed_loop(c, true);
     Row {
         name,
         agree,
@@ -181,10 +201,10 @@ fn measure<S: ModelScalar>(
 #[test]
 fn numeric_types_against_f64() {
     let f64_bytes = model_bytes(ScalarType::F64);
-    let mut c: Box<HostController<f64>> = Box::default();
-    c.load(&f64_bytes).unwrap();
+    let view = deploy::training_view::<f64, 3>(&f64_bytes, "f64").unwrap();
+    let c = &view.controller;
     let reference: Vec<Vec<f64>> = (0..GRID * GRID)
-        .map(|k| q_values(&c, grid_state(k / GRID, k % GRID)))
+        .map(|k| q_values(&view, grid_state(k / GRID, k % GRID)))
         .collect();
     let decisions: Vec<usize> = (0..GRID * GRID)
         .map(|k| {
@@ -262,4 +282,88 @@ fn numeric_types_against_f64() {
         )
         .unwrap();
     assert_eq!(run.steps, f64_row.steps);
+}
+
+/// One row of the closed-loop table of `docs/deployment.md`.
+struct Loop {
+    steps: u32,
+    outcome: &'static str,
+    checksum: u32,
+    /// Decisions equal to the f64 controller's, at the states of the f64 closed loop.
+    agree: usize,
+    of: usize,
+}
+
+/// A model's recorded episode with libm's `sin`/`cos` (what the firmware runs), and its decisions
+/// at the states `states` against `reference`.
+fn recorded_loop(bytes: &[u8], states: &[Vec<f64>], reference: &[usize]) -> Loop {
+    let model = deploy::load(bytes, "model").unwrap();
+    let run = model.run_recorded(TrigSource::Libm, None).unwrap();
+    let mut agree = 0;
+    for (s, &want) in states.iter().zip(reference) {
+        let got = model.decide_in_scalar(s).unwrap();
+        let widened: Vec<f64> = s.iter().map(|&x| model.scalar_round_trip(x)).collect();
+        assert_eq!(
+            got,
+            model.decide(&widened).unwrap(),
+            "decide(x) = decide_f64(x) at {s:?}"
+        );
+        agree += usize::from(got == want);
+    }
+    Loop {
+        steps: run.steps,
+        outcome: run.outcome(),
+        checksum: deploy::action_checksum(&run.actions),
+        agree,
+        of: states.len(),
+    }
+}
+
+/// The states of the f64 model's recorded closed loop, and its decisions there.
+fn f64_trajectory(bytes: &[u8]) -> (Vec<Vec<f64>>, Vec<usize>) {
+    use friq_core::env::Environment;
+    let model = deploy::load(bytes, "f64").unwrap();
+    let recorded = model.info.recorded.unwrap();
+    let mut plant = deploy::plant(&recorded.plant, TrigSource::Libm).unwrap();
+    plant.reset(recorded.start()).unwrap();
+    let (mut states, mut actions) = (Vec::new(), Vec::new());
+    let values = model.actions();
+    for _ in 0..recorded.max_steps {
+        let a = model.decide_in_scalar(plant.state()).unwrap();
+        states.push(plant.state().to_vec());
+        actions.push(a);
+        if plant.step(values[a]).done {
+            break;
+        }
+    }
+    (states, actions)
+}
+
+#[test]
+fn every_plant_and_scalar_runs_its_recorded_episode() {
+    println!("| plant | scalar | model bytes | rules | steps | outcome | checksum | decisions as f64's |");
+    println!("|---|---|---|---|---|---|---|---|");
+    for (plant, rules) in [("reference", 110), ("cartpole", 182), ("acrobot", 367)] {
+        let f64_bytes = std::fs::read(fixture(&format!("{plant}-f64.friq"))).unwrap();
+        let (states, reference) = f64_trajectory(&f64_bytes);
+        let mut rows = Vec::new();
+        for t in TYPES {
+            let bytes = std::fs::read(fixture(&format!("{plant}-{}.friq", t.name()))).unwrap();
+            let row = recorded_loop(&bytes, &states, &reference);
+            println!(
+                "| {plant} | {} | {} | {rules} | {} | {} | `{:08x}` | {}/{} |",
+                t.name(),
+                bytes.len(),
+                row.steps,
+                row.outcome,
+                row.checksum,
+                row.agree,
+                row.of
+            );
+            rows.push(row);
+        }
+        // The f64 model decides as itself along its own loop, which is the recorded episode.
+        assert_eq!(rows[0].agree, rows[0].of, "{plant}");
+        assert_eq!(rows[0].steps as usize, states.len(), "{plant}");
+    }
 }

@@ -273,30 +273,50 @@ impl CartPoleQuantizer {
     }
 }
 
+impl CartPoleQuantizer {
+    /// The quantized value of state variable `k` (`0` x, `1` ẋ, `2` θ, `3` θ̇) alone, as
+    /// [`Quantizer::quantize`] computes it; a `k` past 3 is returned as it is.
+    #[inline]
+    pub fn quantize_dim(&self, k: usize, value: f64) -> f64 {
+        match k {
+            0 | 3 => Self::sign(value),
+            1 => {
+                let mut v = crate::scalar::round_f64(value);
+                if v > self.velocity_limit {
+                    v = self.velocity_limit;
+                }
+                if v < -self.velocity_limit {
+                    v = -self.velocity_limit;
+                }
+                v
+            }
+            2 => {
+                let mut a = libm::floor(value / self.angle_step) * self.angle_step;
+                if a > self.angle_limit {
+                    a = self.angle_limit;
+                }
+                if a < -self.angle_limit {
+                    a = -self.angle_limit;
+                }
+                a
+            }
+            _ => value,
+        }
+    }
+}
+
 impl Quantizer for CartPoleQuantizer {
     fn quantize(&self, state: &[f64], out: &mut [f64]) -> Result<()> {
         check_state(state, 4)?;
-        let (&[x, x_dot, theta, theta_dot], [o0, o1, o2, o3]) = (state, out) else {
+        if out.len() != 4 {
             return Err(Error::WrongDimensionCount {
                 expected: 4,
-                found: state.len().min(255) as u8,
+                found: out.len().min(255) as u8,
             });
-        };
-        let mut v = crate::scalar::round_f64(x_dot);
-        if v > self.velocity_limit {
-            v = self.velocity_limit;
         }
-        if v < -self.velocity_limit {
-            v = -self.velocity_limit;
+        for (k, (o, &x)) in out.iter_mut().zip(state).enumerate() {
+            *o = self.quantize_dim(k, x);
         }
-        let mut a = libm::floor(theta / self.angle_step) * self.angle_step;
-        if a > self.angle_limit {
-            a = self.angle_limit;
-        }
-        if a < -self.angle_limit {
-            a = -self.angle_limit;
-        }
-        (*o0, *o1, *o2, *o3) = (Self::sign(x), v, a, Self::sign(theta_dot));
         Ok(())
     }
 }

@@ -6,9 +6,8 @@ use super::error::ModelError;
 use super::wire::ModelScalar;
 use crate::check::bounds;
 use crate::check::list::{self, ListProblem};
-use crate::env::ObservationGrid;
 use crate::space::Shepard;
-use crate::universe::{ScalingPoint, Universe};
+use crate::universe::ScalingPoint;
 
 /// The Shepard power, as a profile's `shepard_power`.
 pub(super) fn shepard(shepard: Shepard) -> Result<(), ModelError> {
@@ -52,39 +51,40 @@ pub(super) fn width_fits<S: ModelScalar>(
     }
 }
 
-/// A universe as built in `S`: its points and its vague environment strictly increasing and
-/// finite (a saturated, overflowed or zero-width one is not).
-pub(super) fn built<S: ModelScalar, const P: usize>(
+/// A universe as generated in `S`, its points and its vague environment walked: both strictly
+/// increasing and finite (a saturated, overflowed or zero-width one is not).
+pub(super) fn walked<S: crate::scalar::Scalar>(
     dim: u8,
-    universe: &Universe<S, P>,
+    points: impl Iterator<Item = S>,
+    ve: impl Iterator<Item = S>,
 ) -> Result<(), ModelError> {
-    let points = universe.points().iter().copied();
     list::increasing_in(points).map_err(in_list(dim, "universe points"))?;
-    let ve = universe.ve().iter().copied();
     list::increasing_in(ve).map_err(in_list(dim, "vague environment"))
 }
 
-/// An observation grid: strictly increasing and inside its universe, as a profile's `grid`.
-pub(super) fn grid<S: ModelScalar, const P: usize>(
+/// An observation grid: strictly increasing and inside its universe `[min, max]`, as a
+/// profile's `grid`.
+pub(super) fn grid<S: ModelScalar>(
     dim: u8,
-    grid: &ObservationGrid<P>,
-    universe: &Universe<S, P>,
+    grid: &[f64],
+    min: S,
+    max: S,
 ) -> Result<(), ModelError> {
-    let values = grid.values();
-    list::increasing(values).map_err(in_list(dim, "grid"))?;
-    let (min, max) = (universe.min().to_f64(), universe.max().to_f64());
-    list::inside(values, min, max).map_err(in_list(dim, "grid"))
+    list::increasing(grid).map_err(in_list(dim, "grid"))?;
+    list::inside(grid, min.to_f64(), max.to_f64()).map_err(in_list(dim, "grid"))
 }
 
-/// The action values: strictly increasing and inside the action universe, as a profile's.
-pub(super) fn actions<S: ModelScalar, const P: usize>(
+/// The action values: strictly increasing and inside the action universe `[min, max]`, as a
+/// profile's.
+pub(super) fn actions<S: ModelScalar>(
     dim: u8,
     actions: &[S],
-    universe: &Universe<S, P>,
+    min: S,
+    max: S,
 ) -> Result<(), ModelError> {
     let values = || actions.iter().copied();
     list::increasing_in(values()).map_err(in_list(dim, "actions"))?;
-    list::inside_in(values(), universe.min(), universe.max()).map_err(in_list(dim, "actions"))
+    list::inside_in(values(), min, max).map_err(in_list(dim, "actions"))
 }
 
 /// The dimension names, distinct as a profile's.

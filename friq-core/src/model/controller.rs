@@ -1,15 +1,12 @@
 //! The fixed-capacity [`Controller`] that loads a model file and decides.
 
-use super::decode::{decode, ModelInfo, Parts, Text};
-use super::quantize::ScalarGrid;
+use super::decode::{decode, Item, ModelInfo, Parts};
+use super::quantize::Levels;
 use super::wire::ModelScalar;
-use crate::env::ObservationGrid;
 use crate::error::Error;
-use crate::five::Five;
+use crate::five::{Five, Query};
 use crate::rulebase::RuleBase;
-use crate::scalar::ScalarKind;
-use crate::space::Space;
-use heapless::Vec;
+use crate::space::{Located, Space};
 
 /// A greedy decision (paper eq. (7)): the best action at the quantized observation.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -22,19 +19,20 @@ pub struct Decision<S> {
     pub q: S,
 }
 
-/// A deployed FRIQ controller: the space, the rule base and the observation grids of a model,
-/// with capacities in the type (`D` antecedents, `N` rules — a power of two, `P` points per
-/// universe, grid and action set). It never allocates; `const fn new` lets it live in a static.
+/// A deployed FRIQ controller, sized to its model: per state dimension the quantization levels
+/// (each with its universe index and VE value), the actions with theirs, the Shepard weighting
+/// and the rule base. Capacities are in the type: `D` antecedents, `N` rules (a power of two),
+/// `P` quantization levels per dimension, actions and scaling points of a dimension. The
+/// universes are not stored: the load streams them. It never allocates; `const fn new` lets it
+/// live in a static.
 #[derive(Clone)]
 pub struct Controller<S, const D: usize, const N: usize, const P: usize> {
-    // The loaded model's space, rebuilt in place by every load (built elsewhere and moved in,
-    // it would put its whole capacity on the stack); meaningful only while `loaded`.
+    // The actions, their indices and VE values and the Shepard weighting, which FIVE reads at a
+    // located query; its universes stay unbuilt.
     space: Space<S, D, P>,
     loaded: bool,
     rules: RuleBase<S, D, N>,
-    grids: Vec<ObservationGrid<P>, D>,
-    // The grids in `S`, for observations in `S`.
-    scalar_grids: Vec<ScalarGrid<S, P>, D>,
+    levels: [Levels<S, P>; D],
 }
 
 impl<S: ModelScalar, const D: usize, const N: usize, const P: usize> Default
@@ -49,8 +47,7 @@ impl<S: ModelScalar, const D: usize, const N: usize, const P: usize> Default
             space: Space::unbuilt_at_run_time(),
             loaded: false,
             rules: RuleBase::default(),
-            grids: crate::rulebase::empty(),
-            scalar_grids: crate::rulebase::empty(),
+            levels: core::array::from_fn(|_| Levels::empty()),
         }
     }
 }
@@ -64,8 +61,7 @@ impl<S: ModelScalar, const D: usize, const N: usize, const P: usize> Controller<
             space: Space::unbuilt(),
             loaded: false,
             rules: RuleBase::new(),
-            grids: Vec::new(),
-            scalar_grids: Vec::new(),
+            levels: [const { Levels::new() }; D],
         }
     }
 
@@ -85,35 +81,34 @@ impl<S: ModelScalar, const D: usize, const N: usize, const P: usize> Controller<
         self.load_with(bytes, &mut |_| {})
     }
 
-    /// [`Controller::load`], handing every dimension name and linguistic term to `text`.
+    /// [`Controller::load`], handing every name, term, universe, scaling point and grid point
+    /// to `item` (see [`Item`]).
     ///
     /// # Errors
     /// As [`Controller::load`].
     pub fn load_with<'a>(
         &mut self,
         bytes: &'a [u8],
-        text: &mut dyn FnMut(Text<'a>),
+        item: &mut dyn FnMut(Item<'a>),
     ) -> Result<ModelInfo, Error> {
         self.loaded = false;
-        self.rules.clear();
-        self.grids.clear();
-        self.scalar_grids.clear();
+        self.clear();
         let parts = Parts {
             space: &mut self.space,
             rules: &mut self.rules,
-            grids: &mut self.grids,
+            levels: &mut self.levels,
         };
-        let result = decode(bytes, parts, text).and_then(|info| {
-            self.build_scalar_grids()?;
-            Ok(info)
-        });
+        let result = decode(bytes, parts, item);
         self.loaded = result.is_ok();
         if result.is_err() {
-            self.rules.clear();
-            self.grids.clear();
-            self.scalar_grids.clear();
+            self.clear();
         }
         result
+    }
+
+    fn clear(&mut self) {
+        self.rules.clear();
+        self.levels.iter_mut().for_each(Levels::clear);
     }
 
     /// `true` once a model is loaded.
@@ -121,19 +116,45 @@ impl<S: ModelScalar, const D: usize, const N: usize, const P: usize> Controller<
         self.loaded
     }
 
-    /// The space of the loaded model.
-    pub fn space(&self) -> Option<&Space<S, D, P>> {
-        self.loaded.then_some(&self.space)
-    }
-
     /// The rule base of the loaded model.
     pub fn rules(&self) -> &RuleBase<S, D, N> {
         &self.rules
     }
 
-    /// The observation grids, one per state dimension.
-    pub fn grids(&self) -> &[ObservationGrid<P>] {
-        &self.grids
+    /// The action values of the loaded model (empty before a load).
+    pub fn actions(&self) -> &[S] {
+        if self.loaded {
+            self.space.actions()
+        } else {
+            &[]
+        }
+    }
+
+    /// The universe index of each action.
+    pub fn action_indices(&self) -> &[u16] {
+        if self.loaded {
+            self.space.action_indices()
+        } else {
+            &[]
+        }
+    }
+
+    /// The VE value of each action in the action universe.
+    pub fn action_ves(&self) -> &[S] {
+        if self.loaded {
+            self.space.action_ves()
+        } else {
+            &[]
+        }
+    }
+
+    /// The quantization levels of state dimension `k` in `S`, ascending: every state an
+    /// observation can be quantized to has its coordinates among them (empty for another `k`).
+    pub fn levels(&self, k: usize) -> &[S] {
+        match self.levels.get(k) {
+            Some(l) if k + 1 < D => l.values(),
+            _ => &[],
+        }
     }
 
     /// Quantizes an observation given in `S` as training quantizes its `f64` value, in `S`
@@ -144,22 +165,59 @@ impl<S: ModelScalar, const D: usize, const N: usize, const P: usize> Controller<
     /// [`Error::NotFinite`].
     pub fn quantize(&self, observation: &[S]) -> Result<[S; D], Error> {
         let mut state = [S::ZERO; D];
-        let slots = self.state_slots(&mut state, observation.len())?;
-        for (k, ((slot, &x), grid)) in slots
-            .iter_mut()
-            .zip(observation)
-            .zip(self.scalar_grids.iter())
+        self.each_level(observation, |k, w, l| {
+            if let Some(slot) = state.get_mut(k) {
+                *slot = l.at(w).0;
+            }
+        })?;
+        Ok(state)
+    }
+
+    /// The quantized observation located: each state dimension's universe index and VE value
+    /// (the action slot left at index 0, VE 0), the query [`Controller::decide`] evaluates.
+    ///
+    /// # Errors
+    /// As [`Controller::quantize`].
+    pub fn locate(&self, observation: &[S]) -> Result<Located<S, D>, Error> {
+        let mut located = Located {
+            index: [0u16; D],
+            ve: [S::ZERO; D],
+        };
+        self.each_level(observation, |k, w, l| {
+            let (_, i, v) = l.at(w);
+            if let (Some(slot), Some(e)) = (located.index.get_mut(k), located.ve.get_mut(k)) {
+                (*slot, *e) = (i, v);
+            }
+        })?;
+        Ok(located)
+    }
+
+    /// [`Controller::locate`] of an `f64` observation, quantized as training quantizes it.
+    ///
+    /// # Errors
+    /// As [`Controller::quantize`].
+    pub fn locate_f64(&self, observation: &[f64]) -> Result<Located<S, D>, Error> {
+        self.check(observation.len())?;
+        let mut located = Located {
+            index: [0u16; D],
+            ve: [S::ZERO; D],
+        };
+        for (k, ((&x, l), (slot, e))) in observation
+            .iter()
+            .zip(&self.levels)
+            .zip(located.index.iter_mut().zip(located.ve.iter_mut()))
             .enumerate()
         {
             if !x.is_finite() {
                 return Err(Error::NotFinite {
                     dim: k as u8,
-                    value: x.to_f64(),
+                    value: x,
                 });
             }
-            *slot = grid.quantize(x);
+            let (_, i, v) = l.at(l.level_f64(x));
+            (*slot, *e) = (i, v);
         }
-        Ok(state)
+        Ok(located)
     }
 
     /// The greedy decision at an observation given in `S`: quantized in `S` exactly as training
@@ -172,7 +230,7 @@ impl<S: ModelScalar, const D: usize, const N: usize, const P: usize> Controller<
     /// # fn main() -> Result<(), friq_core::Error> {
     /// // The reference run's rule base, exported for f32 (`friq train --model-out --scalar f32`).
     /// let bytes = include_bytes!("../../../fixtures/models/reference-f32.friq");
-    /// let mut controller: Controller<f32, 3, 128, 48> = Controller::new();
+    /// let mut controller: Controller<f32, 3, 128, 10> = Controller::new();
     /// controller.load(bytes)?;
     /// let decision = controller.decide(&[-0.5, 0.0])?;
     /// assert!(decision.action < 3);
@@ -184,53 +242,22 @@ impl<S: ModelScalar, const D: usize, const N: usize, const P: usize> Controller<
     /// # Errors
     /// As [`Controller::quantize`] and [`Five::best_action`].
     pub fn decide(&self, observation: &[S]) -> Result<Decision<S>, Error> {
-        let state = self.quantize(observation)?;
-        self.decide_at(&state)
+        let located = self.locate(observation)?;
+        self.decide_at(&located)
     }
 
-    /// [`Controller::decide`] at an `f64` observation, quantized in `f64` as in training
-    /// ([`ObservationGrid::quantize`]).
+    /// [`Controller::decide`] at an `f64` observation, quantized as in training
+    /// ([`crate::env::ObservationGrid::quantize`] or the cart-pole quantizer).
     ///
     /// # Errors
     /// As [`Controller::decide`].
     pub fn decide_f64(&self, observation: &[f64]) -> Result<Decision<S>, Error> {
-        if S::KIND == ScalarKind::F64 {
-            // `S` is `f64`: its bounds quantize every `f64` exactly as training does, without
-            // the division.
-            let mut same = [S::ZERO; D];
-            for (slot, &x) in self
-                .state_slots(&mut same, observation.len())?
-                .iter_mut()
-                .zip(observation)
-            {
-                *slot = S::from_f64(x);
-            }
-            return self.decide(same.get(..observation.len()).unwrap_or(&[]));
-        }
-        let mut state = [S::ZERO; D];
-        let slots = self.state_slots(&mut state, observation.len())?;
-        for (k, ((slot, &x), grid)) in slots
-            .iter_mut()
-            .zip(observation)
-            .zip(self.grids.iter())
-            .enumerate()
-        {
-            *slot = S::from_f64(grid.quantize(x, k as u8)?);
-        }
-        self.decide_at(&state)
+        let located = self.locate_f64(observation)?;
+        self.decide_at(&located)
     }
 
-    /// `Q(s, a)` of every action at a state (`D − 1` values, not quantized), into `out`.
-    ///
-    /// # Errors
-    /// As [`Five::action_values`]; [`Error::EmptyRuleBase`] before a model is loaded.
-    pub fn action_values(&self, state: &[S], out: &mut [S]) -> Result<(), Error> {
-        let space = self.space().ok_or(Error::EmptyRuleBase)?;
-        Five::new(space, &self.rules).action_values(state, out)
-    }
-
-    /// The state slots of `state` for an observation of `len` values, once a model is loaded.
-    fn state_slots<'s>(&self, state: &'s mut [S; D], len: usize) -> Result<&'s mut [S], Error> {
+    /// A loaded model and an observation of `D − 1` values.
+    fn check(&self, len: usize) -> Result<(), Error> {
         if !self.loaded {
             return Err(Error::EmptyRuleBase);
         }
@@ -240,15 +267,33 @@ impl<S: ModelScalar, const D: usize, const N: usize, const P: usize> Controller<
                 found: len.min(255) as u8,
             });
         }
-        Ok(state.get_mut(..len).unwrap_or(&mut []))
+        Ok(())
     }
 
-    /// FIVE's greedy action at a quantized state (of a loaded model: `state_slots` checked),
-    /// with its action value.
-    fn decide_at(&self, state: &[S; D]) -> Result<Decision<S>, Error> {
+    /// `f(k, level, levels)` for each value of the observation, once checked.
+    #[inline]
+    fn each_level(
+        &self,
+        observation: &[S],
+        mut f: impl FnMut(usize, usize, &Levels<S, P>),
+    ) -> Result<(), Error> {
+        self.check(observation.len())?;
+        for (k, (&x, l)) in observation.iter().zip(&self.levels).enumerate() {
+            if !x.is_finite() {
+                return Err(Error::NotFinite {
+                    dim: k as u8,
+                    value: x.to_f64(),
+                });
+            }
+            f(k, l.level(x), l);
+        }
+        Ok(())
+    }
+
+    /// FIVE's greedy action at a located state of the loaded model, with its action value.
+    fn decide_at(&self, located: &Located<S, D>) -> Result<Decision<S>, Error> {
         let space = &self.space;
-        let greedy =
-            Five::new(space, &self.rules).best_action(state.get(..D - 1).unwrap_or(&[]))?;
+        let greedy = Five::new(space, &self.rules).best_action(Query::Located(located))?;
         // The argmax is an index into the (non-empty) action set: the fallback is never taken.
         let value = space.actions().get(greedy.action).copied();
         Ok(Decision {
@@ -256,18 +301,5 @@ impl<S: ModelScalar, const D: usize, const N: usize, const P: usize> Controller<
             value: value.unwrap_or(S::ZERO),
             q: greedy.value,
         })
-    }
-
-    /// The grids in `S`, after a successful decode.
-    fn build_scalar_grids(&mut self) -> Result<(), Error> {
-        for (k, grid) in self.grids.iter().enumerate() {
-            self.scalar_grids
-                .push(ScalarGrid::new())
-                .map_err(|_| Error::CapacityExceeded { capacity: D as u32 })?;
-            if let Some(g) = self.scalar_grids.last_mut() {
-                g.rebuild(grid, k as u8)?;
-            }
-        }
-        Ok(())
     }
 }

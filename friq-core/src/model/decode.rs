@@ -1,22 +1,29 @@
 //! The decoder: a model file, read in place one postcard item at a time, straight into the parts
-//! of a controller (its space, rule base and observation grids), one section per function.
+//! of a controller (its quantization levels, action set and rule base). Universes are streamed
+//! ([`Streamed`]): only the VE values and indices at the levels, the actions and the rules are
+//! kept.
 
 use super::checks;
 use super::error::ModelError;
+use super::quantize::{LevelError, Levels};
+use super::reader::{too_many, Reader};
+use super::record::{QuantizerSpec, Recorded};
+use super::stream::Streamed;
 use super::wire::{frame, ModelScalar, WireProvenance, FIXED_HEADER, TRAILER};
 use crate::env::ObservationGrid;
 use crate::error::Error;
 use crate::rule::Rule;
 use crate::rulebase::RuleBase;
 use crate::scalar::ScalarKind;
-use crate::space::{PowerMode, Shepard, Space};
-use crate::universe::{ScalingPoint, Universe};
+use crate::space::{Located, Shepard, Space};
+use crate::universe::ScalingPoint;
 use heapless::Vec;
-use serde::Deserialize;
 
-/// Names and linguistic terms met while loading (borrowed from the file).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Text<'a> {
+/// What a load meets besides the controller's parts, in file order: names and terms (borrowed
+/// from the file), and each dimension's universe, scaling points and observation grid (for a
+/// host that rebuilds the training space or shows them).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Item<'a> {
     /// The name of dimension `dim` (the action is the last).
     Name {
         /// Dimension.
@@ -33,7 +40,42 @@ pub enum Text<'a> {
         /// The term.
         term: &'a str,
     },
+    /// Dimension `dim`'s universe: `points` points `step` apart, centred on zero.
+    Universe {
+        /// Dimension.
+        dim: u8,
+        /// Number of points.
+        points: u16,
+        /// The step, in the model's scalar type, as `f64`.
+        step: f64,
+    },
+    /// One scaling point of dimension `dim` (in the model's scalar type, as `f64`).
+    Scaling {
+        /// Dimension.
+        dim: u8,
+        /// The point.
+        point: ScalingPoint<f64>,
+    },
+    /// Observation grid point `index` of state dimension `dim`.
+    GridPoint {
+        /// Dimension.
+        dim: u8,
+        /// Index.
+        index: u16,
+        /// Value.
+        value: f64,
+    },
+    /// The grid step of state dimension `dim`, after its points.
+    GridStep {
+        /// Dimension.
+        dim: u8,
+        /// The step.
+        step: f64,
+    },
 }
+
+/// The names and terms of a load: [`Item`] (the former name).
+pub type Text<'a> = Item<'a>;
 
 /// What a successful load found.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -50,14 +92,19 @@ pub struct ModelInfo {
     pub rules: u32,
     /// Shepard weighting.
     pub shepard: Shepard,
+    /// The quantizer of the observations (a version-1 file's is the grid quantizer).
+    pub quantizer: QuantizerSpec,
+    /// The plant, start state and step limit (`None` for a version-1 file, which does not
+    /// record them).
+    pub recorded: Option<Recorded>,
     /// Total file length.
     pub bytes: u32,
     /// Bytes before the rule section (fixed header and postcard header).
     pub header_bytes: u32,
     /// Bytes of the rule section (count and rules).
     pub rule_bytes: u32,
-    /// The longest list of points in the file (a universe, its scaling points, a grid, the
-    /// action set): the least `P` of a controller that loads it.
+    /// The longest list the controller holds or reads (a dimension's quantization levels, its
+    /// scaling points or grid, the action set): the least `P` of a controller that loads it.
     pub points: u16,
 }
 
@@ -73,7 +120,7 @@ impl ModelInfo {
     /// let bytes = include_bytes!("../../../fixtures/models/reference-f32.friq");
     /// let mut c: Box<Controller<f32, 3, 1024, 64>> = Box::default();
     /// let info = c.load(bytes)?;
-    /// assert_eq!(info.capacities(), [3, 128, 41]);
+    /// assert_eq!(info.capacities(), [3, 128, 10]);
     /// # Ok(())
     /// # }
     /// ```
@@ -89,34 +136,21 @@ impl ModelInfo {
 
 /// Where a load writes: the parts of a controller, emptied by the caller.
 pub(super) struct Parts<'c, S, const D: usize, const N: usize, const P: usize> {
+    /// The action set and Shepard weighting (its universes stay unbuilt).
     pub space: &'c mut Space<S, D, P>,
     pub rules: &'c mut RuleBase<S, D, N>,
-    pub grids: &'c mut Vec<ObservationGrid<P>, D>,
+    /// One per antecedent; the action's stays empty.
+    pub levels: &'c mut [Levels<S, P>; D],
 }
 
-/// The payload header: what comes before the dimensions.
-struct Header {
-    states: u8,
-    actions: u16,
-    shepard: Shepard,
-}
-
-/// A cursor over the payload (the file without its CRC), for byte offsets in errors.
-struct Reader<'a> {
-    all: &'a [u8],
-    rest: &'a [u8],
-    /// The longest list of points read so far.
-    points: u16,
-}
-
-/// Decodes `bytes` into `parts`, handing names and terms to `text`.
+/// Decodes `bytes` into `parts`, handing names, terms, universes and grids to `item`.
 ///
 /// # Errors
 /// As [`super::Controller::load`].
 pub(super) fn decode<'a, S: ModelScalar, const D: usize, const N: usize, const P: usize>(
     bytes: &'a [u8],
     parts: Parts<'_, S, D, N, P>,
-    text: &mut dyn FnMut(Text<'a>),
+    item: &mut dyn FnMut(Item<'a>),
 ) -> Result<ModelInfo, Error> {
     let frame = frame(bytes)?;
     if frame.kind != S::KIND {
@@ -138,40 +172,39 @@ pub(super) fn decode<'a, S: ModelScalar, const D: usize, const N: usize, const P
         points: 0,
     };
     let header = r.header::<D, P>()?;
+    let (recorded, quantizer) = if frame.version >= 2 {
+        let (recorded, quantizer) = r.record(header.states)?;
+        (Some(recorded), quantizer)
+    } else {
+        (None, QuantizerSpec::Grid)
+    };
     let Parts {
         space,
         rules,
-        grids,
+        levels,
     } = parts;
-    // The space, the grids and the actions are read straight into the controller: built
-    // elsewhere and moved in, each would put its whole capacity on the stack.
-    let (universes, actions) = space.parts_mut();
+    let mut universes: [Streamed<S, P>; D] = core::array::from_fn(|_| Streamed::empty());
     let mut names = [""; D];
-    for ((k, universe), slot) in universes.iter_mut().enumerate().zip(names.iter_mut()) {
+    for (k, (universe, slot)) in universes.iter_mut().zip(names.iter_mut()).enumerate() {
         let dim = k as u8;
         let name: &'a str = r.take("a dimension name")?;
-        text(Text::Name { dim, name });
+        item(Item::Name { dim, name });
         *slot = name;
-        r.universe(dim, universe)?;
-        let terms = if k + 1 < D {
-            let n = r.grid(dim, grids)?;
-            if let Some(grid) = grids.last() {
-                checks::grid(dim, grid, universe)?;
+        universe_section(&mut r, dim, universe, item)?;
+        let terms = match levels.get_mut(k).filter(|_| k + 1 < D) {
+            Some(level) => {
+                let grid = grid_section(&mut r, dim, universe, item)?;
+                build_levels(dim, &grid, quantizer, universe, level)?;
+                grid.values().len() as u16
             }
-            n
-        } else {
-            header.actions
+            None => header.actions,
         };
-        r.terms(dim, terms, text)?;
+        r.terms(dim, terms, item)?;
     }
     checks::names(&names)?;
-    r.actions(header.actions, actions)?;
-    if let Some(universe) = universes.last() {
-        checks::actions((D - 1) as u8, actions, universe)?;
-    }
-    space.finish(header.shepard)?;
+    let actions = actions_section(&mut r, header.actions, header.shepard, &universes, space)?;
     let header_bytes = r.offset();
-    let count = r.rules(space, rules)?;
+    let count = rules_section(&mut r, actions, &universes, levels, rules)?;
     if !r.rest.is_empty() {
         return Err(ModelError::Malformed {
             offset: r.offset(),
@@ -186,6 +219,8 @@ pub(super) fn decode<'a, S: ModelScalar, const D: usize, const N: usize, const P
         actions: header.actions,
         rules: count,
         shepard: header.shepard,
+        quantizer,
+        recorded,
         bytes: frame.len,
         header_bytes,
         rule_bytes: r.offset() - header_bytes,
@@ -193,204 +228,196 @@ pub(super) fn decode<'a, S: ModelScalar, const D: usize, const N: usize, const P
     })
 }
 
-fn too_many(dim: u8, what: &'static str, count: u16, capacity: usize) -> ModelError {
-    ModelError::TooManyPoints {
+/// A universe and its scaling points, checked and streamed.
+fn universe_section<'a, S: ModelScalar, const P: usize>(
+    r: &mut Reader<'a>,
+    dim: u8,
+    universe: &mut Streamed<S, P>,
+    item: &mut dyn FnMut(Item<'a>),
+) -> Result<(), Error> {
+    let points: u16 = r.take("the universe size")?;
+    let step: S = r.scalar("the universe step")?;
+    item(Item::Universe {
         dim,
-        what,
-        count: u32::from(count),
-        capacity: capacity as u32,
+        points,
+        step: step.to_f64(),
+    });
+    let n_scaling = r.take("the number of scaling points")?;
+    let n_scaling = r.count(n_scaling);
+    let scaling = universe.scaling_mut();
+    scaling.clear();
+    for _ in 0..n_scaling {
+        let point: ScalingPoint<S> = ScalingPoint {
+            point: r.scalar("a scaling point")?,
+            left: r.scalar("a scaling slope")?,
+            right: r.scalar("a scaling slope")?,
+        };
+        item(Item::Scaling {
+            dim,
+            point: ScalingPoint {
+                point: point.point.to_f64(),
+                left: point.left.to_f64(),
+                right: point.right.to_f64(),
+            },
+        });
+        scaling
+            .push(point)
+            .map_err(|_| too_many(dim, "scaling points", n_scaling, P))?;
     }
+    checks::universe(dim, points, step, scaling)?;
+    universe.build(usize::from(points), step, dim)
 }
 
-impl<'a> Reader<'a> {
-    /// Notes a list of `n` points.
-    fn count(&mut self, n: u16) -> u16 {
-        self.points = self.points.max(n);
-        n
+/// A state dimension's observation grid, checked inside its universe.
+fn grid_section<'a, S: ModelScalar, const P: usize>(
+    r: &mut Reader<'a>,
+    dim: u8,
+    universe: &Streamed<S, P>,
+    item: &mut dyn FnMut(Item<'a>),
+) -> Result<ObservationGrid<P>, Error> {
+    let n_grid = r.take("the number of grid points")?;
+    let n_grid = r.count(n_grid);
+    let mut grid = ObservationGrid::empty();
+    for index in 0..n_grid {
+        let value: f64 = r.take("a grid point")?;
+        item(Item::GridPoint { dim, index, value });
+        grid.values_mut()
+            .push(value)
+            .map_err(|_| too_many(dim, "grid points", n_grid, P))?;
     }
+    let step: f64 = r.take("the grid step")?;
+    item(Item::GridStep { dim, step });
+    grid.finish(step, dim)?;
+    checks::grid(dim, grid.values(), universe.min(), universe.max())?;
+    Ok(grid)
+}
 
-    fn offset(&self) -> u32 {
-        (self.all.len() - self.rest.len()) as u32
+/// Dimension `dim`'s quantization levels under `quantizer`, located in its universe.
+fn build_levels<S: ModelScalar, const P: usize>(
+    dim: u8,
+    grid: &ObservationGrid<P>,
+    quantizer: QuantizerSpec,
+    universe: &Streamed<S, P>,
+    levels: &mut Levels<S, P>,
+) -> Result<(), Error> {
+    let built = match quantizer {
+        QuantizerSpec::Grid => levels.rebuild(|x| grid.quantize(x, dim).unwrap_or(x)),
+        QuantizerSpec::CartPole(q) => levels.rebuild(|x| q.quantize_dim(usize::from(dim), x)),
+    };
+    built.map_err(|e| match e {
+        LevelError::TooMany(count) => too_many(dim, "quantization levels (at least)", count, P),
+        LevelError::Unreachable { value } => ModelError::ValueOutOfRange {
+            what: "quantization level of dimension",
+            index: u32::from(dim),
+            value,
+        },
+    })?;
+    levels.locate(|v| universe.index(v, dim))?;
+    let indices: Vec<u16, P> = levels.indices().iter().copied().collect();
+    universe.ve_at_sorted(&indices, levels.ve_mut())?;
+    Ok(())
+}
+
+/// The action values, located in the action universe (the last), into `space`.
+fn actions_section<'s, S: ModelScalar, const D: usize, const P: usize>(
+    r: &mut Reader<'_>,
+    count: u16,
+    shepard: Shepard,
+    universes: &[Streamed<S, P>; D],
+    space: &'s mut Space<S, D, P>,
+) -> Result<&'s Space<S, D, P>, Error> {
+    let dim = (D - 1) as u8;
+    let universe = universes.last().ok_or(Error::InvalidActions { count: 0 })?;
+    let (actions, index, ve) = space.located_actions_mut(shepard);
+    for _ in 0..count {
+        let a = r.scalar("an action value")?;
+        // At most `P` actions, checked with the header.
+        let _ = actions.push(a);
     }
-
-    fn take<T: Deserialize<'a>>(&mut self, what: &'static str) -> Result<T, ModelError> {
-        let offset = self.offset();
-        let (v, rest) = postcard::take_from_bytes::<T>(self.rest)
-            .map_err(|_| ModelError::Malformed { offset, what })?;
-        self.rest = rest;
-        Ok(v)
+    checks::actions(dim, actions, universe.min(), universe.max())?;
+    if actions.is_empty() {
+        return Err(Error::InvalidActions { count: 0 });
     }
-
-    fn scalar<S: ModelScalar>(&mut self, what: &'static str) -> Result<S, ModelError> {
-        let offset = self.offset();
-        let (raw, rest) = postcard::take_from_bytes::<S::Raw>(self.rest)
-            .map_err(|_| ModelError::Malformed { offset, what })?;
-        self.rest = rest;
-        Ok(S::from_raw(raw))
+    for &a in actions.iter() {
+        let _ = index.push(universe.index(a, dim)?);
     }
+    universe.ve_at_sorted(index, ve)?;
+    Ok(space)
+}
 
-    /// State dimensions, actions and the Shepard weighting, checked against `D` and `P`.
-    fn header<const D: usize, const P: usize>(&mut self) -> Result<Header, ModelError> {
-        let states: u8 = self.take("the number of state dimensions")?;
-        if usize::from(states) + 1 != D {
-            return Err(ModelError::WrongDimensions {
-                file: states,
-                target: (D - 1) as u8,
+/// The rule section, located through the levels and actions (a walk of the universe for a
+/// value on neither), into `rules`; returns the number of rules.
+fn rules_section<S: ModelScalar, const D: usize, const N: usize, const P: usize>(
+    r: &mut Reader<'_>,
+    space: &Space<S, D, P>,
+    universes: &[Streamed<S, P>; D],
+    levels: &[Levels<S, P>; D],
+    rules: &mut RuleBase<S, D, N>,
+) -> Result<u32, Error> {
+    let count: u32 = r.take("the number of rules")?;
+    if count as usize > N {
+        return Err(ModelError::TooManyRules {
+            count,
+            capacity: N as u32,
+        }
+        .into());
+    }
+    if count == 0 {
+        return Err(ModelError::NoRules.into());
+    }
+    for i in 0..count {
+        let mut antecedents = [S::ZERO; D];
+        for a in antecedents.iter_mut() {
+            *a = r.scalar("a rule antecedent")?;
+        }
+        if let Some(&action) = antecedents.last() {
+            checks::rule_action(i, action, space.actions())?;
+        }
+        let q = r.scalar("a rule consequent")?;
+        let provenance: WireProvenance = r.take("a rule provenance")?;
+        let rule = Rule {
+            antecedents,
+            q,
+            provenance: provenance.into(),
+        };
+        if rules.len() >= N {
+            return Err(Error::CapacityExceeded { capacity: N as u32 });
+        }
+        if !q.is_finite() {
+            return Err(Error::NotFinite {
+                dim: D as u8,
+                value: q.to_f64(),
             });
         }
-        let actions: u16 = self.take("the number of actions")?;
-        self.count(actions);
-        if usize::from(actions) > P {
-            return Err(too_many(states, "actions", actions, P));
-        }
-        let power: u32 = self.take("the Shepard power")?;
-        let mode = match self.take::<u8>("the power mode")? {
-            0 => PowerMode::Multiplied,
-            1 => PowerMode::Exact,
-            _ => {
-                return Err(ModelError::Malformed {
-                    offset: self.offset().saturating_sub(1),
-                    what: "the power mode (0 or 1)",
-                })
-            }
+        let located = locate_rule(&rule.antecedents, space, universes, levels)?;
+        rules.push_located(rule, &located)?;
+    }
+    Ok(count)
+}
+
+/// A rule's universe indices and VE values, as [`Space::locate`] of the full space gives them.
+fn locate_rule<S: ModelScalar, const D: usize, const P: usize>(
+    antecedents: &[S; D],
+    space: &Space<S, D, P>,
+    universes: &[Streamed<S, P>; D],
+    levels: &[Levels<S, P>; D],
+) -> Result<Located<S, D>, Error> {
+    let mut located = Located {
+        index: [0u16; D],
+        ve: [S::ZERO; D],
+    };
+    for (k, ((&x, universe), level)) in antecedents.iter().zip(universes).zip(levels).enumerate() {
+        let i = universe.index(x, k as u8)?;
+        let known = if k + 1 == D {
+            let at = space.action_indices().iter().position(|&j| j == i);
+            at.and_then(|a| space.action_ves().get(a).copied())
+        } else {
+            level.ve_of_index(i)
         };
-        let shepard = Shepard { power, mode };
-        checks::shepard(shepard)?;
-        Ok(Header {
-            states,
-            actions,
-            shepard,
-        })
+        if let (Some(slot), Some(v)) = (located.index.get_mut(k), located.ve.get_mut(k)) {
+            *slot = i;
+            *v = known.unwrap_or_else(|| universe.ve_at(i));
+        }
     }
-
-    /// A universe and its scaling points, regenerated in place.
-    fn universe<S: ModelScalar, const P: usize>(
-        &mut self,
-        dim: u8,
-        universe: &mut Universe<S, P>,
-    ) -> Result<(), Error> {
-        let points = self.take("the universe size")?;
-        let points = self.count(points);
-        if usize::from(points) > P {
-            return Err(too_many(dim, "universe points", points, P).into());
-        }
-        let step: S = self.scalar("the universe step")?;
-        let n_scaling = self.take("the number of scaling points")?;
-        let n_scaling = self.count(n_scaling);
-        // The one buffer of the capacity left: `Universe::regenerate` reads its scaling points
-        // as a slice.
-        let mut scaling: Vec<ScalingPoint<S>, P> = Vec::new();
-        for _ in 0..n_scaling {
-            let point = self.scalar("a scaling point")?;
-            let left = self.scalar("a scaling slope")?;
-            let right = self.scalar("a scaling slope")?;
-            scaling
-                .push(ScalingPoint { point, left, right })
-                .map_err(|_| too_many(dim, "scaling points", n_scaling, P))?;
-        }
-        checks::universe(dim, points, step, &scaling)?;
-        universe.regenerate(usize::from(points), step, &scaling, dim)?;
-        checks::built(dim, universe).map_err(Error::from)
-    }
-
-    /// A state dimension's observation grid, appended to `grids`; returns its number of points.
-    fn grid<const D: usize, const P: usize>(
-        &mut self,
-        dim: u8,
-        grids: &mut Vec<ObservationGrid<P>, D>,
-    ) -> Result<u16, Error> {
-        let n_grid = self.take("the number of grid points")?;
-        let n_grid = self.count(n_grid);
-        // `D − 1` grids in a vector of capacity `D`: neither error can occur.
-        let no_grid = ModelError::Malformed {
-            offset: self.offset(),
-            what: "a grid",
-        };
-        grids.push(ObservationGrid::empty()).map_err(|_| no_grid)?;
-        let grid = grids.last_mut().ok_or(no_grid)?;
-        for _ in 0..n_grid {
-            let g: f64 = self.take("a grid point")?;
-            grid.values_mut()
-                .push(g)
-                .map_err(|_| too_many(dim, "grid points", n_grid, P))?;
-        }
-        let grid_step: f64 = self.take("the grid step")?;
-        grid.finish(grid_step, dim)?;
-        Ok(n_grid)
-    }
-
-    /// A dimension's linguistic terms: none, or `expected` of them.
-    fn terms(
-        &mut self,
-        dim: u8,
-        expected: u16,
-        text: &mut dyn FnMut(Text<'a>),
-    ) -> Result<(), ModelError> {
-        let n_terms: u16 = self.take("the number of terms")?;
-        if n_terms != 0 && n_terms != expected {
-            return Err(ModelError::Malformed {
-                offset: self.offset(),
-                what: "terms: their number differs from the grid's",
-            });
-        }
-        for index in 0..n_terms {
-            let term: &'a str = self.take("a term")?;
-            text(Text::Term { dim, index, term });
-        }
-        Ok(())
-    }
-
-    /// The action values, into the space's action set.
-    fn actions<S: ModelScalar, const P: usize>(
-        &mut self,
-        count: u16,
-        actions: &mut Vec<S, P>,
-    ) -> Result<(), ModelError> {
-        actions.clear();
-        for _ in 0..count {
-            let a = self.scalar("an action value")?;
-            // At most `P` actions, checked with the header.
-            let _ = actions.push(a);
-        }
-        Ok(())
-    }
-
-    /// The rule section, into `rules`; returns the number of rules.
-    fn rules<S: ModelScalar, const D: usize, const N: usize, const P: usize>(
-        &mut self,
-        space: &Space<S, D, P>,
-        rules: &mut RuleBase<S, D, N>,
-    ) -> Result<u32, Error> {
-        let count: u32 = self.take("the number of rules")?;
-        if count as usize > N {
-            return Err(ModelError::TooManyRules {
-                count,
-                capacity: N as u32,
-            }
-            .into());
-        }
-        if count == 0 {
-            return Err(ModelError::NoRules.into());
-        }
-        for i in 0..count {
-            let mut antecedents = [S::ZERO; D];
-            for a in antecedents.iter_mut() {
-                *a = self.scalar("a rule antecedent")?;
-            }
-            if let Some(&action) = antecedents.last() {
-                checks::rule_action(i, action, space.actions())?;
-            }
-            let q = self.scalar("a rule consequent")?;
-            let provenance: WireProvenance = self.take("a rule provenance")?;
-            rules.push(
-                space,
-                Rule {
-                    antecedents,
-                    q,
-                    provenance: provenance.into(),
-                },
-            )?;
-        }
-        Ok(count)
-    }
+    Ok(located)
 }

@@ -1,6 +1,7 @@
 //! The encoder: a [`ModelSpec`] and `f64` rules into a model file of any scalar kind.
 
 use super::error::ModelError;
+use super::record::{PlantSpec, QuantizerSpec, Recorded};
 use super::wire::{crc32, kind_bytes, ModelScalar, WireProvenance, MAGIC, TRAILER, VERSION};
 use crate::rule::Rule;
 use crate::space::{PowerMode, Shepard};
@@ -27,12 +28,17 @@ pub struct DimSpec<'a> {
     pub terms: &'a [&'a str],
 }
 
-/// A model to be written: its dimensions (states, then the action), action values and Shepard
-/// weighting. The scalar kind is the type parameter of [`encode`].
+/// A model to be written: its dimensions (states, then the action), action values, Shepard
+/// weighting, quantizer, and the plant, start and step limit of its episodes. The scalar kind is
+/// the type parameter of [`encode`].
 #[derive(Clone, Copy, Debug)]
 pub struct ModelSpec<'a> {
     /// Shepard weighting.
     pub shepard: Shepard,
+    /// How observations are quantized.
+    pub quantizer: QuantizerSpec,
+    /// The plant, start state (one value per state dimension) and step limit.
+    pub recorded: Recorded,
     /// Antecedent dimensions, the action last.
     pub dims: &'a [DimSpec<'a>],
     /// Action values in action-index order.
@@ -89,6 +95,99 @@ fn count_u16(n: usize, what: &'static str, dim: usize) -> Result<u16, ModelError
     })
 }
 
+/// The record of version 2: plant, quantizer, start state, step limit.
+fn record<const D: usize>(w: &mut Writer<'_>, spec: &ModelSpec<'_>) -> Result<(), ModelError> {
+    let states = D - 1;
+    let invalid = |what| ModelError::InvalidSpec {
+        what,
+        dim: states as u8,
+    };
+    let r = &spec.recorded;
+    if r.plant.states().is_some_and(|n| n != states) {
+        return Err(invalid("the plant has another number of state dimensions"));
+    }
+    if r.start().len() != states {
+        return Err(invalid("the start state has another number of values"));
+    }
+    if r.max_steps == 0 {
+        return Err(invalid("the step limit is zero"));
+    }
+    w.put(&r.plant.code())?;
+    match r.plant {
+        PlantSpec::External => {}
+        PlantSpec::MountainCar(p) => {
+            for x in [
+                p.force,
+                p.gravity,
+                p.hill_frequency,
+                p.friction,
+                p.max_speed,
+                p.min_position,
+                p.goal_position,
+                p.goal_reward,
+                p.step_reward,
+            ] {
+                w.put(&x)?;
+            }
+        }
+        PlantSpec::CartPole(p) => {
+            for x in [
+                p.gravity,
+                p.cart_mass,
+                p.pole_mass,
+                p.half_length,
+                p.force_mag,
+                p.tau,
+                p.x_limit,
+                p.theta_limit,
+                p.failure_reward,
+                p.failure_x_weight,
+                p.failure_theta_weight,
+                p.base_reward,
+                p.theta_weight,
+                p.x_weight,
+                p.theta_dot_weight,
+            ] {
+                w.put(&x)?;
+            }
+        }
+        PlantSpec::Acrobot(p) => {
+            let before = [
+                p.mass1, p.mass2, p.length1, p.length2, p.com1, p.com2, p.inertia1, p.inertia2,
+                p.gravity, p.dt,
+            ];
+            for x in before {
+                w.put(&x)?;
+            }
+            w.put(&p.substeps)?;
+            let after = [
+                p.max_speed1,
+                p.max_speed2,
+                p.angle_limit,
+                p.goal_height,
+                p.goal_reward,
+                p.step_reward,
+            ];
+            for x in after {
+                w.put(&x)?;
+            }
+        }
+    }
+    w.put(&spec.quantizer.code())?;
+    if let QuantizerSpec::CartPole(q) = spec.quantizer {
+        if states != 4 {
+            return Err(invalid("the cart-pole quantizer needs 4 state dimensions"));
+        }
+        for x in [q.velocity_limit, q.angle_step, q.angle_limit] {
+            w.put(&x)?;
+        }
+    }
+    for x in r.start() {
+        w.put(x)?;
+    }
+    w.put(&r.max_steps)
+}
+
 /// Writes the model of `spec` and `rules`, computing in `S`, into `out`; returns its length.
 ///
 /// Values are converted to `S` by [`ModelScalar::checked_from_f64`]; nothing is clamped.
@@ -122,6 +221,7 @@ pub fn encode<S: ModelScalar, const D: usize>(
         PowerMode::Multiplied => 0u8,
         PowerMode::Exact => 1u8,
     })?;
+    record::<D>(&mut w, spec)?;
     for (k, dim) in spec.dims.iter().enumerate() {
         let is_state = k + 1 < D;
         w.put(dim.name)?;

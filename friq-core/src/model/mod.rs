@@ -32,7 +32,7 @@
 //! | `controller.rs` | [`Controller`], [`Decision`] |
 //!
 //! ```
-//! use friq_core::model::{encode, Controller, DimSpec, ModelSpec};
+//! use friq_core::model::{encode, Controller, DimSpec, ModelSpec, PlantSpec, QuantizerSpec, Recorded};
 //! use friq_core::prelude::*;
 //!
 //! # fn main() -> Result<(), friq_core::Error> {
@@ -44,7 +44,8 @@
 //!               grid: &[], grid_step: 1.0, terms: &[] },
 //! ];
 //! let spec = ModelSpec { shepard: Shepard { power: 2, mode: PowerMode::Multiplied },
-//!                        dims: &dims, actions: &[-1.0, 1.0] };
+//!                        dims: &dims, actions: &[-1.0, 1.0], quantizer: QuantizerSpec::Grid,
+//!                        recorded: Recorded::new(PlantSpec::External, &[0.0], 100) };
 //! let rules = [
 //!     Rule { antecedents: [-1.0, -1.0], q: 1.0, provenance: Provenance::Corner },
 //!     Rule { antecedents: [-1.0, 1.0], q: 0.0, provenance: Provenance::Corner },
@@ -70,13 +71,17 @@ mod decode;
 mod encode;
 pub(crate) mod error;
 mod quantize;
+mod reader;
+mod record;
+mod stream;
 mod wire;
 
 pub use controller::{Controller, Decision};
-pub use decode::{ModelInfo, Text};
+pub use decode::{Item, ModelInfo, Text};
 pub use encode::{encode, DimSpec, ModelSpec};
 pub use error::{KindName, ModelError};
+pub use record::{PlantSpec, QuantizerSpec, Recorded};
 pub use wire::{
-    crc32, frame, kind_bytes, kind_from_bytes, Frame, ModelScalar, FIXED_HEADER, MAGIC, TRAILER,
-    VERSION,
+    crc32, frame, kind_bytes, kind_from_bytes, Frame, ModelScalar, FIXED_HEADER, MAGIC,
+    OLDEST_VERSION, TRAILER, VERSION,
 };

@@ -1,68 +1,146 @@
-//! Quantization of observations given in the controller's scalar type, exactly as training
+//! Quantization of observations as a step function per state dimension, exactly as training
 //! quantizes their `f64` values, without `f64` arithmetic at decision time.
 //!
-//! Training's quantizer ([`ObservationGrid::quantize`]) is monotone in the observation, so the
-//! observations of type `S` it sends to grid point `w` or above are those from some least value
-//! `b_w` on. The load finds every `b_w` exactly; a decision then counts the bounds at or below the
-//! observation, by binary search in `S`.
+//! Training's quantizers (the grid's round-and-clamp, the cart-pole's sign, round and floor) are
+//! monotone in the observation, so each is a step function: the observations it sends to level
+//! `w` or above are those from some least value `b_w` on. The load finds every level and every
+//! `b_w` exactly, in `f64` and in the controller's scalar type; a decision then counts the bounds
+//! at or below the observation, by binary search, and takes the level's universe index and VE
+//! value, which the load located once.
 
 use super::wire::ModelScalar;
-use crate::env::ObservationGrid;
-use crate::error::Error;
 use heapless::Vec;
 
-/// One observation grid in `S`: its points, and the least observation quantized to each point
-/// after the first.
+/// One state dimension's quantization levels, ascending: per level its value, the least
+/// observation (in `S` and in `f64`) quantized to it or above (from the second level on), and
+/// where its value lies in the universe.
 #[derive(Clone, Debug)]
-pub(super) struct ScalarGrid<S, const P: usize> {
+pub(super) struct Levels<S, const P: usize> {
+    values: Vec<S, P>,
     bounds: Vec<S, P>,
-    points: Vec<S, P>,
+    bounds_f64: Vec<f64, P>,
+    index: Vec<u16, P>,
+    ve: Vec<S, P>,
 }
 
-impl<S: ModelScalar, const P: usize> ScalarGrid<S, P> {
-    /// An empty grid (quantizing everything to zero).
-    pub const fn new() -> Self {
+/// Why a dimension's levels could not be built.
+#[derive(Clone, Copy)]
+pub(super) enum LevelError {
+    /// More than `P` levels (the count found when the capacity ran out: `P + 1`).
+    TooMany(u16),
+    /// A level (its value) is reached by no value of `S`.
+    Unreachable { value: f64 },
+}
+
+impl<S: ModelScalar, const P: usize> Levels<S, P> {
+    /// No levels (writing only the lengths).
+    pub fn empty() -> Self {
         Self {
-            bounds: Vec::new(),
-            points: Vec::new(),
+            values: crate::empty_vec::empty(),
+            bounds: crate::empty_vec::empty(),
+            bounds_f64: crate::empty_vec::empty(),
+            index: crate::empty_vec::empty(),
+            ve: crate::empty_vec::empty(),
         }
     }
 
-    /// The grid of `grid` in `S`.
-    ///
-    /// # Errors
-    /// [`Error::InvalidGrid`] naming the grid point whose bound lies beyond the range of `S`.
-    pub fn rebuild(&mut self, grid: &ObservationGrid<P>, dim: u8) -> Result<(), Error> {
-        self.bounds.clear();
-        self.points.clear();
-        let values = grid.values();
-        let offset = values.first().map_or(0.0, |g| g.abs());
-        for (w, &point) in values.iter().enumerate() {
-            // At most `P` grid points: neither push can fail.
-            let _ = self.points.push(S::from_f64(point));
-            if w == 0 {
-                continue;
-            }
-            // `x` reaches grid point `w` (or beyond) where `(x + |G₀|) / step` reaches `w − ½`.
-            let reaches = |x: S| match grid.quantize(x.to_f64(), dim) {
-                Ok(g) => g >= point,
-                Err(_) => x.to_f64() > 0.0,
-            };
-            let estimate = S::from_f64((w as f64 - 0.5) * grid.step() - offset);
-            let bound = least(estimate, reaches).ok_or(Error::InvalidGrid {
-                dim,
-                index: w as u16,
-            })?;
-            let _ = self.bounds.push(bound);
+    /// `const` [`Levels::empty`], for a controller in a static.
+    pub const fn new() -> Self {
+        Self {
+            values: Vec::new(),
+            bounds: Vec::new(),
+            bounds_f64: Vec::new(),
+            index: Vec::new(),
+            ve: Vec::new(),
+        }
+    }
+
+    /// The levels of the monotone quantizer `q` (finite `f64` in, `f64` out), their bounds in
+    /// `f64` and in `S`. Their locations are left for [`Levels::locate`].
+    pub fn rebuild(&mut self, q: impl Fn(f64) -> f64) -> Result<(), LevelError> {
+        self.clear();
+        let mut lo = -f64::MAX;
+        let mut value = q(lo);
+        let full = LevelError::TooMany(P.saturating_add(1).min(usize::from(u16::MAX)) as u16);
+        self.values.push(S::from_f64(value)).map_err(|_| full)?;
+        while let Some(bound) = least::<f64>(lo, |x| q(x) > value) {
+            value = q(bound);
+            lo = bound;
+            let reaches = |x: S| q(x.to_f64()) >= value;
+            let in_s =
+                least(S::from_f64(bound), reaches).ok_or(LevelError::Unreachable { value })?;
+            self.values.push(S::from_f64(value)).map_err(|_| full)?;
+            self.bounds_f64.push(bound).map_err(|_| full)?;
+            self.bounds.push(in_s).map_err(|_| full)?;
         }
         Ok(())
     }
 
-    /// The grid point of `x` (finite): the point after as many bounds as lie at or below it.
+    /// Locates every level's value with `locate` (its universe index and VE value).
+    ///
+    /// # Errors
+    /// The first error of `locate`.
+    pub fn locate<E>(&mut self, mut locate: impl FnMut(S) -> Result<u16, E>) -> Result<(), E> {
+        self.index.clear();
+        for &v in &self.values {
+            // As many as the levels, at most `P`.
+            let _ = self.index.push(locate(v)?);
+        }
+        Ok(())
+    }
+
+    /// The levels' universe indices (non-decreasing), after [`Levels::locate`].
+    pub fn indices(&self) -> &[u16] {
+        &self.index
+    }
+
+    /// Their VE values, to be written in level order by the caller after [`Levels::locate`].
+    pub fn ve_mut(&mut self) -> &mut Vec<S, P> {
+        &mut self.ve
+    }
+
+    /// The level values in `S` (the state FIVE sees).
+    pub fn values(&self) -> &[S] {
+        &self.values
+    }
+
+    /// Empties the levels.
+    pub fn clear(&mut self) {
+        self.values.clear();
+        self.bounds.clear();
+        self.bounds_f64.clear();
+        self.index.clear();
+        self.ve.clear();
+    }
+
+    /// The level of `x` (finite): as many as the bounds at or below it.
     #[inline]
-    pub fn quantize(&self, x: S) -> S {
-        let w = self.bounds.partition_point(|&b| b <= x);
-        self.points.get(w).copied().unwrap_or(S::ZERO)
+    pub fn level(&self, x: S) -> usize {
+        self.bounds.partition_point(|&b| b <= x)
+    }
+
+    /// The level of an `f64` `x` (finite), as training's quantizer sends it.
+    #[inline]
+    pub fn level_f64(&self, x: f64) -> usize {
+        self.bounds_f64.partition_point(|&b| b <= x)
+    }
+
+    /// Level `w`'s value, universe index and VE value.
+    #[inline]
+    pub fn at(&self, w: usize) -> (S, u16, S) {
+        (
+            self.values.get(w).copied().unwrap_or(S::ZERO),
+            self.index.get(w).copied().unwrap_or(0),
+            self.ve.get(w).copied().unwrap_or(S::ZERO),
+        )
+    }
+
+    /// The VE value of a level at universe index `i`, if one lies there.
+    pub fn ve_of_index(&self, i: u16) -> Option<S> {
+        let w = self.index.partition_point(|&j| j < i);
+        (self.index.get(w) == Some(&i))
+            .then(|| self.ve.get(w).copied())
+            .flatten()
     }
 }
 

@@ -9,8 +9,10 @@ use serde::{Deserialize, Serialize};
 
 /// The four bytes every model file starts with.
 pub const MAGIC: [u8; 4] = *b"FRIQ";
-/// The format version this crate writes and reads.
-pub const VERSION: u16 = 1;
+/// The format version this crate writes (and the newest it reads).
+pub const VERSION: u16 = 2;
+/// The oldest format version this crate reads.
+pub const OLDEST_VERSION: u16 = 1;
 /// Length of the fixed (non-postcard) header: magic, version, kind, total length.
 pub const FIXED_HEADER: usize = 13;
 /// Length of the CRC trailer.
@@ -272,10 +274,10 @@ pub fn frame(bytes: &[u8]) -> Result<Frame, ModelError> {
             supported: VERSION,
         });
     }
-    if version < VERSION {
+    if version < OLDEST_VERSION {
         return Err(ModelError::VersionTooOld {
             found: version,
-            supported: VERSION,
+            supported: OLDEST_VERSION,
         });
     }
     let len = le_u32(bytes, 9);

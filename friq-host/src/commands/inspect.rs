@@ -16,22 +16,27 @@ pub struct InspectArgs {
     /// The model file.
     #[arg(value_name = "FILE")]
     model: PathBuf,
-    /// Take linguistic terms from this profile instead of the model (and the plant for
-    /// `--usage`; default: the reference profile).
+    /// Take linguistic terms from this profile instead of the model (and, for a model of
+    /// format version 1, the plant of `--usage`; default: the reference profile).
     #[command(flatten)]
     profile: ProfileArgs,
-    /// Run one greedy episode and count how often each rule decided.
+    /// Run one greedy episode (the model's plant, start and step limit) and count how often
+    /// each rule decided.
     #[arg(long)]
     usage: bool,
-    /// Start state of the `--usage` episode (default: the profile's).
+    /// Start state of the `--usage` episode, one value per state dimension (default: the
+    /// model's).
     #[arg(
         long,
-        value_name = "P,V",
+        value_name = "X,...",
         value_delimiter = ',',
         allow_hyphen_values = true,
         num_args = 1
     )]
     start: Option<Vec<f64>>,
+    /// The plant's `sin`/`cos` in the `--usage` episode.
+    #[arg(long, value_enum, default_value_t = friq_host::config::TrigSource::Libm)]
+    trig: friq_host::config::TrigSource,
 }
 
 /// The label of `q` relative to `max |q|` of the rule base.
@@ -115,16 +120,25 @@ pub fn report(
         "states: {}, actions: {} {:?}, Shepard power {} ({:?})",
         i.states, i.actions, actions, i.shepard.power, i.shepard.mode
     );
+    let _ = writeln!(o, "{}", episode_line(i));
+    let _ = writeln!(o, "device: {}", model.controller_alias());
     let grids = model.grids();
+    let levels = model.levels();
+    let names = model.names();
     for (k, (points, min, max, ve)) in model.universes().iter().enumerate() {
-        let name = escape(model.names.get(k).map_or("", String::as_str));
+        let name = escape(names.get(k).map_or("", String::as_str));
         let _ = write!(
             o,
             "dimension {k} `{name}`: universe {points} points [{min}, {max}], VE extent {ve:.6}"
         );
         match grids.get(k) {
             Some((g, step)) => {
-                let _ = writeln!(o, "; grid {} points step {step}", g.len());
+                let n = levels.get(k).map_or(0, Vec::len);
+                let _ = writeln!(
+                    o,
+                    "; grid {} points step {step}; {n} quantization levels",
+                    g.len()
+                );
             }
             None => {
                 let _ = writeln!(o, " (action)");
@@ -134,7 +148,7 @@ pub fn report(
     let rules = model.rules();
     let _ = writeln!(o, "rules: {}", rules.len());
     let max_abs = rules.iter().map(|r| r.q.abs()).fold(0.0, f64::max);
-    let mut header: Vec<String> = model.names.iter().map(|n| escape(n).into_owned()).collect();
+    let mut header: Vec<String> = names.iter().map(|n| escape(n).into_owned()).collect();
     header.insert(0, "#".into());
     header.extend(["q".into(), "label".into(), "origin".into()]);
     if usage.is_some() {
@@ -178,11 +192,25 @@ pub fn report(
             o,
             "usage: one greedy episode, steps: {}, outcome: {}, rules used: {}",
             u.steps,
-            if u.success { "goal" } else { "timeout" },
+            u.outcome(),
             u.usage.iter().filter(|&&c| c > 0).count()
         );
     }
     o
+}
+
+/// The plant, quantizer, start state and step limit a model records.
+fn episode_line(i: &friq_core::model::ModelInfo) -> String {
+    let quantizer = i.quantizer.name();
+    match &i.recorded {
+        Some(r) => format!(
+            "plant: {}, quantizer {quantizer}, start {:?}, at most {} steps",
+            r.plant.name(),
+            r.start(),
+            r.max_steps
+        ),
+        None => format!("plant: not recorded (format version 1), quantizer {quantizer}"),
+    }
 }
 
 /// `friq inspect`.
@@ -191,21 +219,20 @@ pub fn run(args: &InspectArgs) -> Result<(), HostError> {
     let bytes = input::read_bytes(&args.model, input::MODEL)?;
     let model = deploy::load(&bytes, &file)?;
     let explicit = args.profile.profile.is_some() || args.profile.config.is_some();
-    let profile = args.profile.load()?;
-    let start = super::start_state(&profile, args.start.as_deref())?;
     let terms: Vec<Vec<String>> = if explicit {
+        let profile = args.profile.load()?;
         let mut t: Vec<Vec<String>> = profile.state.iter().map(|d| d.terms.clone()).collect();
         t.push(profile.action.terms.clone());
         t
     } else {
-        model.terms.clone()
+        model.terms()
     };
     let usage = if args.usage {
-        Some(model.run(
-            deploy::mountain_car_params(&profile)?,
-            profile.trig,
-            &start,
-            profile.run.max_steps,
+        Some(super::run::episode(
+            &model,
+            &args.profile,
+            args.start.as_deref(),
+            args.trig,
         )?)
     } else {
         None

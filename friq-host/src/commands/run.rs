@@ -1,8 +1,10 @@
-//! `friq run`: one greedy closed-loop episode of a model file (no learning).
+//! `friq run`: one greedy closed-loop episode of a model file (no learning), on the plant, from
+//! the start and within the step limit the model records.
 
 use super::ProfileArgs;
 use clap::Args;
-use friq_host::deploy;
+use friq_host::config::TrigSource;
+use friq_host::deploy::{self, LoadedModel};
 use friq_host::error::HostError;
 use friq_host::input;
 use std::path::PathBuf;
@@ -11,39 +13,84 @@ use std::path::PathBuf;
 #[derive(Args, Debug)]
 pub struct RunArgs {
     /// The model file.
-    #[arg(long, value_name = "FILE")]
-    model: PathBuf,
-    /// The plant (and its default start state and step limit) from this profile.
+    #[arg(value_name = "FILE", required_unless_present = "model_flag")]
+    model: Option<PathBuf>,
+    /// The model file (the older spelling of the positional argument).
+    #[arg(long = "model", value_name = "FILE", conflicts_with = "model")]
+    model_flag: Option<PathBuf>,
+    /// For a model of format version 1, which records no plant: the plant, start state and step
+    /// limit from this profile (default: the reference profile).
     #[command(flatten)]
     profile: ProfileArgs,
-    /// Raw start state, comma-separated (e.g. `-0.5,0`); default: the profile's.
+    /// Raw start state, comma-separated, one value per state dimension (e.g. `-0.5,0`);
+    /// default: the model's.
     #[arg(
         long,
-        value_name = "P,V",
+        value_name = "X,...",
         value_delimiter = ',',
         allow_hyphen_values = true,
         num_args = 1
     )]
     pub start: Option<Vec<f64>>,
+    /// The plant's `sin`/`cos`: `libm` (what a device runs) or `std` (the platform's).
+    #[arg(long, value_enum, default_value_t = TrigSource::Libm)]
+    trig: TrigSource,
     /// Print the action sequence and its checksum.
     #[arg(long)]
     actions: bool,
 }
 
-/// `friq run`.
-pub fn run(args: &RunArgs) -> Result<(), HostError> {
-    let profile = args.profile.load()?;
-    let start = super::start_state(&profile, args.start.as_deref())?;
-    let bytes = input::read_bytes(&args.model, input::MODEL)?;
-    let model = deploy::load(&bytes, &args.model.display().to_string())?;
-    let r = model.run(
-        deploy::mountain_car_params(&profile)?,
-        profile.trig,
+/// `--start` for `model`: one finite value per state dimension.
+pub fn model_start(model: &LoadedModel, start: Option<&[f64]>) -> Result<(), HostError> {
+    let Some(start) = start else { return Ok(()) };
+    let expected = usize::from(model.info.states);
+    if start.len() != expected {
+        return Err(HostError::Usage(format!(
+            "--start has {} values but the model has {expected} state dimensions",
+            start.len()
+        )));
+    }
+    if let Some((k, x)) = start.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+        return Err(HostError::Usage(format!(
+            "--start: value {k} ({x}) is not finite"
+        )));
+    }
+    Ok(())
+}
+
+/// The greedy episode of `model`: its recorded plant, or for a version-1 model the profile's.
+pub fn episode(
+    model: &LoadedModel,
+    profile: &ProfileArgs,
+    start: Option<&[f64]>,
+    trig: TrigSource,
+) -> Result<deploy::GreedyRun, HostError> {
+    model_start(model, start)?;
+    if model.info.recorded.is_some() {
+        return model.run_recorded(trig, start);
+    }
+    let profile = profile.load()?;
+    let start = super::start_state(&profile, start)?;
+    model.run(
+        deploy::plant_spec(&profile)?,
+        trig,
         &start,
         profile.run.max_steps,
-    )?;
+    )
+}
+
+/// `friq run`.
+pub fn run(args: &RunArgs) -> Result<(), HostError> {
+    let path = args
+        .model
+        .as_ref()
+        .or(args.model_flag.as_ref())
+        .ok_or_else(|| HostError::Usage("a model file is needed".into()))?;
+    let bytes = input::read_bytes(path, input::MODEL)?;
+    let model = deploy::load(&bytes, &path.display().to_string())?;
+    let r = episode(&model, &args.profile, args.start.as_deref(), args.trig)?;
     outln!("steps: {}", r.steps);
-    outln!("outcome: {}", if r.success { "goal" } else { "timeout" });
+    outln!("outcome: {}", r.outcome());
     outln!("total_reward: {:.6}", r.total_reward);
     if args.actions {
         let seq: String = r

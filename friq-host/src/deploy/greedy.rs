@@ -1,0 +1,185 @@
+//! Greedy closed-loop episodes of a loaded model on the plant it records (or one given), with
+//! the observations handed to the controller in its scalar type, as a device's sensor gives them.
+
+use super::loaded::{with_controller, HostController, LoadedModel};
+use crate::config::TrigSource;
+use crate::error::HostError;
+use crate::setup::Plant;
+use friq_core::env::acrobot::Acrobot;
+use friq_core::env::cartpole::CartPole;
+use friq_core::env::mountain_car::MountainCar;
+use friq_core::env::{Environment, LibmTrig};
+use friq_core::model::{ModelScalar, PlantSpec};
+use friq_core::Error;
+
+/// A greedy closed-loop episode of a model.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GreedyRun {
+    /// Decisions taken.
+    pub steps: u32,
+    /// Goal reached.
+    pub success: bool,
+    /// The plant ended the episode (at the goal, or failing), before the step limit.
+    pub ended: bool,
+    /// Total reward.
+    pub total_reward: f64,
+    /// The chosen action indices, in order.
+    pub actions: Vec<u16>,
+    /// How often each rule decided: the exactly hit rule of the chosen `(s, a)`, else the
+    /// nearest rule in VE distance (first of equals).
+    pub usage: Vec<u32>,
+}
+
+impl GreedyRun {
+    /// `goal`, `failure` (the plant ended the episode otherwise) or `timeout` (the step limit).
+    pub fn outcome(&self) -> &'static str {
+        match (self.success, self.ended) {
+            (true, _) => "goal",
+            (false, true) => "failure",
+            (false, false) => "timeout",
+        }
+    }
+}
+
+/// FNV-1a (32 bit) of the action sequence, one byte per action index: the checksum the firmware
+/// prints.
+pub fn action_checksum(actions: &[u16]) -> u32 {
+    let mut h: u32 = 0x811c_9dc5;
+    for &a in actions {
+        h ^= u32::from(a as u8);
+        h = h.wrapping_mul(0x0100_0193);
+    }
+    h
+}
+
+/// The plant of a model's record with the given `sin`/`cos`.
+///
+/// # Errors
+/// [`HostError::Usage`] for an external plant (the host cannot simulate it) and
+/// [`HostError::Core`] for constants the plant refuses.
+pub fn plant(spec: &PlantSpec, trig: TrigSource) -> Result<Plant, HostError> {
+    let std = trig == TrigSource::Std;
+    let refused = |e: Error| HostError::core(format!("building the model's {}", spec.name()), e);
+    Ok(match *spec {
+        PlantSpec::External => {
+            return Err(HostError::Usage(
+                "the model's plant is external: friq cannot simulate it".into(),
+            ))
+        }
+        PlantSpec::MountainCar(p) if std => Plant::MountainCarStd(MountainCar::new(p)),
+        PlantSpec::MountainCar(p) => Plant::MountainCarLibm(MountainCar::<LibmTrig>::new(p)),
+        PlantSpec::CartPole(p) if std => Plant::CartPoleStd(CartPole::new(p).map_err(refused)?),
+        PlantSpec::CartPole(p) => Plant::CartPoleLibm(CartPole::new(p).map_err(refused)?),
+        PlantSpec::Acrobot(p) if std => Plant::AcrobotStd(Acrobot::new(p).map_err(refused)?),
+        PlantSpec::Acrobot(p) => Plant::AcrobotLibm(Acrobot::new(p).map_err(refused)?),
+    })
+}
+
+fn run_with<S: ModelScalar, const D: usize>(
+    c: &HostController<S, D>,
+    env: &mut Plant,
+    start: &[f64],
+    max_steps: u32,
+) -> Result<GreedyRun, Error> {
+    env.reset(start)?;
+    let mut run = GreedyRun {
+        steps: 0,
+        success: false,
+        ended: false,
+        total_reward: 0.0,
+        actions: Vec::new(),
+        usage: vec![0u32; c.rules().len()],
+    };
+    while run.steps < max_steps {
+        // The observation as a device's sensor gives it, in the controller's scalar type.
+        let observation: Vec<S> = env.state().iter().map(|&x| S::from_f64(x)).collect();
+        let decision = c.decide(&observation)?;
+        run.actions.push(decision.action as u16);
+        if let Some(rule) = deciding_rule(c, &observation, decision.action)? {
+            if let Some(slot) = run.usage.get_mut(rule) {
+                *slot += 1;
+            }
+        }
+        let t = env.step(decision.value.to_f64());
+        run.steps += 1;
+        run.total_reward += t.reward;
+        if t.done {
+            run.success = t.success;
+            run.ended = true;
+            break;
+        }
+    }
+    Ok(run)
+}
+
+/// The rule that decided `action` at `observation`: the exactly hit rule of the quantized
+/// `(s, a)`, else the nearest rule in VE distance (first of equals).
+fn deciding_rule<S: ModelScalar, const D: usize>(
+    c: &HostController<S, D>,
+    observation: &[S],
+    action: usize,
+) -> Result<Option<usize>, Error> {
+    let mut located = c.locate(observation)?;
+    let (Some(&i), Some(&v)) = (c.action_indices().get(action), c.action_ves().get(action)) else {
+        return Ok(None);
+    };
+    if let (Some(slot), Some(e)) = (located.index.last_mut(), located.ve.last_mut()) {
+        (*slot, *e) = (i, v);
+    }
+    Ok(c.rules()
+        .exact(&located.index)
+        .or_else(|| nearest(c, &located.ve)))
+}
+
+fn nearest<S: ModelScalar, const D: usize>(
+    c: &HostController<S, D>,
+    query: &[S; D],
+) -> Option<usize> {
+    let mut best: Option<(f64, usize)> = None;
+    for (r, ve) in c.rules().ve_rows().enumerate() {
+        let d: f64 = ve
+            .iter()
+            .zip(query)
+            .map(|(&a, &b)| (a.to_f64() - b.to_f64()).powi(2))
+            .sum();
+        if best.is_none_or(|(m, _)| d < m) {
+            best = Some((d, r));
+        }
+    }
+    best.map(|(_, r)| r)
+}
+
+impl LoadedModel {
+    /// Runs one greedy episode of `plant` (converted to a [`PlantSpec`]: mountain-car, cart-pole
+    /// or acrobot constants) from the raw state `start` with the given `sin`/`cos`.
+    ///
+    /// # Errors
+    /// As [`plant`]; [`HostError::Core`] if the start or a decision fails.
+    pub fn run(
+        &self,
+        plant_spec: impl Into<PlantSpec>,
+        trig: TrigSource,
+        start: &[f64],
+        max_steps: u32,
+    ) -> Result<GreedyRun, HostError> {
+        let mut env = plant(&plant_spec.into(), trig)?;
+        let r = with_controller!(&self.controller, c => run_with(c, &mut env, start, max_steps));
+        r.map_err(|e| HostError::core(format!("running the model from {start:?}"), e))
+    }
+
+    /// [`LoadedModel::run`] of the plant, start and step limit the model records.
+    ///
+    /// # Errors
+    /// [`HostError::Usage`] for a version-1 model (which records none), else as
+    /// [`LoadedModel::run`].
+    pub fn run_recorded(
+        &self,
+        trig: TrigSource,
+        start: Option<&[f64]>,
+    ) -> Result<GreedyRun, HostError> {
+        let r = self.info.recorded.ok_or_else(|| {
+            HostError::Usage("the model (format version 1) records no plant".into())
+        })?;
+        self.run(r.plant, trig, start.unwrap_or(r.start()), r.max_steps)
+    }
+}
