@@ -54,11 +54,11 @@ fn train_export_inspect_run() {
     ]);
     assert!(ok, "{err}");
     assert!(out.contains("110 rules"), "{out}");
-    // The smallest device controller for the file: 3 antecedents, 110 rules (128 slots), 41
-    // points per universe.
+    // The smallest device controller for the file: 3 antecedents, 110 rules (128 slots), 10
+    // quantization levels of the position (the longest list it holds).
     assert!(
         out.lines()
-            .any(|l| l == "type Ctl = friq_core::model::Controller<f32, 3, 128, 41>;"),
+            .any(|l| l == "type Ctl = friq_core::model::Controller<f32, 3, 128, 10>;"),
         "{out}"
     );
     let a = std::fs::read(&trained).unwrap();
@@ -141,5 +141,89 @@ fn bad_rules_tsv_names_line_and_column() {
     assert!(
         err.contains("bad-rules.tsv:2:") && err.contains("zero"),
         "{err}"
+    );
+}
+
+/// `friq train --profile P --model-out M`, then `inspect M` and `run M` with no profile.
+fn train_inspect_run(profile: &str, scalar: &str) -> (String, String) {
+    let dir = scratch();
+    let model = dir.path().join(format!("{profile}-{scalar}.friq"));
+    let m = model.to_str().unwrap();
+    let (ok, out, err) = friq(&[
+        "train",
+        "--quiet",
+        "--profile",
+        profile,
+        "--model-out",
+        m,
+        "--scalar",
+        scalar,
+    ]);
+    assert!(ok, "{err}");
+    assert!(out.contains(", 5, "), "five antecedents: {out}");
+    let committed = std::fs::read(fixture(&format!("{profile}-{scalar}.friq"))).unwrap();
+    assert_eq!(std::fs::read(&model).unwrap(), committed);
+    let (ok, inspect, err) = friq(&["inspect", m, "--usage"]);
+    assert!(ok, "{err}");
+    assert!(inspect.contains(&format!("plant: {profile}")), "{inspect}");
+    assert!(inspect.contains("usage: one greedy episode"), "{inspect}");
+    let (ok, run, err) = friq(&["run", m, "--actions"]);
+    assert!(ok, "{err}");
+    // Four state dimensions: a start of two values is refused, naming the count.
+    let (ok, _, err) = friq(&["run", m, "--start", "0,0"]);
+    assert!(!ok);
+    assert!(
+        err.contains("2 values") && err.contains("4 state dimensions"),
+        "{err}"
+    );
+    (inspect, run)
+}
+
+#[test]
+fn cartpole_and_acrobot_models_run_without_a_profile() {
+    let (inspect, run) = train_inspect_run("cartpole", "f32");
+    assert!(inspect.contains("quantizer cartpole"), "{inspect}");
+    assert!(run.lines().any(|l| l == "steps: 1000"), "{run}");
+    let (inspect, run) = train_inspect_run("acrobot", "i16f16");
+    assert!(inspect.contains("quantizer grid"), "{inspect}");
+    assert!(run.lines().any(|l| l == "outcome: goal"), "{run}");
+    assert!(run.lines().any(|l| l == "checksum: 057046d3"), "{run}");
+}
+
+#[test]
+fn a_model_runs_from_its_recorded_start_and_a_version_1_model_from_the_profile() {
+    let (ok, out, err) = friq(&["run", &fixture("reference-f64.friq"), "--actions"]);
+    assert!(ok, "{err}");
+    assert!(out.lines().any(|l| l == "steps: 472"), "{out}");
+    assert!(out.lines().any(|l| l == "checksum: eb340c24"), "{out}");
+    // `--model` still works; a version-1 model records no plant: the reference profile's.
+    let (ok, v1, err) = friq(&[
+        "run",
+        "--model",
+        &fixture("v1/reference-f32.friq"),
+        "--actions",
+    ]);
+    assert!(ok, "{err}");
+    assert_eq!(v1, out);
+    let (ok, out, err) = friq(&["inspect", &fixture("v1/reference-f32.friq")]);
+    assert!(ok, "{err}");
+    assert!(
+        out.contains("plant: not recorded (format version 1)"),
+        "{out}"
+    );
+}
+
+#[test]
+fn an_external_plant_is_inspected_but_not_run() {
+    let golden = fixture("golden-small.friq");
+    let (ok, out, err) = friq(&["inspect", &golden]);
+    assert!(ok, "{err}");
+    assert!(out.contains("plant: external"), "{out}");
+    assert!(out.lines().any(|l| l == "rules: 4"), "{out}");
+    let (ok, _, err) = friq(&["run", &golden]);
+    assert!(!ok);
+    assert_eq!(
+        err.trim(),
+        "error: the model's plant is external: friq cannot simulate it"
     );
 }

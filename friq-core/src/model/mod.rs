@@ -1,11 +1,11 @@
 //! The versioned `.friq` model file and the fixed-capacity [`Controller`] that runs it.
 //!
 //! A model file carries everything a device needs to make the decisions the trained rule base
-//! makes: the scalar kind the controller computes in, the universes and their scaling points
-//! (from which the device rebuilds the vague environments), the observation grids (so that
-//! observations are quantized exactly as in training), the action values, the Shepard power,
-//! optional names and linguistic terms, and the rules with their provenance. `FORMAT.md` in this
-//! crate specifies it byte by byte:
+//! makes, and a host to run the episode it was trained for: the scalar kind the controller
+//! computes in, the plant and its constants (or "external"), the quantizer, the default start and
+//! step limit ([`Recorded`]), the universes and their scaling points, the observation grids, the
+//! action values, the Shepard power, optional names and linguistic terms, and the rules with their
+//! provenance. `FORMAT.md` in this crate specifies it byte by byte:
 //!
 //! ```text
 //! "FRIQ" | version u16 LE | kind, bits, frac | total length u32 LE | postcard payload | CRC-32 LE
@@ -14,12 +14,17 @@
 //! The CRC covers every byte before it, the fixed header included, and the length field makes a
 //! truncated file a [`ModelError::Truncated`] rather than a checksum error. Decoding reads the
 //! slice in place, one postcard item at a time, straight into a caller-provided [`Controller`]:
-//! no allocation, and the universes, grids and actions are written where they stay; the one
-//! buffer on the stack holds a universe's scaling points (three scalars per point of the
-//! universe capacity).
+//! no allocation. The controller is sized to the model, not to its universes: the load streams
+//! each universe (its points and VE values computed one by one with [`Universe`]'s arithmetic)
+//! and keeps per state dimension the quantization levels with their universe indices and VE
+//! values, the actions with theirs, and the rules; the stack holds each dimension's scaling points
+//! during the load.
+//!
+//! [`Universe`]: crate::universe::Universe
 //!
 //! A decision ([`Controller::decide`]) is what a device runs and nothing else: quantize the
-//! observation, locate it in the universes, FIVE's action values, argmax. Load and decide fail
+//! observation to its level (with the universe index and VE value located at load), FIVE's action
+//! values at that located query, argmax. Load and decide fail
 //! with the one [`Error`](crate::Error) (a file's own faults as [`Error::Model`](crate::Error)).
 //!
 //! | file | holds |
@@ -27,8 +32,11 @@
 //! | `wire.rs` | magic, version, kind bytes, CRC-32, [`frame`], [`ModelScalar`] |
 //! | `error.rs` | [`ModelError`], [`KindName`] |
 //! | `encode.rs` | [`encode`], [`ModelSpec`], [`DimSpec`] |
-//! | `decode.rs` | the decoder, one function per section; [`ModelInfo`], [`Text`] |
-//! | `quantize.rs` | quantization of observations in the controller's scalar type |
+//! | `record.rs` | what version 2 records: [`PlantSpec`], [`QuantizerSpec`], [`Recorded`] |
+//! | `reader.rs` | the payload cursor, the header and the record sections |
+//! | `decode.rs` | the decoder, one function per section; [`ModelInfo`], [`Item`] |
+//! | `stream.rs` | a universe streamed from its parameters, its checks, indices and VE values |
+//! | `quantize.rs` | quantization as a step function per dimension, in `f64` and in `S` |
 //! | `controller.rs` | [`Controller`], [`Decision`] |
 //!
 //! ```

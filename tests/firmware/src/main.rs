@@ -51,9 +51,9 @@ mod scalar {
 
 use scalar::{MODEL, NAME, S};
 
-/// Two states and the action; 128 rules (a power of two above the reference's 110); 48 points
-/// per universe, grid and action set (the reference needs 41).
-type Ctl = Controller<S, 3, 128, 48>;
+/// Two states and the action; 128 rules (a power of two above the reference's 110); 10
+/// quantization levels per dimension and actions (the reference's position grid has 10 points).
+type Ctl = Controller<S, 3, 128, 10>;
 
 const MAX_STEPS: usize = 1000;
 const REPEAT: u32 = 1000;
@@ -243,27 +243,23 @@ fn main() -> ! {
     let (median, min, max) = spread(&mut ticks[..steps]);
     let (median_f64, min_f64, max_f64) = spread(&mut ticks_f64[..steps]);
 
-    // One state whose every action is an exact hit, and one with none: the grid points.
-    let Some(space) = c.space() else {
-        fail("no space")
-    };
+    // One state whose every action is an exact hit, and one with none: the quantization levels.
     let mut exact_state: Option<[S; 2]> = None;
     let mut interp_state: Option<[S; 2]> = None;
-    let grids = c.grids();
-    for &x in grids[0].values() {
-        for &v in grids[1].values() {
-            let s = [to_s(x), to_s(v)];
-            let Ok(mut loc) = space.locate_state(&s) else {
+    for &x in c.levels(0) {
+        for &v in c.levels(1) {
+            let s = [x, v];
+            let Ok(mut loc) = c.locate(&s) else {
                 continue;
             };
             let mut hits = 0;
-            for &ai in space.action_indices() {
+            for &ai in c.action_indices() {
                 loc.index[2] = ai;
                 if c.rules().exact(&loc.index).is_some() {
                     hits += 1;
                 }
             }
-            if hits == space.actions().len() && exact_state.is_none() {
+            if hits == c.actions().len() && exact_state.is_none() {
                 exact_state = Some(s);
             }
             if hits == 0 && interp_state.is_none() {
