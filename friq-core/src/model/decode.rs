@@ -301,8 +301,15 @@ fn build_levels<S: ModelScalar, const P: usize>(
     levels: &mut Levels<S, P>,
 ) -> Result<(), Error> {
     let built = match quantizer {
-        QuantizerSpec::Grid => levels.rebuild(|x| grid.quantize(x, dim).unwrap_or(x)),
-        QuantizerSpec::CartPole(q) => levels.rebuild(|x| q.quantize_dim(usize::from(dim), x)),
+        QuantizerSpec::Grid => {
+            // Grid point `w` is reached where `(x + |G₀|) / step` reaches `w − ½`.
+            let offset = grid.values().first().map_or(0.0, |g| g.abs());
+            let estimate = |w: usize| (w as f64 - 0.5) * grid.step() - offset;
+            levels.rebuild(|x| grid.quantize(x, dim).unwrap_or(x), estimate)
+        }
+        QuantizerSpec::CartPole(q) => {
+            levels.rebuild(|x| q.quantize_dim(usize::from(dim), x), |_| f64::NAN)
+        }
     };
     built.map_err(|e| match e {
         LevelError::TooMany(count) => too_many(dim, "quantization levels (at least)", count, P),

@@ -56,14 +56,28 @@ impl<S: ModelScalar, const P: usize> Levels<S, P> {
     }
 
     /// The levels of the monotone quantizer `q` (finite `f64` in, `f64` out), their bounds in
-    /// `f64` and in `S`. Their locations are left for [`Levels::locate`].
-    pub fn rebuild(&mut self, q: impl Fn(f64) -> f64) -> Result<(), LevelError> {
+    /// `f64` and in `S`, each bound searched from `estimate(level)` out (any value will do; a
+    /// close one saves steps). Their locations are left for [`Levels::locate`].
+    pub fn rebuild(
+        &mut self,
+        q: impl Fn(f64) -> f64,
+        estimate: impl Fn(usize) -> f64,
+    ) -> Result<(), LevelError> {
         self.clear();
         let mut lo = -f64::MAX;
         let mut value = q(lo);
         let full = LevelError::TooMany(P.saturating_add(1).min(usize::from(u16::MAX)) as u16);
         self.values.push(S::from_f64(value)).map_err(|_| full)?;
-        while let Some(bound) = least::<f64>(lo, |x| q(x) > value) {
+        loop {
+            let guess = estimate(self.values.len());
+            let from = if guess.is_finite() && guess > lo {
+                guess
+            } else {
+                lo
+            };
+            let Some(bound) = least::<f64>(from, |x| q(x) > value) else {
+                return Ok(());
+            };
             value = q(bound);
             lo = bound;
             let reaches = |x: S| q(x.to_f64()) >= value;
@@ -73,7 +87,6 @@ impl<S: ModelScalar, const P: usize> Levels<S, P> {
             self.bounds_f64.push(bound).map_err(|_| full)?;
             self.bounds.push(in_s).map_err(|_| full)?;
         }
-        Ok(())
     }
 
     /// Locates every level's value with `locate` (its universe index and VE value).
