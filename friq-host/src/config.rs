@@ -5,7 +5,7 @@
 //! line and column, and the key. The plants' tables deserialize into the core's parameter
 //! structs; every bound is a row of a check table ([`friq_core::check`]).
 
-mod start;
+pub mod start;
 mod validate;
 
 use crate::error::{locate_key, HostError};

@@ -173,7 +173,7 @@ fn train_inspect_run(profile: &str, scalar: &str) -> (String, String) {
     let (ok, _, err) = friq(&["run", m, "--start", "0,0"]);
     assert!(!ok);
     assert!(
-        err.contains("2 values") && err.contains("4 state dimensions"),
+        err.contains("has 2 components") && err.contains("4 state dimensions"),
         "{err}"
     );
     (inspect, run)

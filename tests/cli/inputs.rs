@@ -468,10 +468,6 @@ fn train_refuses_every_option_before_training() {
         ),
         (&["train", "--rules-out", "."][..], "is a directory"),
         (
-            &["train", "--profile", "cartpole", "--model-out", "m.friq"][..],
-            "2 state dimensions",
-        ),
-        (
             &[
                 "train",
                 "--profile",

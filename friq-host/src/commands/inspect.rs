@@ -230,6 +230,7 @@ pub fn run(args: &InspectArgs) -> Result<(), HostError> {
     let usage = if args.usage {
         Some(super::run::episode(
             &model,
+            &file,
             &args.profile,
             args.start.as_deref(),
             args.trig,

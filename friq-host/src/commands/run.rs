@@ -3,7 +3,8 @@
 
 use super::ProfileArgs;
 use clap::Args;
-use friq_host::config::TrigSource;
+use friq_host::config::start::{start_problem_of, StartDim};
+use friq_host::config::{universe_range, TrigSource};
 use friq_host::deploy::{self, LoadedModel};
 use friq_host::error::HostError;
 use friq_host::input;
@@ -40,33 +41,47 @@ pub struct RunArgs {
     actions: bool,
 }
 
-/// `--start` for `model`: one finite value per state dimension.
-pub fn model_start(model: &LoadedModel, start: Option<&[f64]>) -> Result<(), HostError> {
+/// `--start` for `model`: one value per state dimension, finite, inside the recorded plant's
+/// limits and inside the universes, as a profile's `run.start`.
+pub fn model_start(
+    model: &LoadedModel,
+    file: &str,
+    start: Option<&[f64]>,
+) -> Result<(), HostError> {
     let Some(start) = start else { return Ok(()) };
-    let expected = usize::from(model.info.states);
-    if start.len() != expected {
-        return Err(HostError::Usage(format!(
-            "--start has {} values but the model has {expected} state dimensions",
-            start.len()
-        )));
+    let states = usize::from(model.info.states);
+    let dims: Vec<StartDim<'_>> = model
+        .dims
+        .iter()
+        .take(states)
+        .map(|d| StartDim {
+            name: &d.name,
+            universe: universe_range(usize::from(d.universe_points), d.universe_step),
+        })
+        .collect();
+    let plant = model.info.recorded.map(|r| r.plant);
+    match start_problem_of(plant.as_ref(), &dims, start) {
+        None => Ok(()),
+        Some(problem) => {
+            let values: Vec<String> = start.iter().map(f64::to_string).collect();
+            Err(HostError::Usage(format!(
+                "--start {} (model {file}): {problem}",
+                values.join(",")
+            )))
+        }
     }
-    if let Some((k, x)) = start.iter().enumerate().find(|(_, x)| !x.is_finite()) {
-        return Err(HostError::Usage(format!(
-            "--start: value {k} ({x}) is not finite"
-        )));
-    }
-    Ok(())
 }
 
 /// The greedy episode of `model`: its recorded plant, or for a version-1 model the profile's.
 pub fn episode(
     model: &LoadedModel,
+    file: &str,
     profile: &ProfileArgs,
     start: Option<&[f64]>,
     trig: TrigSource,
 ) -> Result<deploy::GreedyRun, HostError> {
-    model_start(model, start)?;
     if model.info.recorded.is_some() {
+        model_start(model, file, start)?;
         return model.run_recorded(trig, start);
     }
     let profile = profile.load()?;
@@ -88,7 +103,14 @@ pub fn run(args: &RunArgs) -> Result<(), HostError> {
         .ok_or_else(|| HostError::Usage("a model file is needed".into()))?;
     let bytes = input::read_bytes(path, input::MODEL)?;
     let model = deploy::load(&bytes, &path.display().to_string())?;
-    let r = episode(&model, &args.profile, args.start.as_deref(), args.trig)?;
+    let file = path.display().to_string();
+    let r = episode(
+        &model,
+        &file,
+        &args.profile,
+        args.start.as_deref(),
+        args.trig,
+    )?;
     outln!("steps: {}", r.steps);
     outln!("outcome: {}", r.outcome());
     outln!("total_reward: {:.6}", r.total_reward);

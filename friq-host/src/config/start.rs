@@ -5,6 +5,7 @@
 use super::{universe_range, Profile};
 use crate::error::HostError;
 use friq_core::check::{self, Real};
+use friq_core::model::PlantSpec;
 
 /// The plant's limits on one state dimension and the keys they come from.
 struct Limit {
@@ -29,38 +30,67 @@ impl Limit {
     }
 }
 
-impl Profile {
-    /// Why `start` cannot start an episode of this profile, if it cannot: the wrong number of
-    /// components, or a component that is not finite, lies outside the plant's limits or
-    /// outside its dimension's universe.
-    pub fn start_problem(&self, start: &[f64]) -> Option<String> {
-        if start.len() != self.state.len() {
+/// One state dimension as a start state is checked against it: its name and universe range.
+pub struct StartDim<'a> {
+    /// The dimension's name.
+    pub name: &'a str,
+    /// Its universe's smallest and largest point.
+    pub universe: (f64, f64),
+}
+
+/// Why `start` cannot start an episode of `plant` (if known) over `dims`, if it cannot: the
+/// wrong number of components, or a component that is not finite, lies outside the plant's
+/// limits or outside its dimension's universe.
+pub fn start_problem_of(
+    plant: Option<&PlantSpec>,
+    dims: &[StartDim<'_>],
+    start: &[f64],
+) -> Option<String> {
+    if start.len() != dims.len() {
+        return Some(format!(
+            "has {} components but the {} has {} state dimensions",
+            start.len(),
+            if plant.is_some() { "plant" } else { "profile" },
+            dims.len()
+        ));
+    }
+    for (k, (&x, dim)) in start.iter().zip(dims).enumerate() {
+        let what = format!("component {k} (`{}`)", dim.name);
+        if let Err(e) = check::real(x, Real::Finite) {
+            return Some(format!("{what}: {e}"));
+        }
+        let limit = plant.map_or(Limit::NONE, |p| plant_limit(p, k));
+        if x < limit.low || x > limit.high {
             return Some(format!(
-                "has {} components but the profile has {} state dimensions",
-                start.len(),
-                self.state.len()
+                "{what} = {x} lies outside the plant's limits [{}, {}] (`{}`)",
+                limit.low, limit.high, limit.keys
             ));
         }
-        for (k, (&x, dim)) in start.iter().zip(&self.state).enumerate() {
-            let what = format!("component {k} (`{}`)", dim.name);
-            if let Err(e) = check::real(x, Real::Finite) {
-                return Some(format!("{what}: {e}"));
-            }
-            let limit = self.plant_limit(k);
-            if x < limit.low || x > limit.high {
-                return Some(format!(
-                    "{what} = {x} lies outside the plant's limits [{}, {}] (`{}`)",
-                    limit.low, limit.high, limit.keys
-                ));
-            }
-            let (lo, hi) = universe_range(dim.universe_points, dim.universe_step);
-            if x < lo || x > hi {
-                return Some(format!(
-                    "{what} = {x} lies outside the universe [{lo}, {hi}]"
-                ));
-            }
+        let (lo, hi) = dim.universe;
+        if x < lo || x > hi {
+            return Some(format!(
+                "{what} = {x} lies outside the universe [{lo}, {hi}]"
+            ));
         }
-        None
+    }
+    None
+}
+
+impl Profile {
+    /// Why `start` cannot start an episode of this profile, if it cannot
+    /// ([`start_problem_of`] its plant and state dimensions).
+    pub fn start_problem(&self, start: &[f64]) -> Option<String> {
+        let dims: Vec<StartDim<'_>> = self
+            .state
+            .iter()
+            .map(|d| StartDim {
+                name: &d.name,
+                universe: universe_range(d.universe_points, d.universe_step),
+            })
+            .collect();
+        let plant = self.plant_tables();
+        start_problem_of(plant.as_ref(), &dims, start)
+            .map(|p| p.replace("the plant has", "the profile has"))
     }
 
     /// The profile's own `run.start` passes [`Profile::start_problem`]; run after every other
@@ -72,35 +102,38 @@ impl Profile {
         }
     }
 
-    /// The states the plant's step keeps a state within, or ends the episode outside of.
-    fn plant_limit(&self, k: usize) -> Limit {
-        if let Some(p) = &self.mountain_car {
-            return match k {
-                0 => Limit {
-                    low: p.min_position,
-                    high: f64::INFINITY,
-                    keys: "mountain_car.min_position",
-                },
-                1 => Limit::symmetric(p.max_speed, "mountain_car.max_speed"),
-                _ => Limit::NONE,
-            };
-        }
-        if let Some(p) = &self.cartpole {
-            return match k {
-                0 => Limit::symmetric(p.x_limit, "cartpole.x_limit"),
-                2 => Limit::symmetric(p.theta_limit, "cartpole.theta_limit"),
-                _ => Limit::NONE,
-            };
-        }
-        if let Some(p) = &self.acrobot {
-            return match k {
-                0 | 1 => Limit::symmetric(p.angle_limit, "acrobot.angle_limit"),
-                2 => Limit::symmetric(p.max_speed1, "acrobot.max_speed1"),
-                3 => Limit::symmetric(p.max_speed2, "acrobot.max_speed2"),
-                _ => Limit::NONE,
-            };
-        }
-        Limit::NONE
+    /// The plant of the profile's tables (the first present; none for a profile without one).
+    fn plant_tables(&self) -> Option<PlantSpec> {
+        let mc = self.mountain_car.map(PlantSpec::MountainCar);
+        let cp = self.cartpole.map(PlantSpec::CartPole);
+        mc.or(cp).or(self.acrobot.map(PlantSpec::Acrobot))
+    }
+}
+
+/// The states the plant's step keeps a state within, or ends the episode outside of.
+fn plant_limit(plant: &PlantSpec, k: usize) -> Limit {
+    match plant {
+        PlantSpec::MountainCar(p) => match k {
+            0 => Limit {
+                low: p.min_position,
+                high: f64::INFINITY,
+                keys: "mountain_car.min_position",
+            },
+            1 => Limit::symmetric(p.max_speed, "mountain_car.max_speed"),
+            _ => Limit::NONE,
+        },
+        PlantSpec::CartPole(p) => match k {
+            0 => Limit::symmetric(p.x_limit, "cartpole.x_limit"),
+            2 => Limit::symmetric(p.theta_limit, "cartpole.theta_limit"),
+            _ => Limit::NONE,
+        },
+        PlantSpec::Acrobot(p) => match k {
+            0 | 1 => Limit::symmetric(p.angle_limit, "acrobot.angle_limit"),
+            2 => Limit::symmetric(p.max_speed1, "acrobot.max_speed1"),
+            3 => Limit::symmetric(p.max_speed2, "acrobot.max_speed2"),
+            _ => Limit::NONE,
+        },
+        PlantSpec::External => Limit::NONE,
     }
 }
 
