@@ -150,15 +150,12 @@ struct Dim {
 /// What a profile's checks say of the model `c` holds (`dims` and `names` as it loaded them).
 fn profile_checks<S: ModelScalar>(c: &Small<S>, info: &ModelInfo, dims: &[Dim], names: &[&str]) {
     bounds::shepard_power(info.shepard.power).unwrap();
+    // The universe's ends as `Universe::generate` computes them in `S` (its first point and
+    // that point's mirror), for a universe of any size.
     let range = |d: &Dim| {
-        let u = friq_core::universe::Universe::<S, 64>::generate(
-            usize::from(d.points),
-            S::from_f64(d.step),
-            &[],
-            0,
-        )
-        .unwrap();
-        (u.min(), u.max())
+        let n = S::from_f64(f64::from(d.points) - 1.0);
+        let from = -(n * S::from_f64(d.step)) / S::from_f64(2.0);
+        (from, -(from + S::ZERO))
     };
     for (k, d) in dims.iter().enumerate() {
         bounds::universe(u64::from(d.points), d.step).unwrap_or_else(|e| panic!("{k}: {e}"));
