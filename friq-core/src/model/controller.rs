@@ -71,12 +71,15 @@ impl<S: ModelScalar, const D: usize, const N: usize, const P: usize> Controller<
     /// # Errors
     /// [`Error::Model`] with every [`ModelError`](super::ModelError) of
     /// [`frame`](super::frame), then `WrongScalarKind`, `WrongDimensions`, `TooManyRules`,
-    /// `TooManyPoints` and `Malformed`; for what a profile's checks ([`crate::check`]) would
-    /// refuse, `Refused` (the Shepard power, a universe's size or width) and `List` (scaling
-    /// points, a grid, the actions, the names); for the format's own, `List` (a universe or vague
-    /// environment not strictly increasing in `S`), `ValueOutOfRange` (a universe wider than `S`
-    /// holds), `NotAnAction` and `NoRules`; the core's own error for a value it refuses (a
-    /// universe, a grid, an action, a rule), as building them directly would give.
+    /// `TooManyPoints` (scaling points, grid points, quantization levels or actions beyond `P`)
+    /// and `Malformed`; for what a profile's checks ([`crate::check`]) would refuse, `Refused`
+    /// (the Shepard power, a universe's size or width, a plant or quantizer constant) and `List`
+    /// (scaling points, a grid, the actions, the names, the start state); for the format's own,
+    /// `List` (a universe or vague environment not strictly increasing in `S`), `ValueOutOfRange`
+    /// (a universe wider than `S` holds, a quantization level no value of `S` reaches),
+    /// `NotAnAction` and `NoRules`; the core's own error for a value it refuses (a universe, a
+    /// grid, an action, a rule, a level outside its universe), as building them directly would
+    /// give.
     pub fn load(&mut self, bytes: &[u8]) -> Result<ModelInfo, Error> {
         self.load_with(bytes, &mut |_| {})
     }

@@ -195,6 +195,7 @@ pub(super) fn decode<'a, S: ModelScalar, const D: usize, const N: usize, const P
             Some(level) => {
                 let grid = grid_section(&mut r, dim, universe, item)?;
                 build_levels(dim, &grid, quantizer, universe, level)?;
+                r.count(level.values().len() as u16);
                 grid.values().len() as u16
             }
             None => header.actions,
