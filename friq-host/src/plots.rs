@@ -4,9 +4,7 @@
 use crate::error::HostError;
 use crate::study::stats::quantile;
 use crate::study::survival::KaplanMeier;
-use crate::study::{
-    observations, select, steps_at, Case, RunResult, CASES, CASE_ETA, PAPER_TABLE_4,
-};
+use crate::study::{observations, select, steps_at, RunResult, Study, PAPER_TABLE_4};
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
@@ -54,26 +52,23 @@ pub fn curve(runs: &[&RunResult], episodes: usize) -> Vec<(f64, f64, f64, f64)> 
 
 fn learning<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
+    study: &Study,
     results: &[RunResult],
 ) -> Result<(), String> {
     root.fill(&WHITE).map_err(|e| e.to_string())?;
-    let configs: Vec<(Case, Vec<&RunResult>)> = CASES
+    let configs: Vec<(&str, Vec<&RunResult>)> = study
+        .table
         .iter()
-        .map(|&c| {
-            (
-                c,
-                select(
-                    results,
-                    c,
-                    if c == Case::Empty {
-                        None
-                    } else {
-                        Some(CASE_ETA)
-                    },
-                ),
-            )
+        .filter_map(|&c| {
+            let name = study.cases.get(c)?.name.as_str();
+            Some((name, select(results, c, study.table_eta(c))))
         })
         .collect();
+    // The baseline drawn in every other panel: the case without expert rules, if there is one.
+    let baseline = study
+        .table
+        .iter()
+        .position(|&c| study.table_eta(c).is_none());
     let longest = configs
         .iter()
         .flat_map(|(_, rs)| {
@@ -85,12 +80,14 @@ fn learning<DB: DrawingBackend>(
         .clamp(2, 300);
     let root = root
         .titled(
-            "Learning curves: median steps per episode, interquartile band (grey dashes: empty)",
+            "Learning curves: median steps per episode, interquartile band (grey dashes: no expert rules)",
             ("sans-serif", 20),
         )
         .map_err(|e| e.to_string())?;
-    let panels = root.split_evenly((2, 3));
-    let empty = curve(&configs[0].1, longest);
+    let panels = root.split_evenly((configs.len().div_ceil(3).max(1), 3));
+    let empty = baseline
+        .and_then(|b| configs.get(b))
+        .map(|(_, runs)| curve(runs, longest));
     for (i, ((case, runs), panel)) in configs.iter().zip(panels.iter()).enumerate() {
         let color = COLORS[i % COLORS.len()];
         let c = curve(runs, longest);
@@ -98,7 +95,7 @@ fn learning<DB: DrawingBackend>(
             .caption(
                 format!(
                     "{} ({} runs, {} censored)",
-                    case.name(),
+                    case,
                     runs.len(),
                     runs.iter().filter(|r| r.convergence.is_none()).count()
                 ),
@@ -127,7 +124,7 @@ fn learning<DB: DrawingBackend>(
                 color.mix(0.25).filled(),
             )))
             .map_err(|e| e.to_string())?;
-        if i > 0 {
+        if let Some(empty) = empty.as_ref().filter(|_| Some(i) != baseline) {
             chart
                 .draw_series(DashedLineSeries::new(
                     empty.iter().map(|&(e, _, m, _)| (e, m)),
@@ -170,15 +167,22 @@ fn upper_left_legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
         .map_err(|e| e.to_string())
 }
 
+/// The paper's Table 4 convergence at `eta`, if it has that η.
+fn paper_at(eta: f64) -> Option<f64> {
+    PAPER_TABLE_4.iter().find(|p| p.0 == eta).map(|p| p.1)
+}
+
 fn sweep<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
+    (study, case): (&Study, usize),
     results: &[RunResult],
 ) -> Result<(), String> {
     root.fill(&WHITE).map_err(|e| e.to_string())?;
     let mut points = Vec::new();
     let mut ymax: f64 = 40.0;
-    for (eta, paper) in PAPER_TABLE_4 {
-        let runs = select(results, Case::Proper, Some(eta));
+    for &eta in &study.config.etas {
+        let paper = paper_at(eta);
+        let runs = select(results, case, Some(eta));
         let q = km_quartiles(&runs, |r| r.convergence);
         for v in [q.0, q.1, q.2] {
             if v.is_finite() {
@@ -215,13 +219,12 @@ fn sweep<DB: DrawingBackend>(
     let ours = COLORS[1];
     let theirs = COLORS[4];
     let first = COLORS[2];
-    let firsts: Vec<(f64, f64)> = PAPER_TABLE_4
+    let firsts: Vec<(f64, f64)> = study
+        .config
+        .etas
         .iter()
-        .filter_map(|&(eta, _)| {
-            let m = km_quartiles(&select(results, Case::Proper, Some(eta)), |r| {
-                r.first_success
-            })
-            .1;
+        .filter_map(|&eta| {
+            let m = km_quartiles(&select(results, case, Some(eta)), |r| r.first_success).1;
             m.is_finite().then_some((eta, m))
         })
         .collect();
@@ -257,7 +260,7 @@ fn sweep<DB: DrawingBackend>(
         .draw_series(
             points
                 .iter()
-                .map(|&(eta, p, _)| Circle::new((eta, p), 5, theirs.filled())),
+                .filter_map(|&(eta, p, _)| Some(Circle::new((eta, p?), 5, theirs.filled()))),
         )
         .map_err(|e| e.to_string())?
         .label("paper, Table 4")
@@ -324,21 +327,21 @@ pub fn check_extension(path: &Path) -> Result<(), HostError> {
     }
 }
 
-/// Writes `learning_curves.{svg,png}` and `eta_sweep.{svg,png}` into `dir`.
+/// Writes `learning_curves.{svg,png}` (if the study has Table 11 cases) and
+/// `eta_sweep.{svg,png}` (if it has a sweep) into `dir`.
 ///
 /// # Errors
 /// [`HostError::Io`] naming the file that could not be drawn or written.
-pub fn write_all(dir: &Path, results: &[RunResult]) -> Result<(), HostError> {
+pub fn write_all(dir: &Path, study: &Study, results: &[RunResult]) -> Result<(), HostError> {
     for ext in ["svg", "png"] {
-        by_extension!(
-            &dir.join(format!("learning_curves.{ext}")),
-            SIZE,
-            learning,
-            results
-        )?;
-    }
-    for ext in ["svg", "png"] {
-        by_extension!(&dir.join(format!("eta_sweep.{ext}")), SIZE, sweep, results)?;
+        if !study.table.is_empty() {
+            let path = dir.join(format!("learning_curves.{ext}"));
+            by_extension!(&path, SIZE, learning, study, results)?;
+        }
+        if let Some(case) = study.sweep {
+            let path = dir.join(format!("eta_sweep.{ext}"));
+            by_extension!(&path, SIZE, sweep, (study, case), results)?;
+        }
     }
     Ok(())
 }

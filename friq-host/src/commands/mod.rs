@@ -43,10 +43,15 @@ pub struct ProfileArgs {
 impl ProfileArgs {
     /// The selected profile (`reference` when none is given).
     pub fn load(&self) -> Result<Profile, HostError> {
+        self.load_or("reference")
+    }
+
+    /// The selected profile, the built-in `default` when none is given.
+    pub fn load_or(&self, default: &str) -> Result<Profile, HostError> {
         match (&self.profile, &self.config) {
             (_, Some(path)) => Profile::load(path),
             (Some(name), None) => Profile::builtin(name),
-            (None, None) => Profile::builtin("reference"),
+            (None, None) => Profile::builtin(default),
         }
     }
 }
