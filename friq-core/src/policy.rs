@@ -30,13 +30,21 @@ pub enum Policy {
     /// the expert's order when several match —, otherwise greedy. See
     /// [`crate::expert::expert_action`].
     Heuristic,
+    /// The heuristic as a bounded bias (heuristically accelerated Q-learning, the paper's
+    /// reference [5]): at a state on which an expert rule sits, `argmax_a Q(s, a) + bias·[a =
+    /// Â]`, otherwise greedy. Unlike eq. (9), learning overrides an expert action once its
+    /// value has fallen `bias` below another's, so rules that hold the plant back stop doing so.
+    BiasedHeuristic {
+        /// The bias ξ ≥ 0 added to the expert's action.
+        bias: f64,
+    },
 }
 
 impl Policy {
-    /// Checks ε.
+    /// Checks ε and the bias.
     ///
     /// # Errors
-    /// [`Error::InvalidParameter`] for ε outside [0, 1] or NaN.
+    /// [`Error::InvalidParameter`] for ε outside [0, 1], a bias below 0 or infinite, or NaN.
     pub fn validate(&self) -> Result<()> {
         match *self {
             Policy::Greedy | Policy::Heuristic => Ok(()),
@@ -44,6 +52,11 @@ impl Policy {
             Policy::EpsilonGreedy { epsilon } => Err(Error::InvalidParameter {
                 name: "epsilon",
                 value: epsilon,
+            }),
+            Policy::BiasedHeuristic { bias } if bias.is_finite() && bias >= 0.0 => Ok(()),
+            Policy::BiasedHeuristic { bias } => Err(Error::InvalidParameter {
+                name: "heuristic_bias",
+                value: bias,
             }),
         }
     }
@@ -142,10 +155,18 @@ pub(crate) fn choose_remembering<
             return Ok((conclude_at(space, rules, state, action, true)?, None));
         }
     }
-    if let Policy::Heuristic = *policy {
-        if let Some(choice) = expert_choice(space, rules, state)? {
-            return Ok((choice, None));
+    match *policy {
+        Policy::Heuristic => {
+            if let Some(choice) = expert_choice(space, rules, state)? {
+                return Ok((choice, None));
+            }
         }
+        Policy::BiasedHeuristic { bias } => {
+            if let Some(choice) = biased_choice(space, rules, state, S::from_f64(bias))? {
+                return Ok((choice, None));
+            }
+        }
+        Policy::Greedy | Policy::EpsilonGreedy { .. } => {}
     }
     let step = best_action_hit(space, rules, state, cache, memo, also)?;
     let choice = Choice {
@@ -191,6 +212,38 @@ fn expert_choice<S: Scalar, const D: usize, const N: usize, const P: usize>(
         Some(h) => conclude_at(space, rules, state, h.action, false).map(Some),
         None => Ok(None),
     }
+}
+
+/// The biased heuristic's choice at `state`, if an expert rule sits there: the best of
+/// `Q(s, a) + bias·[a = Â]`, ties to the lowest index, with its unbiased value.
+#[inline(never)]
+fn biased_choice<S: Scalar, const D: usize, const N: usize, const P: usize>(
+    space: &Space<S, D, P>,
+    rules: &RuleBase<S, D, N>,
+    state: &Located<S, D>,
+    bias: S,
+) -> Result<Option<Choice<S>>> {
+    let Some(h) = expert_action_located(space, rules, state)? else {
+        return Ok(None);
+    };
+    let mut values: heapless::Vec<S, P> = heapless::Vec::new();
+    for _ in 0..space.actions().len() {
+        values
+            .push(S::ZERO)
+            .map_err(|_| Error::CapacityExceeded { capacity: P as u32 })?;
+    }
+    Five::new(space, rules).action_values(state, &mut values)?;
+    let q = values.clone();
+    if let Some(v) = values.get_mut(h.action) {
+        *v = *v + bias;
+    }
+    let action = crate::five::argmax(&values).action;
+    Ok(Some(Choice {
+        action,
+        value: q.get(action).copied().unwrap_or(S::ZERO),
+        explored: false,
+        hit: None,
+    }))
 }
 
 /// `state` with its action slot set to action `action`'s universe point.

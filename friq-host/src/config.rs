@@ -150,6 +150,10 @@ pub struct Learning {
     /// ε of the ε-greedy policy.
     #[serde(default)]
     pub epsilon: f64,
+    /// With the heuristic policy: follow the expert through a bias ξ on its action's value
+    /// instead of always (`argmax Q + ξ·[a = Â]` at an expert rule's state); absent: eq. (9).
+    #[serde(default)]
+    pub heuristic_bias: Option<f64>,
     /// Shepard power λ (default: the number of antecedents).
     pub shepard_power: Option<u32>,
     /// Evaluation of the Shepard power.

@@ -17,6 +17,7 @@ pub mod deploy;
 pub mod error;
 pub mod escape;
 pub mod expert;
+pub mod heuristic;
 pub mod input;
 pub mod output;
 pub mod plots;

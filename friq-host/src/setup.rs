@@ -231,7 +231,10 @@ pub fn policy(p: &Profile) -> Policy {
         PolicyKind::EpsilonGreedy => Policy::EpsilonGreedy {
             epsilon: p.learning.epsilon,
         },
-        PolicyKind::Heuristic => Policy::Heuristic,
+        PolicyKind::Heuristic => match p.learning.heuristic_bias {
+            None => Policy::Heuristic,
+            Some(bias) => Policy::BiasedHeuristic { bias },
+        },
     }
 }
 

@@ -67,7 +67,11 @@ pub fn prepare(
         summary.corners_kept,
         summary.corners_replaced,
         summary.total(),
-        if heuristic { ", heuristic policy" } else { "" }
+        match (heuristic, profile.learning.heuristic_bias) {
+            (false, _) => String::new(),
+            (true, None) => ", heuristic policy".into(),
+            (true, Some(bias)) => format!(", heuristic policy with bias {bias}"),
+        }
     );
     if heuristic {
         profile.learning.policy = PolicyKind::Heuristic;

@@ -45,6 +45,15 @@ pub struct TrainArgs {
     /// Follow the expert rules' actions at their states (heuristic policy, eq. (9)).
     #[arg(long, requires = "expert")]
     heuristic: bool,
+    /// With --heuristic: follow the expert through a bias ξ on its action's value
+    /// (`argmax Q + ξ·[a = expert's]`), which learning can overcome, instead of always (eq. (9)).
+    #[arg(
+        long,
+        value_name = "XI",
+        requires = "heuristic",
+        allow_negative_numbers = true
+    )]
+    heuristic_bias: Option<f64>,
     /// Write the expert validation report (.csv or .json by extension).
     #[arg(long, value_name = "FILE", requires = "expert")]
     report: Option<PathBuf>,
@@ -94,6 +103,14 @@ pub fn run(args: &TrainArgs) -> Result<(), HostError> {
         ..TrainOptions::default()
     };
     let report_format = check(args, &profile)?;
+    if let Some(bias) = args.heuristic_bias {
+        if !(bias.is_finite() && bias >= 0.0) {
+            return Err(HostError::Usage(format!(
+                "--heuristic-bias {bias}: must be a finite number >= 0"
+            )));
+        }
+        profile.learning.heuristic_bias = Some(bias);
+    }
     let expert = match &args.expert {
         Some(path) => Some(super::expert::prepare(
             &mut profile,
@@ -167,7 +184,9 @@ pub fn run(args: &TrainArgs) -> Result<(), HostError> {
         super::export::write_model(&profile, &run.rules, args.scalar, path)?;
     }
     if profile.learning.policy == PolicyKind::Heuristic && !run.episodes.iter().any(|e| e.success) {
-        warn_never_succeeded(run.episodes.len());
+        let start = options.start.as_deref().unwrap_or(&profile.run.start);
+        let seen = friq_host::heuristic::obedience(&profile, &run.rules, start)?;
+        warn_never_succeeded(run.episodes.len(), &profile, &seen);
     }
     let last_steps = run.outcome.last.map_or(0, |l| l.steps);
     super::out(format_args!(
@@ -182,12 +201,34 @@ pub fn run(args: &TrainArgs) -> Result<(), HostError> {
 }
 
 /// One line on stderr: a heuristic run that never reached the goal is more likely the expert
-/// rules' doing (eq. (9) obeys them wherever the state lies on one) than the learner's.
-fn warn_never_succeeded(episodes: usize) {
+/// rules' doing (eq. (9) obeys them wherever the state lies on one) than the learner's; when
+/// they decide whole episodes, learning cannot change them at all.
+fn warn_never_succeeded(
+    episodes: usize,
+    profile: &friq_host::config::Profile,
+    seen: &friq_host::heuristic::Obedience,
+) {
+    let rules: Vec<String> = seen
+        .by_rule
+        .iter()
+        .map(|(k, n)| format!("{} ({n})", k + 1))
+        .collect();
+    let why = if seen.trapped {
+        format!(
+            "from the start the expert rules decide every step of the episode ({} of {}; steps per expert rule, numbered in file order: {}), so learning never gets a say",
+            seen.decided,
+            profile.run.max_steps,
+            rules.join(", ")
+        )
+    } else {
+        let first = match seen.decided {
+            0 => String::new(),
+            n => format!(" (from the start, the first {n} steps)"),
+        };
+        format!("it takes the expert's action wherever the state lies on an expert rule{first}, so these rules may hold the plant back")
+    };
     let _ = writeln!(
         std::io::stderr().lock(),
-        "warning: the heuristic policy never reached the goal in {episodes} episodes: it takes the \
-         expert's action wherever the state lies on an expert rule, so these rules may hold the \
-         plant back; try without --heuristic"
+        "warning: the heuristic policy never reached the goal in {episodes} episodes: {why}; try --heuristic-bias XI (the expert as a bias learning can overcome) or no --heuristic"
     );
 }

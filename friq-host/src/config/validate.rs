@@ -3,7 +3,9 @@
 //! checks that span keys (which keys go together, counts that must match).
 
 use super::EnvironmentKind;
-use super::{universe_range, ActionDim, Learning, Profile, QuantizerKind, RunSettings, StateDim};
+use super::{
+    universe_range, ActionDim, Learning, PolicyKind, Profile, QuantizerKind, RunSettings, StateDim,
+};
 use crate::error::HostError;
 use friq_core::check::bounds::{self, EPISODES, SHEPARD_POWER, STEPS};
 use friq_core::check::list::{self, ListProblem};
@@ -82,7 +84,23 @@ impl Profile {
         self.validate_names()?;
         self.validate_environment()?;
         self.validate_quantizer()?;
+        self.validate_heuristic_bias()?;
         self.validate_start()
+    }
+
+    /// A heuristic bias is a finite number ≥ 0, and only for the heuristic policy.
+    fn validate_heuristic_bias(&self) -> Result<(), HostError> {
+        let Some(bias) = self.learning.heuristic_bias else {
+            return Ok(());
+        };
+        let key = "learning.heuristic_bias";
+        if !(bias.is_finite() && bias >= 0.0) {
+            return Err(self.invalid(key, format!("{bias}: must be a finite number >= 0")));
+        }
+        if self.learning.policy != PolicyKind::Heuristic {
+            return Err(self.invalid(key, "applies only to `policy = \"heuristic\"`"));
+        }
+        Ok(())
     }
 
     /// Runs `table` against the section `item` at `prefix`.
