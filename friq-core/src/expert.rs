@@ -678,6 +678,47 @@ mod tests {
         assert!(rel(on.value, 7500.0) < 1e-9);
     }
 
+    #[test]
+    fn a_biased_heuristic_takes_the_expert_only_within_its_bias() {
+        let s = space();
+        let mut rules: RuleBase<f64, 3, 64> = RuleBase::new();
+        // The expert says "stop" (action 1) at (−0.5, 0), valued 100 below the corners' 0.
+        let expert = ExpertRule {
+            antecedents: [-0.5, 0.0, 0.0],
+            q_init: Some(-100.0),
+        };
+        merge_into(&s, &[expert], &corners(), &PAPER, false, &mut rules).unwrap();
+        let mut rng = rand_pcg::Pcg64Mcg::new(1);
+        let mut choose = |policy: Policy| {
+            policy
+                .choose(
+                    Five::new(&s, &rules),
+                    &[-0.49, 0.001],
+                    &mut NoCache,
+                    &mut rng,
+                )
+                .unwrap()
+        };
+        let greedy = choose(Policy::Greedy);
+        assert_ne!(greedy.action, 1);
+        let mut q = [0.0; 3];
+        Five::new(&s, &rules)
+            .action_values(&[-0.49, 0.001], &mut q)
+            .unwrap();
+        let gap = greedy.value - q[1];
+        assert!(gap > 1.0, "{q:?}");
+        assert_eq!(choose(Policy::BiasedHeuristic { bias: 0.0 }), greedy);
+        let short = choose(Policy::BiasedHeuristic { bias: gap - 0.5 });
+        assert_eq!(short.action, greedy.action);
+        let obeyed = choose(Policy::BiasedHeuristic { bias: gap + 0.5 });
+        // The expert's action, valued without the bias, as eq. (9) values it.
+        assert_eq!(obeyed, choose(Policy::Heuristic));
+        assert_eq!((obeyed.action, obeyed.value), (1, -100.0));
+        for bias in [-1.0, f64::INFINITY, f64::NAN] {
+            assert!(Policy::BiasedHeuristic { bias }.validate().is_err());
+        }
+    }
+
     proptest! {
         /// Under the heuristic policy the action at every expert state is that of the first expert
         /// rule (in list order) on that state's universe point.

@@ -31,8 +31,8 @@ pub enum Policy {
     /// [`crate::expert::expert_action`].
     Heuristic,
     /// The heuristic as a bounded bias (heuristically accelerated Q-learning, the paper's
-    /// reference [5]): at a state on which an expert rule sits, `argmax_a Q(s, a) + bias·[a =
-    /// Â]`, otherwise greedy. Unlike eq. (9), learning overrides an expert action once its
+    /// reference 5): at a state on which an expert rule sits, `argmax_a Q(s, a) + bias·[a = Â]`,
+    /// otherwise greedy. Unlike eq. (9), learning overrides an expert action once its
     /// value has fallen `bias` below another's, so rules that hold the plant back stop doing so.
     BiasedHeuristic {
         /// The bias ξ ≥ 0 added to the expert's action.
@@ -242,7 +242,7 @@ fn biased_choice<S: Scalar, const D: usize, const N: usize, const P: usize>(
         action,
         value: q.get(action).copied().unwrap_or(S::ZERO),
         explored: false,
-        hit: None,
+        hit: rules.exact(&with_action(space, state, action)?.index),
     }))
 }
 
