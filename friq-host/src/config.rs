@@ -23,6 +23,10 @@ pub const BUILTIN_PROFILES: &[(&str, &str)] = &[
     ),
     ("paper", include_str!("../../fixtures/profiles/paper.toml")),
     (
+        "paper-protocol",
+        include_str!("../../fixtures/profiles/paper-protocol.toml"),
+    ),
+    (
         "cartpole",
         include_str!("../../fixtures/profiles/cartpole.toml"),
     ),
