@@ -42,7 +42,6 @@ impl Scalar for FastF32 {
     const MIN_NORMAL: f64 = f32::MIN_POSITIVE as f64;
     // Speed over reproducibility, like the square root: eight partial sums, two SSE vectors.
     const SUM_LANES: usize = 8;
-    type Wide = FastF32;
 
     #[inline]
     fn from_f64(x: f64) -> Self {

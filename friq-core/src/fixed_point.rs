@@ -6,8 +6,8 @@
 //!
 //! `1/d^λ` and `Σ w·q` leave the range of `I16F16` on real rule bases (a single `1/d³` reaches
 //! 6.4e4), so both types set [`Scalar::RELATIVE_WEIGHTS`]: FIVE computes the relative weights
-//! `(d_min/d)^λ ∈ (0, 1]` and accumulates them in [`Fx32`], where squared VE distances of
-//! `I16F16` values are exact and `Σ w·q` stays below `rules · max|q|`.
+//! `(d_min/d)^λ ∈ [0, 1]` in integer arithmetic on the raw integers ([`Scalar::raw_bits`]), with
+//! exact squared distances and exact sums.
 
 use crate::scalar::{Scalar, ScalarKind};
 use core::ops::{Add, Div, Mul, Neg, Sub};
@@ -100,8 +100,8 @@ macro_rules! saturating_fixed {
                 bits: $bits,
                 frac: $frac,
             };
-            type Wide = Fx32;
             const RELATIVE_WEIGHTS: bool = true;
+            const RAW_WIDTH: u32 = $bits;
 
             #[inline]
             fn from_f64(x: f64) -> Self {
@@ -146,19 +146,12 @@ macro_rules! saturating_fixed {
                 Self(self.0.saturating_floor())
             }
             #[inline]
-            fn widen(self) -> Fx32 {
-                Fx32::from_bits((self.to_bits() as i64) << (32 - $frac))
+            fn raw_bits(self) -> i64 {
+                i64::from(self.to_bits())
             }
             #[inline]
-            fn narrow(wide: Fx32) -> Self {
-                let shift = 32 - $frac;
-                if shift == 0 {
-                    return Self::from_bits(wide.to_bits() as $raw);
-                }
-                // Round to nearest (ties up), then saturate to the narrow range.
-                let half = 1i128.checked_shl((shift - 1) as u32).unwrap_or(0);
-                let raw = (i128::from(wide.to_bits()) + half) >> shift;
-                let raw = raw.clamp(<$raw>::MIN as i128, <$raw>::MAX as i128);
+            fn from_raw_bits(raw: i64) -> Self {
+                let raw = raw.clamp(i64::from(<$raw>::MIN), i64::from(<$raw>::MAX));
                 Self::from_bits(raw as $raw)
             }
         }
@@ -214,13 +207,14 @@ mod tests {
     }
 
     #[test]
-    fn widening_is_exact_and_narrowing_rounds() {
+    fn raw_integers_round_trip_and_saturate() {
         let x = Fx16::from_bits(-123_457);
-        assert_eq!(Fx16::narrow(x.widen()), x);
-        assert_eq!(x.widen().to_f64(), x.to_f64());
-        assert_eq!(Fx16::narrow(Fx32::from_f64(1e12)), Fx16::MAX);
-        // Squares of I16F16 values are exact in I32F32.
-        let v = Fx16::from_bits(3).widen();
-        assert_eq!((v * v).to_bits(), 9);
+        assert_eq!(x.raw_bits(), -123_457);
+        assert_eq!(Fx16::from_raw_bits(x.raw_bits()), x);
+        assert_eq!(Fx16::from_raw_bits(1 << 40), Fx16::MAX);
+        assert_eq!(Fx16::from_raw_bits(-(1 << 40)), Fx16::MIN);
+        let y = Fx32::from_f64(-1.5);
+        assert_eq!(y.raw_bits(), -3 << 31);
+        assert_eq!(Fx32::from_raw_bits(i64::MIN), Fx32::MIN);
     }
 }

@@ -50,12 +50,14 @@ pub trait Scalar:
     const ONE: Self;
     /// The kind tag of this type.
     const KIND: ScalarKind;
-    /// The type Shepard sums are accumulated in on the relative-weight path (`Self` for floats).
-    type Wide: Scalar;
     /// `true` for types whose range cannot hold `1/d^λ` and `Σ w·q` (fixed point): FIVE then
-    /// computes relative weights `(d_min/d)^λ` in [`Scalar::Wide`] (see `crate::relative`).
-    /// `false` keeps the plain path, whose arithmetic is untouched.
+    /// computes relative weights `(d_min/d)^λ` in integer arithmetic on the values' raw integers
+    /// ([`Scalar::raw_bits`]; see `five/relative.rs`). `false` keeps the plain path, whose
+    /// arithmetic is untouched.
     const RELATIVE_WEIGHTS: bool = false;
+    /// For a type with [`Scalar::RELATIVE_WEIGHTS`]: the width of its raw integer (32 for
+    /// I16F16, 64 for I32F32), which sizes the relative path's exact squares. 0 for the others.
+    const RAW_WIDTH: u32 = 0;
     /// The smallest positive normal value as `f64` (0 for types without subnormals): a universe
     /// step below it is rejected, since subnormal gaps lose their relative precision and their
     /// Shepard weights overflow.
@@ -74,15 +76,18 @@ pub trait Scalar:
     /// greedy memo's bounds in `five`); 0, the default, claims nothing, and every value is
     /// computed.
     const ROUNDOFF: f64 = 0.0;
-    /// Converts to the wide type (exact where the type allows it).
+    /// For a type with [`Scalar::RELATIVE_WEIGHTS`]: the raw integer `x · 2^frac`, as `i64`
+    /// (I16F16's `i32` sign-extended). 0 for the others, which never call it.
     #[inline]
-    fn widen(self) -> Self::Wide {
-        Self::Wide::from_f64(self.to_f64())
+    fn raw_bits(self) -> i64 {
+        0
     }
-    /// Converts back from the wide type (rounding, saturating where the type has a range).
+    /// For a type with [`Scalar::RELATIVE_WEIGHTS`]: the value of the raw integer `raw`,
+    /// saturated to the type's range. Zero for the others, which never call it.
     #[inline]
-    fn narrow(wide: Self::Wide) -> Self {
-        Self::from_f64(wide.to_f64())
+    fn from_raw_bits(raw: i64) -> Self {
+        let _ = raw;
+        Self::ZERO
     }
 
     /// Converts from `f64` (rounding to nearest where the type is narrower).
@@ -141,7 +146,6 @@ impl Scalar for f64 {
     const KIND: ScalarKind = ScalarKind::F64;
     const MIN_NORMAL: f64 = f64::MIN_POSITIVE;
     const ROUNDOFF: f64 = f64::EPSILON / 2.0;
-    type Wide = f64;
 
     #[inline]
     fn from_f64(x: f64) -> Self {
@@ -194,7 +198,6 @@ impl Scalar for f32 {
     const ROUNDOFF: f64 = f32::EPSILON as f64 / 2.0;
     // Four partial sums, on every target (see `Scalar::SUM_LANES`).
     const SUM_LANES: usize = 4;
-    type Wide = f32;
 
     #[inline]
     fn from_f64(x: f64) -> Self {

@@ -20,6 +20,7 @@
 //! | `kernel.rs` | squared distances and the weight `1/d^λ` |
 //! | `shepard.rs` | the Shepard loops, their shape chosen per target in one place |
 //! | `relative.rs` | relative weights for fixed point |
+//! | `fixed_kernel.rs` | their integer arithmetic: squares, reciprocal square root, sums |
 //! | `values.rs` | exact hits, then cache, then loops, at a located query |
 //! | `cache.rs` | [`WeightCache`], [`WeightMemo`], [`NoCache`] |
 //! | `greedy_memo.rs` | the training run's memo of the last greedy step (crate-private) |
@@ -27,6 +28,7 @@
 
 mod bounds;
 mod cache;
+mod fixed_kernel;
 pub(crate) mod greedy_memo;
 mod kernel;
 mod lanes;

@@ -41,7 +41,6 @@ impl Scalar for HwF32 {
     const KIND: ScalarKind = ScalarKind::F32;
     // f32's summation order, so that the device's bits are the host's f32 bits.
     const SUM_LANES: usize = <f32 as Scalar>::SUM_LANES;
-    type Wide = HwF32;
 
     #[inline(always)]
     fn from_f64(x: f64) -> Self {
