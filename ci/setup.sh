@@ -1,13 +1,15 @@
 #!/usr/bin/env bash
-# Installs what the project's builds and tests need beyond a Rust toolchain: the Cortex-M4F target,
-# QEMU for the firmware test and valgrind for the instruction budgets. Idempotent: does nothing
-# when everything is present.
+# Installs what the project's builds and tests need beyond a Rust toolchain: the Cortex-M4F and
+# Cortex-M0 targets, QEMU for the firmware test and valgrind for the instruction budgets.
+# Idempotent: does nothing when everything is present.
 set -euo pipefail
 
-if ! rustup target list --installed 2>/dev/null | grep -qx thumbv7em-none-eabihf; then
-    echo "ci/setup.sh: adding rust target thumbv7em-none-eabihf" >&2
-    rustup target add thumbv7em-none-eabihf
-fi
+for target in thumbv7em-none-eabihf thumbv6m-none-eabi; do
+    if ! rustup target list --installed 2>/dev/null | grep -qx "$target"; then
+        echo "ci/setup.sh: adding rust target $target" >&2
+        rustup target add "$target"
+    fi
+done
 
 missing=()
 command -v qemu-system-arm >/dev/null 2>&1 || missing+=(qemu-system-arm)

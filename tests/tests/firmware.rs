@@ -1,7 +1,9 @@
-//! Builds the Cortex-M4F firmware of `tests/firmware/` for each scalar type, runs it in QEMU
-//! (mps2-an386) and checks that the device makes the host's decisions: same steps, same action
-//! sequence, same checksum. Needs the `thumbv7em-none-eabihf` target and `qemu-system-arm`
-//! (`ci/setup.sh` installs both); without them the test fails and says so.
+//! Builds the firmware of `tests/firmware/` for the Cortex-M4F (QEMU mps2-an386) with each scalar
+//! type and for the Cortex-M0 (QEMU microbit) with I16F16 and f32, with the measurement harness
+//! and without it, runs them in QEMU and checks that the device makes the host's decisions: same
+//! steps, same checksum, and with the harness the same action sequence. Needs the
+//! `thumbv7em-none-eabihf` and `thumbv6m-none-eabi` targets and `qemu-system-arm`
+//! (`ci/setup.sh` installs them); without them the test fails and says so.
 
 use friq_core::env::mountain_car::MountainCarParams;
 use friq_host::config::TrigSource;
@@ -19,19 +21,38 @@ fn firmware_dir() -> PathBuf {
     root().join("tests/firmware")
 }
 
-fn build(feature: &str) -> PathBuf {
+/// A core the firmware runs on: its Rust target and QEMU machine.
+#[derive(Clone, Copy)]
+struct Core {
+    name: &'static str,
+    target: &'static str,
+    machine: &'static [&'static str],
+}
+
+const M4F: Core = Core {
+    name: "m4f",
+    target: "thumbv7em-none-eabihf",
+    machine: &["-M", "mps2-an386", "-cpu", "cortex-m4"],
+};
+
+const M0: Core = Core {
+    name: "m0",
+    target: "thumbv6m-none-eabi",
+    machine: &["-M", "microbit"],
+};
+
+fn build(core: Core, feature: &str, harness: bool) -> PathBuf {
     let dir = firmware_dir();
     let target_dir = dir.join("target");
+    let features = if harness {
+        format!("{feature},harness")
+    } else {
+        feature.to_string()
+    };
     let status = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
         .current_dir(&dir)
-        .args([
-            "build",
-            "--release",
-            "--quiet",
-            "--no-default-features",
-            "--features",
-            feature,
-        ])
+        .args(["build", "--release", "--quiet", "--no-default-features"])
+        .args(["--features", &features, "--target", core.target])
         .arg("--target-dir")
         .arg(&target_dir)
         .env_remove("RUSTFLAGS")
@@ -42,18 +63,22 @@ fn build(feature: &str) -> PathBuf {
         .expect("cargo runs");
     assert!(
         status.success(),
-        "building tests/firmware for `{feature}` failed (is the thumbv7em-none-eabihf target installed? run `bash ci/setup.sh`)"
+        "building tests/firmware for `{feature}` on {} failed (is the {} target installed? run `bash ci/setup.sh`)",
+        core.target,
+        core.target
     );
-    let elf = target_dir.join("thumbv7em-none-eabihf/release/friq-firmware");
-    // Keep one ELF per scalar type for the size report.
-    let copy = target_dir.join(format!("friq-firmware-{feature}.elf"));
+    let elf = target_dir.join(core.target).join("release/friq-firmware");
+    // Keep one ELF per build for the size report.
+    let bare = if harness { "" } else { "-bare" };
+    let copy = target_dir.join(format!("friq-firmware-{}-{feature}{bare}.elf", core.name));
     std::fs::copy(&elf, &copy).expect("the firmware ELF exists");
     copy
 }
 
-fn run_qemu(elf: &Path) -> String {
+fn run_qemu(core: Core, elf: &Path) -> String {
     let mut child = Command::new("qemu-system-arm")
-        .args(["-M", "mps2-an386", "-cpu", "cortex-m4", "-nographic"])
+        .args(core.machine)
+        .arg("-nographic")
         .args([
             "-semihosting-config",
             "enable=on,target=native",
@@ -96,8 +121,9 @@ fn field<'a>(out: &'a str, key: &str) -> &'a str {
         .unwrap_or_else(|| panic!("no `{key}:` line in\n{out}"))
 }
 
-/// `.text`, `.data` and `.bss` sizes from the ELF section headers (32-bit little-endian ELF).
-fn section_sizes(elf: &Path) -> (u32, u32, u32, u32) {
+/// `.vector_table`, `.text`, `.rodata`, `.data` and `.bss` sizes from the ELF section headers
+/// (32-bit little-endian ELF).
+fn section_sizes(elf: &Path) -> [u32; 5] {
     let b = std::fs::read(elf).expect("ELF readable");
     let u16_at = |o: usize| u16::from_le_bytes([b[o], b[o + 1]]) as usize;
     let u32_at = |o: usize| u32::from_le_bytes([b[o], b[o + 1], b[o + 2], b[o + 3]]);
@@ -107,35 +133,45 @@ fn section_sizes(elf: &Path) -> (u32, u32, u32, u32) {
     let shnum = u16_at(0x30);
     let shstrndx = u16_at(0x32);
     let strtab = u32_at(shoff + shstrndx * shentsize + 0x10) as usize;
-    let (mut text, mut rodata, mut data, mut bss) = (0, 0, 0, 0);
+    let mut sizes = [0; 5];
     for i in 0..shnum {
         let h = shoff + i * shentsize;
         let name_off = strtab + u32_at(h) as usize;
         let end = b[name_off..].iter().position(|&c| c == 0).unwrap_or(0);
         let name = std::str::from_utf8(&b[name_off..name_off + end]).unwrap_or("");
         let size = u32_at(h + 0x14);
-        match name {
-            ".text" => text += size,
-            ".rodata" => rodata += size,
-            ".data" => data += size,
-            ".bss" => bss += size,
-            _ => {}
+        let slot = [".vector_table", ".text", ".rodata", ".data", ".bss"]
+            .iter()
+            .position(|&s| s == name);
+        if let Some(i) = slot {
+            sizes[i] += size;
         }
     }
-    (text, rodata, data, bss)
+    sizes
 }
 
 #[test]
 fn firmware_decides_as_the_host() {
     let mut report = Vec::new();
-    for (feature, scalar) in [
-        ("f32", ScalarType::F32),
-        ("i16f16", ScalarType::I16f16),
-        ("i32f32", ScalarType::I32f32),
-        ("f64", ScalarType::F64),
-    ] {
-        let elf = build(feature);
-        let out = run_qemu(&elf);
+    let builds = [
+        (M4F, "f32", ScalarType::F32, true),
+        (M4F, "i16f16", ScalarType::I16f16, true),
+        (M4F, "i32f32", ScalarType::I32f32, true),
+        (M4F, "f64", ScalarType::F64, true),
+        (M4F, "f32", ScalarType::F32, false),
+        (M4F, "i16f16", ScalarType::I16f16, false),
+        (M0, "i16f16", ScalarType::I16f16, true),
+        (M0, "f32", ScalarType::F32, true),
+        (M0, "i16f16", ScalarType::I16f16, false),
+    ];
+    for (core, feature, scalar, harness) in builds {
+        let elf = build(core, feature, harness);
+        let out = run_qemu(core, &elf);
+        let what = format!(
+            "{} {feature}{}",
+            core.name,
+            if harness { "" } else { " bare" }
+        );
         let path = root().join(format!("fixtures/models/reference-{}.friq", scalar.name()));
         let bytes = std::fs::read(&path).expect("model fixture");
         let model =
@@ -148,47 +184,66 @@ fn firmware_decides_as_the_host() {
                 1000,
             )
             .expect("host run");
-        let host_actions: String = host
-            .actions
-            .iter()
-            .map(|&a| char::from(b'0' + a as u8))
-            .collect();
         assert_eq!(field(&out, "scalar"), feature);
         assert_eq!(field(&out, "rules"), "110");
         assert_eq!(
             field(&out, "steps"),
             host.steps.to_string(),
-            "{feature}: steps differ\n{out}"
-        );
-        assert_eq!(
-            field(&out, "actions"),
-            host_actions,
-            "{feature}: action sequences differ"
+            "{what}: steps differ\n{out}"
         );
         assert_eq!(
             field(&out, "checksum"),
             format!("{:08x}", deploy::action_checksum(&host.actions)),
-            "{feature}: checksums differ"
+            "{what}: checksums differ"
         );
         assert_eq!(
             field(&out, "outcome"),
             if host.success { "goal" } else { "timeout" }
         );
-        let (text, rodata, data, bss) = section_sizes(&elf);
-        report.push(format!(
-            "{feature}: .text {text} .rodata {rodata} .data {data} .bss {bss} | steps {} | checksum {} | controller {} B | stack {} | decision {} | decision on f64 {} | mean {} | exact hit {} (on f64 {}) | interpolated {} | load {}",
+        let [vectors, text, rodata, data, bss] = section_sizes(&elf);
+        let stack = format!(
+            "main frame {} load {} decision {}",
+            field(&out, "stack_main_frame"),
+            field(&out, "stack_load"),
+            field(&out, "stack_decision")
+        );
+        let mut line = format!(
+            "{what}: flash {} (.text {text} .rodata {rodata} .data {data}) RAM {} (.data {data} .bss {bss}) | steps {} | checksum {} | controller {} B | stack {stack}",
+            vectors + text + rodata + data,
+            data + bss,
             field(&out, "steps"),
             field(&out, "checksum"),
             field(&out, "controller_bytes"),
-            field(&out, "stack_bytes"),
-            field(&out, "decision_instructions"),
-            field(&out, "decision_f64_instructions"),
-            field(&out, "decision_mean_instructions"),
-            field(&out, "exact_hit_instructions"),
-            field(&out, "exact_hit_f64_instructions"),
-            field(&out, "interpolated_instructions"),
-            field(&out, "load_instructions"),
-        ));
+        );
+        if harness {
+            let host_actions: String = host
+                .actions
+                .iter()
+                .map(|&a| char::from(b'0' + a as u8))
+                .collect();
+            assert_eq!(
+                field(&out, "actions"),
+                host_actions,
+                "{what}: action sequences differ"
+            );
+            let optional = |key: &str| {
+                out.lines()
+                    .find_map(|l| l.strip_prefix(key).and_then(|r| r.strip_prefix(": ")))
+                    .unwrap_or("-")
+                    .to_string()
+            };
+            line.push_str(&format!(
+                " | decision {} | decision on f64 {} | mean {} | exact hit {} (on f64 {}) | interpolated {} | load {}",
+                field(&out, "decision_instructions"),
+                optional("decision_f64_instructions"),
+                field(&out, "decision_mean_instructions"),
+                field(&out, "exact_hit_instructions"),
+                optional("exact_hit_f64_instructions"),
+                field(&out, "interpolated_instructions"),
+                field(&out, "load_instructions"),
+            ));
+        }
+        report.push(line);
     }
     for line in &report {
         println!("{line}");
