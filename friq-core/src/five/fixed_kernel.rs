@@ -313,7 +313,7 @@ pub(super) fn rescale(num: i128, den: u64, f: u32) -> (i128, u64) {
 /// `num / den` rounded to nearest (ties away from zero), saturated to `i64` (a weighted mean of
 /// raws, so in range); 0 for `den = 0`. `den` is cut to its leading 32 bits (`num` with it), a
 /// relative `2^-31` at most, below the weights' own error: then the division is one 64-by-32-bit
-/// step per 32-bit digit of `num`, where a 128-bit division costs thousands of instructions on a
+/// step per 32-bit digit of `num` instead of a 128-bit division, a long software routine on a
 /// 32-bit core.
 #[inline(never)]
 pub(super) fn quotient(num: i128, den: u64) -> i64 {

@@ -1,14 +1,15 @@
 //! The relative-weight Shepard path for scalars with a small range (fixed point; see
 //! [`Scalar::RELATIVE_WEIGHTS`]).
 //!
-//! `Σ w_r q_r / Σ w_r` is unchanged when every weight is multiplied by `d_min^λ`, so this path
-//! uses `w_r = (d_min / d_r)^λ = (ss_min / ss_r)^(λ/2) ∈ [0, 1]` with `ss` the squared VE distance.
-//! It computes on the values' raw integers ([`Scalar::raw_bits`]) with the kernels of
-//! `fixed_kernel`: squared distances exact, weights in units of `2^-30` by a reciprocal square
-//! root, `Σ w·q` and `Σ w` exact, one division per conclusion. One pass over the rules: the
-//! weights are relative to the nearest rule met so far, and the sums are rescaled when a nearer
-//! one comes (a few times per pass). The actions of a greedy step share the state part of each
-//! rule's distance. The float types never take this path.
+//! `Σ w_r q_r / Σ w_r` is unchanged when every weight is multiplied by a common factor, so this
+//! path uses `w_r = (d_u / d_r)^λ = (ss_u / ss_r)^(λ/2)` with `ss` the squared VE distance and `u`
+//! the nearest rule met so far: weights about one or less. It computes on the values' raw integers
+//! ([`Scalar::raw_bits`]) with the kernels of `fixed_kernel`: squared distances exact for 32-bit
+//! raws and as a mantissa and an exponent for 64-bit ones, weights in units of `2^-30` by a
+//! reciprocal square root, `Σ w·q` and `Σ w` exact, one division per conclusion. One pass over
+//! the rules: when a rule is clearly nearer than the unit, the sums so far are rescaled and it
+//! becomes the unit (rarely, once the nearest rules have been met). The actions of a greedy step
+//! share the state part of each rule's distance. The float types never take this path.
 
 use super::fixed_kernel::{
     power_of, quotient, ratio_limit, rescale, Exact32, Sq, SquareSum, Unit, W_ONE,
@@ -21,7 +22,7 @@ use crate::space::{Located, Space};
 /// Rules whose state parts of the squared distance are computed together, in one stack buffer.
 const BLOCK: usize = 16;
 
-/// Actions per pair of passes over the rules.
+/// Actions per pass over the rules.
 const GROUP: usize = 4;
 
 /// Shepard conclusion at a full VE query by relative weights. A zero distance is a hit on the

@@ -697,3 +697,92 @@ fn greedy_step_with_more_actions_than_the_memo_keeps() {
         "{concluded} handed on, {hits} hits"
     );
 }
+
+/// The relative-weight path of fixed point against `f64` on the same rule base (every value on a
+/// grid both types hold exactly), Shepard powers 0 to 6: conclusions and action values within
+/// `tolerance` of `max |q|` (the reciprocal square root's `2^-28` and the rescalings' roundings,
+/// times λ), and the same exact hits.
+#[cfg(feature = "fixed")]
+fn relative_weights_agree_with_f64<S: Scalar>(q_scale: f64, tolerance: f64) {
+    fn build<T: Scalar>(power: u32, q_scale: f64) -> (Space<T, 3, 64>, RuleBase<T, 3, 256>) {
+        let u = || Universe::<T, 64>::generate(33, T::from_f64(0.0625), &[], 0).unwrap();
+        let actions = [T::from_f64(-1.0), T::ZERO, T::ONE];
+        let shepard = Shepard {
+            power,
+            mode: PowerMode::Multiplied,
+        };
+        let space = Space::new([u(), u(), u()], &actions, shepard).unwrap();
+        let mut rules = RuleBase::default();
+        let mut next = xorshift(0x9e37_79b9_7f4a_7c15);
+        let at = |i: u64| T::from_f64(-1.0 + 0.0625 * (i % 33) as f64);
+        for _ in 0..150 {
+            let q = ((next() % 2001) as f64 - 1000.0) / 1000.0 * q_scale;
+            let rule = Rule {
+                antecedents: [at(next()), at(next()), actions[next() as usize % 3]],
+                q: T::from_f64(q),
+                provenance: Provenance::Learned,
+            };
+            rules.push(&space, rule).unwrap();
+        }
+        (space, rules)
+    }
+    for power in 0..=6 {
+        let (space, rules) = build::<S>(power, q_scale);
+        let (space64, rules64) = build::<f64>(power, q_scale);
+        let (five, five64) = (Five::new(&space, &rules), Five::new(&space64, &rules64));
+        let bound = q_scale * tolerance;
+        let mut next = xorshift(0x2545_f491_4f6c_dd1d);
+        for n in 0..200u64 {
+            let at = |i: u64| -1.0 + 0.03125 * (i % 65) as f64;
+            let x = [
+                at(next()),
+                at(next()),
+                [-1.0, 0.0, 1.0][next() as usize % 3],
+            ];
+            let x = if n % 9 == 0 {
+                rules64
+                    .rule(n as usize % rules64.len())
+                    .unwrap()
+                    .antecedents
+            } else {
+                x
+            };
+            let c = five.conclusion(&x.map(S::from_f64)).unwrap();
+            let c64 = five64.conclusion(&x).unwrap();
+            let what = (power, x);
+            assert_eq!(c.hit, c64.hit, "{what:?}");
+            let dq = (c.value.to_f64() - c64.value).abs();
+            assert!(
+                dq <= bound,
+                "{what:?}: {} against {}",
+                c.value.to_f64(),
+                c64.value
+            );
+            let (mut v, mut v64) = ([S::ZERO; 3], [0.0; 3]);
+            let state = [S::from_f64(x[0]), S::from_f64(x[1])];
+            five.action_values(&state, &mut v).unwrap();
+            five64.action_values(&x[..2], &mut v64).unwrap();
+            for (a, b) in v.iter().zip(&v64) {
+                assert!(
+                    (a.to_f64() - b).abs() <= bound,
+                    "{what:?}: {v:?} against {v64:?}"
+                );
+            }
+        }
+    }
+}
+
+#[cfg(feature = "fixed")]
+#[test]
+fn relative_weights_agree_with_f64_in_i16f16() {
+    // Consequents up to 1,000 and up to 30,000 (these shifted to 28 significant bits in the sums).
+    relative_weights_agree_with_f64::<crate::fixed_point::Fx16>(1000.0, 1e-6);
+    relative_weights_agree_with_f64::<crate::fixed_point::Fx16>(30000.0, 1e-6);
+}
+
+#[cfg(feature = "fixed")]
+#[test]
+fn relative_weights_agree_with_f64_in_i32f32() {
+    relative_weights_agree_with_f64::<crate::fixed_point::Fx32>(1000.0, 1e-6);
+    relative_weights_agree_with_f64::<crate::fixed_point::Fx32>(1e8, 1e-6);
+}
