@@ -71,6 +71,58 @@ pub const MOST_JOBS: usize = 256;
 
 /// `friq study`.
 pub fn run(args: &StudyArgs) -> Result<(), HostError> {
+    check_args(args)?;
+    let profile = args.profile.load_or("paper")?;
+    check_starts(args, &profile)?;
+    let study = Study::new(&profile, config(args)?)?;
+    let jobs = study.jobs();
+    let total = jobs.len();
+    // Before the runs, so that a second study on the same `--out` fails at once.
+    let staged = Staged::begin(&args.out, &FILES)?;
+    let models = stage_models(args, &study, &jobs)?;
+    let bar = progress(total);
+    let began = Instant::now();
+    let results = study.run_all(&profile, args.jobs, &|| bar.inc(1));
+    bar.finish_and_clear();
+    let results = results?;
+    let wall = began.elapsed().as_secs_f64();
+    write_file(
+        &staged.path().join("runs.csv"),
+        &study::runs_csv(&study, &results),
+    )?;
+    let summary = study::summary_md(&study, &profile, &results, Some(wall));
+    write_file(&staged.path().join("summary.md"), &summary)?;
+    friq_host::plots::write_all(staged.path(), &study, &results)?;
+    if let Some((_, stage)) = &models {
+        for r in &results {
+            let bytes = r.model.as_deref().unwrap_or_default();
+            friq_host::output::write(&stage.path().join(study.model_name(&r.job)), bytes)?;
+        }
+    }
+    staged.commit()?;
+    if let Some((_, stage)) = models {
+        stage.commit()?;
+    }
+    outp!("{summary}");
+    outln!(
+        "study: {} runs in {wall:.1} s on {} threads; wrote {}/{{{}}}",
+        results.len(),
+        args.jobs.unwrap_or_else(rayon::current_num_threads),
+        escape(&args.out.display().to_string()),
+        FILES.join(",")
+    );
+    if let Some(dir) = &args.models {
+        outln!(
+            "study: wrote {} models into {}",
+            results.len(),
+            escape(&dir.display().to_string())
+        );
+    }
+    Ok(())
+}
+
+/// The numbers of the command line, before anything is read.
+fn check_args(args: &StudyArgs) -> Result<(), HostError> {
     if !(1..=MOST_RUNS).contains(&args.runs) {
         return Err(HostError::Usage(format!(
             "--runs {}: must be between 1 and {MOST_RUNS}",
@@ -92,9 +144,23 @@ pub fn run(args: &StudyArgs) -> Result<(), HostError> {
             args.start_min, args.start_max
         )));
     }
-    let profile = args.profile.load_or("paper")?;
-    check_starts(args, &profile)?;
-    let config = StudyConfig {
+    Ok(())
+}
+
+/// The progress bar of `total` runs.
+fn progress(total: usize) -> ProgressBar {
+    let bar = ProgressBar::new(total as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} runs ({eta} left)")
+            .unwrap_or_else(|_| ProgressStyle::default_bar())
+            .progress_chars("=> "),
+    );
+    bar
+}
+
+/// The study's settings from the command line.
+fn config(args: &StudyArgs) -> Result<StudyConfig, HostError> {
+    Ok(StudyConfig {
         runs: args.runs,
         seed: args.seed,
         start_range: (args.start_min, args.start_max),
@@ -105,68 +171,27 @@ pub fn run(args: &StudyArgs) -> Result<(), HostError> {
         },
         experts: args.expert.clone(),
         models: args.models.is_some(),
+    })
+}
+
+/// The stage of `--models`, locked before the runs as `--out` is, for one file per job.
+fn stage_models<'a>(
+    args: &'a StudyArgs,
+    study: &Study,
+    jobs: &[study::Job],
+) -> Result<Option<(&'a PathBuf, Staged)>, HostError> {
+    let Some(dir) = &args.models else {
+        return Ok(None);
     };
-    let study = Study::new(&profile, config)?;
-    let jobs = study.jobs();
-    let total = jobs.len();
-    // Before the runs, so that a second study on the same `--out` fails at once.
-    let staged = Staged::begin(&args.out, &FILES)?;
-    let models = match &args.models {
-        Some(dir) if dir == &args.out => {
-            return Err(HostError::Usage(format!(
-                "--models {}: must differ from --out",
-                escape(&dir.display().to_string())
-            )))
-        }
-        Some(dir) => {
-            let names: Vec<String> = jobs.iter().map(|j| study.model_name(j)).collect();
-            let names: Vec<&str> = names.iter().map(String::as_str).collect();
-            Some((dir, Staged::begin(dir, &names)?))
-        }
-        None => None,
-    };
-    let bar = ProgressBar::new(total as u64);
-    bar.set_style(
-        ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len} runs ({eta} left)")
-            .unwrap_or_else(|_| ProgressStyle::default_bar())
-            .progress_chars("=> "),
-    );
-    let began = Instant::now();
-    let results = study.run_all(&profile, args.jobs, &|| bar.inc(1));
-    bar.finish_and_clear();
-    let results = results?;
-    let wall = began.elapsed().as_secs_f64();
-    write_file(
-        &staged.path().join("runs.csv"),
-        &study::runs_csv(&study, &results),
-    )?;
-    let summary = study::summary_md(&study, &profile, &results, Some(wall));
-    write_file(&staged.path().join("summary.md"), &summary)?;
-    friq_host::plots::write_all(staged.path(), &study, &results)?;
-    if let Some((_, stage)) = &models {
-        for r in &results {
-            let bytes = r.model.as_deref().unwrap_or_default();
-            friq_host::output::write(&stage.path().join(study.model_name(&r.job)), bytes)?;
-        }
-    }
-    staged.commit()?;
-    outp!("{summary}");
-    outln!(
-        "study: {} runs in {wall:.1} s on {} threads; wrote {}/{{{}}}",
-        results.len(),
-        args.jobs.unwrap_or_else(rayon::current_num_threads),
-        escape(&args.out.display().to_string()),
-        FILES.join(",")
-    );
-    if let Some((dir, stage)) = models {
-        stage.commit()?;
-        outln!(
-            "study: wrote {} models into {}",
-            results.len(),
+    if dir == &args.out {
+        return Err(HostError::Usage(format!(
+            "--models {}: must differ from --out",
             escape(&dir.display().to_string())
-        );
+        )));
     }
-    Ok(())
+    let names: Vec<String> = jobs.iter().map(|j| study.model_name(j)).collect();
+    let names: Vec<&str> = names.iter().map(String::as_str).collect();
+    Ok(Some((dir, Staged::begin(dir, &names)?)))
 }
 
 /// The start positions must lie in the position universe (checked here, before any run, so
