@@ -97,9 +97,11 @@ pub mod rule;
 pub mod rulebase;
 pub mod run;
 pub mod scalar;
+pub mod schedule;
 pub mod space;
 #[cfg(test)]
 mod testing;
+pub mod training;
 pub mod universe;
 
 pub use error::{Error, ExpertProblem, Result};

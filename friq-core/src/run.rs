@@ -49,6 +49,25 @@ impl<S: Scalar, const D: usize, const N: usize, const P: usize, C> Agent<S, D, N
     }
 }
 
+impl<S: Scalar, const D: usize, const N: usize, const P: usize, C> Agent<S, D, N, P, C> {
+    /// Copies every consequent into the working memory, for [`Agent::q_moved_below`] after an
+    /// episode (the stop criterion of the planned runs of [`crate::training`]).
+    pub(crate) fn snapshot_q(&mut self) {
+        self.scratch.q.clear();
+        // The working memory has the rule base's capacity, so this cannot fail.
+        let _ = self.scratch.q.extend_from_slice(self.rules.q());
+    }
+
+    /// Every consequent of the snapshot moved by less than `tolerance` since.
+    pub(crate) fn q_moved_below(&self, tolerance: S) -> bool {
+        self.rules
+            .q()
+            .iter()
+            .zip(self.scratch.q.iter())
+            .all(|(&q, &b)| (q - b).abs() < tolerance)
+    }
+}
+
 /// [`construct`]'s working memory, private to the agent: the consequents at the start of the current episode, which
 /// its convergence test compares with those at the end, and whether the greedy memo's bounds
 /// pay, which each episode's memo takes over from the last.

@@ -155,6 +155,46 @@ pub struct Learning {
     /// Evaluation of the Shepard power.
     #[serde(default)]
     pub power: PowerKind,
+    /// Consequent of the corner rules (0; above the values a policy can earn, optimistic
+    /// initial values that make the greedy policy try what it has not tried).
+    #[serde(default)]
+    pub initial_q: f64,
+    /// ε-greedy's factor per episode, in (0, 1]: ε of episode e is
+    /// `max(epsilon_min, epsilon · epsilon_decay^(e−1))` (1: constant ε).
+    #[serde(default = "one")]
+    pub epsilon_decay: f64,
+    /// ε-greedy's floor of the decay.
+    #[serde(default)]
+    pub epsilon_min: f64,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+/// When a run stops before its episode cap.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum StopRule {
+    /// FRIRL's criterion (`stop_reward_above`, `stop_q_tolerance`).
+    #[default]
+    Frirl,
+    /// Never on its own: learning goes on past a solved, repeated episode (to the episode cap,
+    /// or an early stop by `patience`).
+    None,
+}
+
+/// Where training episodes start.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum EpisodeStarts {
+    /// Every episode from `run.start`.
+    #[default]
+    Fixed,
+    /// Uniformly over the plant's state box (exploring starts), with probability `start_share`.
+    Box,
+    /// Gymnasium's start distribution of the plant, with probability `start_share`.
+    Gym,
 }
 
 /// `[run]`.
@@ -173,9 +213,32 @@ pub struct RunSettings {
     pub stop_q_tolerance: f64,
     /// Raw start state of every episode.
     pub start: Vec<f64>,
-    /// Default seed of the random number generator (used only by ε-greedy).
+    /// Default seed of the random number generator (ε-greedy, sampled starts).
     #[serde(default)]
     pub seed: u64,
+    /// When the run stops before `max_episodes`.
+    #[serde(default)]
+    pub stop: StopRule,
+    /// Where episodes start.
+    #[serde(default)]
+    pub episode_starts: EpisodeStarts,
+    /// The probability that an episode starts from a sampled state instead of `start`.
+    #[serde(default = "one")]
+    pub start_share: f64,
+    /// Evaluate the greedy controller every this many episodes on `eval_starts`, and keep the
+    /// best rule base (0: never).
+    #[serde(default)]
+    pub eval_every: u32,
+    /// The evaluation's starts, as `friq eval --starts` takes them (`start`: `run.start` alone).
+    #[serde(default = "start_only")]
+    pub eval_starts: String,
+    /// Stop when the evaluation has not improved for this many episodes (0: never).
+    #[serde(default)]
+    pub patience: u32,
+}
+
+fn start_only() -> String {
+    "start".into()
 }
 
 /// One `[[state]]` dimension.

@@ -21,6 +21,7 @@ pub mod input;
 pub mod output;
 pub mod plots;
 pub mod setup;
+pub mod starts;
 pub mod study;
 pub mod train;
 pub mod tsv;

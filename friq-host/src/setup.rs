@@ -236,7 +236,8 @@ pub fn policy(p: &Profile) -> Policy {
 }
 
 /// The 2^D corner rules (paper eq. (13), spec §4.5): rule `j` takes, for antecedent `i`, the
-/// maximum of that dimension's grid if bit `D−1−i` of `j` is set and the minimum otherwise; Q = 0.
+/// maximum of that dimension's grid if bit `D−1−i` of `j` is set and the minimum otherwise; Q is
+/// the profile's `learning.initial_q` (0 unless it asks for optimistic initial values).
 pub fn corner_rules<const D: usize>(p: &Profile) -> Vec<Rule<f64, D>> {
     let mut ranges = Vec::with_capacity(D);
     for k in 0..p.state.len() {
@@ -254,7 +255,7 @@ pub fn corner_rules<const D: usize>(p: &Profile) -> Vec<Rule<f64, D>> {
             }
             Rule {
                 antecedents,
-                q: 0.0,
+                q: p.learning.initial_q,
                 provenance: Provenance::Corner,
             }
         })

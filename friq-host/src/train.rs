@@ -12,8 +12,11 @@ use friq_core::run::{
     construct, ConstructConfig, ConstructOutcome, EpisodeReport, Observer, Plant, StepRecord,
     StopCriterion,
 };
+use friq_core::training::{construct_planned, Best};
 use rand_core::SeedableRng;
 use std::time::{Duration, Instant};
+
+pub mod plan;
 
 /// Options of a run beyond the profile.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -88,6 +91,36 @@ pub struct TrainOutcome {
     pub outcome: ConstructOutcome,
     /// Wall time of the construction (setup excluded).
     pub wall: Duration,
+    /// With an evaluating plan (`run.eval_every`): the best rule base evaluated and when.
+    pub best: Option<BestRules>,
+    /// The plan's evaluation stopped the run (`run.patience`).
+    pub stopped_early: bool,
+}
+
+/// The best rule base of a run that evaluates, with its evaluation.
+#[derive(Clone, Debug)]
+pub struct BestRules {
+    /// The episode after which it was evaluated, and its score.
+    pub best: Best,
+    /// The rules, in rule order.
+    pub rules: Vec<RuleRow>,
+}
+
+impl TrainOutcome {
+    /// The rule base to write out: the best evaluated if the run evaluated, else the final one.
+    pub fn kept_rules(&self) -> &[RuleRow] {
+        self.best.as_ref().map_or(&self.rules, |b| &b.rules)
+    }
+}
+
+fn rows<const D: usize>(rules: impl Iterator<Item = Rule<f64, D>>) -> Vec<RuleRow> {
+    rules
+        .map(|r| RuleRow {
+            antecedents: r.antecedents.to_vec(),
+            q: r.q,
+            provenance: r.provenance,
+        })
+        .collect()
 }
 
 struct DynObserver<'a, 'b> {
@@ -277,10 +310,17 @@ pub fn drive<E: Environment, Q: Quantizer, const D: usize>(
         on_episode(&row);
         episodes.push(row);
     };
+    let seed = options.seed.unwrap_or(profile.run.seed);
+    let parts = plan::plan_parts(profile, &start, seed)?;
     let began = Instant::now();
-    let outcome = match observer {
-        Some(f) => {
-            let mut obs = DynObserver {
+    let mut best: Option<BestRules> = None;
+    let mut stopped_early = false;
+    let failed = |e| HostError::core(format!("training profile `{}`", profile.name), e);
+    let mut no_observer = ();
+    let mut dyn_observer;
+    let outcome = match (&parts, observer) {
+        (None, Some(f)) => {
+            dyn_observer = DynObserver {
                 f,
                 weighted: Vec::new(),
                 _b: std::marker::PhantomData,
@@ -294,11 +334,11 @@ pub fn drive<E: Environment, Q: Quantizer, const D: usize>(
                 },
                 &config,
                 &mut rng,
-                &mut obs,
+                &mut dyn_observer,
                 &mut record,
             )
         }
-        None => construct(
+        (None, None) => construct(
             agent,
             Plant {
                 env,
@@ -307,25 +347,67 @@ pub fn drive<E: Environment, Q: Quantizer, const D: usize>(
             },
             &config,
             &mut rng,
-            &mut (),
+            &mut no_observer,
             &mut record,
         ),
+        (Some(parts), observer) => {
+            let plant = Plant {
+                env,
+                quantizer,
+                start: &start,
+            };
+            let keep = |rules: &friq_core::rulebase::RuleBase<f64, D, { crate::RULE_CAPACITY }>,
+                        b: &Best| {
+                best = Some(BestRules {
+                    best: *b,
+                    rules: rows(rules.iter()),
+                });
+            };
+            let plan = parts.plan();
+            let planned = match observer {
+                Some(f) => {
+                    dyn_observer = DynObserver {
+                        f,
+                        weighted: Vec::new(),
+                        _b: std::marker::PhantomData,
+                    };
+                    construct_planned(
+                        agent,
+                        plant,
+                        &config,
+                        &plan,
+                        &mut rng,
+                        &mut dyn_observer,
+                        &mut record,
+                        keep,
+                    )
+                }
+                None => construct_planned(
+                    agent,
+                    plant,
+                    &config,
+                    &plan,
+                    &mut rng,
+                    &mut no_observer,
+                    &mut record,
+                    keep,
+                ),
+            };
+            planned.map(|p| {
+                stopped_early = p.stopped_early;
+                p.run
+            })
+        }
     }
-    .map_err(|e| HostError::core(format!("training profile `{}`", profile.name), e))?;
+    .map_err(failed)?;
     let wall = began.elapsed();
-    let rules = agent
-        .rules
-        .iter()
-        .map(|r| RuleRow {
-            antecedents: r.antecedents.to_vec(),
-            q: r.q,
-            provenance: r.provenance,
-        })
-        .collect();
+    let rules = rows(agent.rules.iter());
     Ok(TrainOutcome {
         episodes,
         rules,
         outcome,
         wall,
+        best,
+        stopped_early,
     })
 }

@@ -48,6 +48,34 @@ pub struct TrainArgs {
     /// Write the expert validation report (.csv or .json by extension).
     #[arg(long, value_name = "FILE", requires = "expert")]
     report: Option<PathBuf>,
+    /// Evaluate the greedy controller every K episodes and keep the best rule base (the
+    /// profile's `run.eval_every`; 0: never). `--model-out` and `--rules-out` then write the best.
+    #[arg(long, value_name = "K")]
+    eval_every: Option<u32>,
+    /// The evaluation's starts, as `friq eval --starts` (the profile's `run.eval_starts`).
+    #[arg(long, value_name = "SET")]
+    eval_starts: Option<String>,
+    /// Stop when the evaluation has not improved for P episodes (`run.patience`; 0: never).
+    #[arg(long, value_name = "P")]
+    patience: Option<u32>,
+}
+
+/// The evaluation's command-line settings over the profile's `[run]`, checked as the profile's.
+fn override_run(
+    args: &TrainArgs,
+    profile: &mut friq_host::config::Profile,
+) -> Result<(), HostError> {
+    if let Some(k) = args.eval_every {
+        profile.run.eval_every = k;
+    }
+    if let Some(p) = args.patience {
+        profile.run.patience = p;
+    }
+    if let Some(set) = &args.eval_starts {
+        friq_host::starts::StartSet::parse(set, "--eval-starts")?;
+        profile.run.eval_starts.clone_from(set);
+    }
+    Ok(())
 }
 
 /// Every option that can be refused is refused here, before the expert file is merged and the
@@ -89,6 +117,7 @@ fn check(
 /// `friq train`.
 pub fn run(args: &TrainArgs) -> Result<(), HostError> {
     let mut profile = args.profile.load()?;
+    override_run(args, &mut profile)?;
     let mut options = TrainOptions {
         seed: args.seed,
         ..TrainOptions::default()
@@ -151,27 +180,40 @@ pub fn run(args: &TrainArgs) -> Result<(), HostError> {
     if let Some(path) = &args.rules_out {
         let mut names: Vec<String> = profile.state.iter().map(|s| s.name.clone()).collect();
         names.push("action".into());
-        write_file(path, &tsv::rules(&names, &run.rules))?;
+        write_file(path, &tsv::rules(&names, run.kept_rules()))?;
     }
     if let (Some(e), Some(t)) = (&expert, &tracker) {
         super::expert::report(
             &profile,
             e,
-            &run.rules,
+            run.kept_rules(),
             t,
             args.report.as_deref(),
             report_format,
         )?;
     }
     if let Some(path) = &args.model_out {
-        super::export::write_model(&profile, &run.rules, args.scalar, path)?;
+        super::export::write_model(&profile, run.kept_rules(), args.scalar, path)?;
     }
     if profile.learning.policy == PolicyKind::Heuristic && !run.episodes.iter().any(|e| e.success) {
         warn_never_succeeded(run.episodes.len());
     }
+    if let Some(b) = &run.best {
+        note_best(b, run.stopped_early);
+    }
     let last_steps = run.outcome.last.map_or(0, |l| l.steps);
+    let best = run.best.as_ref().map_or(String::new(), |b| {
+        format!(
+            " best_episode={} best_rules={} best_success={}/{} best_mean_steps={:.2}",
+            b.best.episode,
+            b.rules.len(),
+            b.best.score.successes,
+            b.best.score.runs,
+            b.best.score.mean_steps()
+        )
+    });
     super::out(format_args!(
-        "summary: episodes={} steps={} rules={} last_steps={} wall_ms={:.3}\n",
+        "summary: episodes={} steps={} rules={} last_steps={} wall_ms={:.3}{best}\n",
         run.outcome.episodes,
         run.outcome.steps,
         run.rules.len(),
@@ -179,6 +221,25 @@ pub fn run(args: &TrainArgs) -> Result<(), HostError> {
         run.wall.as_secs_f64() * 1e3
     ));
     Ok(())
+}
+
+/// One line on stderr: which rule base the outputs hold.
+fn note_best(b: &friq_host::train::BestRules, stopped_early: bool) {
+    let _ = writeln!(
+        std::io::stderr().lock(),
+        "kept the best rule base: episode {} ({} rules; evaluation: {}/{} starts reached the goal, \
+         mean {:.2} steps){}",
+        b.best.episode,
+        b.rules.len(),
+        b.best.score.successes,
+        b.best.score.runs,
+        b.best.score.mean_steps(),
+        if stopped_early {
+            "; stopped early, no improvement within the patience"
+        } else {
+            ""
+        }
+    );
 }
 
 /// One line on stderr: a heuristic run that never reached the goal is more likely the expert

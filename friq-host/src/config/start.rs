@@ -73,6 +73,39 @@ impl Profile {
     }
 
     /// The states the plant's step keeps a state within, or ends the episode outside of.
+    /// The plant's state box, `(low, high)` per state dimension: where `friq eval`'s grids and
+    /// random starts and the exploring starts of training lie. Mountain car: position from the
+    /// wall to the goal, velocity within the speed limit; otherwise the plant's limits, and the
+    /// dimension's universe where the plant sets none.
+    pub fn state_box(&self) -> Vec<(f64, f64)> {
+        (0..self.state.len())
+            .map(|k| {
+                let limit = self.plant_limit(k);
+                let (lo, hi) =
+                    universe_range(self.state[k].universe_points, self.state[k].universe_step);
+                let high = match (&self.mountain_car, k) {
+                    (Some(p), 0) => p.goal_position,
+                    _ => limit.high,
+                };
+                (limit.low.max(lo), high.min(hi))
+            })
+            .collect()
+    }
+
+    /// Gymnasium's start distribution of the plant, as a box to draw uniformly from (`low =
+    /// high` fixes a dimension): MountainCar-v0 position in [−0.6, −0.4] at rest, CartPole-v1
+    /// every component in [−0.05, 0.05], Acrobot-v1 in [−0.1, 0.1].
+    pub fn gym_box(&self) -> Vec<(f64, f64)> {
+        let half = if self.cartpole.is_some() { 0.05 } else { 0.1 };
+        (0..self.state.len())
+            .map(|k| match (&self.mountain_car, k) {
+                (Some(_), 0) => (-0.6, -0.4),
+                (Some(_), _) => (0.0, 0.0),
+                _ => (-half, half),
+            })
+            .collect()
+    }
+
     fn plant_limit(&self, k: usize) -> Limit {
         if let Some(p) = &self.mountain_car {
             return match k {

@@ -40,6 +40,9 @@ const LEARNING: &[Check<Learning>] = &[
     Check::real("insert_below", |l| l.insert_below, Real::NotAbove("insert_above")),
     Check::real("weight_threshold", |l| l.weight_threshold, BELOW_ONE),
     Check::real("epsilon", |l| l.epsilon, UNIT),
+    Check::real("epsilon_decay", |l| l.epsilon_decay, Real::Within(Interval::left_open(0.0, 1.0))),
+    Check::real("epsilon_min", |l| l.epsilon_min, UNIT),
+    Check::real("initial_q", |l| l.initial_q, Real::Finite),
     Check::optional_count("shepard_power", |l| l.shepard_power.map(u64::from), SHEPARD_POWER),
 ];
 
@@ -50,6 +53,7 @@ const RUN: &[Check<RunSettings>] = &[
     Check::count("max_episodes", |r| r.max_episodes.into(), EPISODES),
     Check::real("stop_reward_above", |r| r.stop_reward_above, Real::Finite),
     Check::real("stop_q_tolerance", |r| r.stop_q_tolerance, Real::Finite),
+    Check::real("start_share", |r| r.start_share, UNIT),
 ];
 
 /// Each `[[state]]`.
