@@ -30,6 +30,7 @@ pub const BUILTIN_PROFILES: &[(&str, &str)] = &[
         "acrobot",
         include_str!("../../fixtures/profiles/acrobot.toml"),
     ),
+    ("tuned", include_str!("../../fixtures/profiles/tuned.toml")),
 ];
 
 /// Which plant a profile drives.

@@ -16,6 +16,7 @@ pub mod config;
 pub mod deploy;
 pub mod error;
 pub mod escape;
+pub mod eval;
 pub mod expert;
 pub mod input;
 pub mod output;

@@ -32,6 +32,8 @@ enum Command {
     Inspect(commands::inspect::InspectArgs),
     /// Run a model file greedily for one episode (no learning).
     Run(commands::run::RunArgs),
+    /// Run a model file greedily from many starts: success rate, steps and return.
+    Eval(commands::eval::EvalArgs),
 }
 
 fn main() -> ExitCode {
@@ -47,6 +49,7 @@ fn main() -> ExitCode {
         Some(Command::Export(args)) => commands::export::run(&args),
         Some(Command::Inspect(args)) => commands::inspect::run(&args),
         Some(Command::Run(args)) => commands::run::run(&args),
+        Some(Command::Eval(args)) => commands::eval::run(&args),
         Some(Command::Profiles) => {
             for (name, _) in friq_host::config::BUILTIN_PROFILES {
                 commands::out(format_args!("{name}\n"));

@@ -307,6 +307,9 @@ fn png(rgb: &[u8], (w, h): (u32, u32)) -> Result<Vec<u8>, String> {
     Ok(bytes)
 }
 
+pub mod eval_map;
+pub use eval_map::eval_map;
+
 const SIZE: (u32, u32) = (1100, 680);
 
 /// A plot's file name ends in `.svg` or `.png` (what [`episode_curve`] can draw); checked

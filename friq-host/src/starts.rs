@@ -2,8 +2,9 @@
 //!
 //! `grid:N1xN2…` (one count per state dimension, evenly over the plant's state box, ends
 //! included), `random:K` (uniform over the box), `gym:K` (Gymnasium's start distribution),
-//! `start` (the profile's start alone), or the name of a CSV file with a header of the state
-//! names and one start per row.
+//! `start` (the profile's start alone), the name of a CSV file with a header of the state
+//! names and one start per row, or several of these joined by `+` (their starts one after the
+//! other, e.g. `start+grid:5x3`).
 
 use crate::error::HostError;
 use rand_core::{RngCore, SeedableRng};
@@ -22,6 +23,8 @@ pub enum StartSet {
     Gym(usize),
     /// Starts read from a CSV file.
     Csv(PathBuf),
+    /// The starts of several sets, one after the other (`SET+SET…`).
+    Union(Vec<StartSet>),
 }
 
 /// Most starts a set may have (a grid's product included).
@@ -51,6 +54,13 @@ impl StartSet {
         };
         if text == "start" {
             return Ok(Self::Start);
+        }
+        if text.contains('+') {
+            let parts = text
+                .split('+')
+                .map(|part| Self::parse(part, option))
+                .collect::<Result<Vec<_>, _>>()?;
+            return Ok(Self::Union(parts));
         }
         if let Some(rest) = text.strip_prefix("grid:") {
             let counts = rest.split('x').map(count).collect::<Result<Vec<_>, _>>()?;
@@ -126,6 +136,13 @@ impl StartSpace {
             StartSet::Random(k) => Ok(draw(&self.state_box, *k, &mut rng)),
             StartSet::Gym(k) => Ok(draw(&self.gym_box, *k, &mut rng)),
             StartSet::Csv(path) => read_csv(path, &self.names),
+            StartSet::Union(sets) => {
+                let mut all = Vec::new();
+                for set in sets {
+                    all.extend(self.generate(set, seed, option)?);
+                }
+                Ok(all)
+            }
         }
     }
 }
@@ -257,6 +274,13 @@ mod tests {
     }
 
     #[test]
+    fn a_union_is_its_sets_one_after_the_other() {
+        let set = StartSet::parse("start+grid:2x1", "--starts").unwrap();
+        let all = space().generate(&set, 0, "--starts").unwrap();
+        assert_eq!(all, vec![vec![-0.5, 0.0], vec![-1.5, 0.0], vec![0.45, 0.0]]);
+    }
+
+    #[test]
     fn gym_starts_lie_in_gymnasiums_range_and_a_seed_repeats_them() {
         let s = space();
         let a = s.generate(&StartSet::Gym(50), 4, "--starts").unwrap();
@@ -285,5 +309,9 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("1 counts for 2 state dimensions"), "{e}");
+        let e = StartSet::parse("start+gym:0", "--starts")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("--starts `gym:0`"), "{e}");
     }
 }

@@ -22,6 +22,7 @@ macro_rules! outp {
 }
 
 pub mod bench;
+pub mod eval;
 pub mod expert;
 pub mod export;
 pub mod inspect;

@@ -1,0 +1,105 @@
+//! `friq eval`: a model's greedy closed loop from many starts (no learning).
+
+use super::ProfileArgs;
+use clap::Args;
+use friq_host::error::HostError;
+use friq_host::eval::{self, Summary};
+use friq_host::starts::StartSet;
+use friq_host::{deploy, input};
+use std::path::PathBuf;
+
+/// Arguments of `friq eval`.
+#[derive(Args, Debug)]
+pub struct EvalArgs {
+    /// The model file.
+    model: PathBuf,
+    /// The plant (and its step limit) from this profile.
+    #[command(flatten)]
+    profile: ProfileArgs,
+    /// The starts: `grid:N1xN2` (evenly over the plant's state box, ends included),
+    /// `random:K` (uniform over the box), `gym:K` (Gymnasium's start distribution), `start`
+    /// (the profile's), or a CSV file with a header of the state names.
+    #[arg(long, value_name = "SET", default_value = "grid:21x15")]
+    starts: String,
+    /// Seed of `random:K` and `gym:K`.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Write one row per start (state, steps, return, outcome).
+    #[arg(long, value_name = "FILE")]
+    csv: Option<PathBuf>,
+    /// Draw steps per start (a heat map over two state dimensions), .svg or .png.
+    #[arg(long, value_name = "FILE")]
+    plot: Option<PathBuf>,
+}
+
+/// `friq eval`.
+pub fn run(args: &EvalArgs) -> Result<(), HostError> {
+    let set = StartSet::parse(&args.starts, "--starts")?;
+    for path in [&args.csv, &args.plot].into_iter().flatten() {
+        friq_host::output::check(path)?;
+    }
+    if let Some(path) = &args.plot {
+        friq_host::plots::check_extension(path)?;
+    }
+    let profile = args.profile.load()?;
+    let bytes = input::read_bytes(&args.model, input::MODEL)?;
+    let model = deploy::load(&bytes, &args.model.display().to_string())?;
+    let plant = eval::plant_for(&model, &profile)?;
+    let starts = plant.space.generate(&set, args.seed, "--starts")?;
+    for s in &starts {
+        if let Some(problem) = profile.start_problem(s) {
+            let values: Vec<String> = s.iter().map(f64::to_string).collect();
+            return Err(HostError::Usage(format!(
+                "--starts {}: start {} {problem}",
+                args.starts,
+                values.join(",")
+            )));
+        }
+    }
+    let rows = eval::run_all(&model, &plant, &starts)?;
+    if let Some(path) = &args.csv {
+        super::write_file(path, &eval::csv(&plant.space.names, &rows))?;
+    }
+    if let Some(path) = &args.plot {
+        let grid = match &set {
+            StartSet::Grid(counts) => Some(counts.as_slice()),
+            _ => None,
+        };
+        let title = format!("{} over {}", args.model.display(), args.starts);
+        friq_host::plots::eval_map(
+            path,
+            &friq_host::plots::eval_map::EvalPlot {
+                title: &title,
+                rows: &rows,
+                names: &plant.space.names,
+                state_box: &plant.space.state_box,
+                max_steps: plant.max_steps,
+                grid,
+            },
+        )?;
+    }
+    print_summary(&args.starts, &eval::summarize(&rows));
+    Ok(())
+}
+
+fn print_summary(set: &str, s: &Summary) {
+    let rate = if s.runs == 0 {
+        0.0
+    } else {
+        s.successes as f64 / s.runs as f64
+    };
+    outln!("starts: {} ({set})", s.runs);
+    outln!("success rate: {rate:.4} ({}/{})", s.successes, s.runs);
+    outln!(
+        "steps: mean {:.2} median {:.1} worst {:.0}",
+        s.steps.mean,
+        s.steps.median,
+        s.steps.worst
+    );
+    outln!(
+        "return: mean {:.2} median {:.1} worst {:.0}",
+        s.total_reward.mean,
+        s.total_reward.median,
+        s.total_reward.worst
+    );
+}

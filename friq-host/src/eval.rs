@@ -1,0 +1,197 @@
+//! `friq eval`: a model's greedy closed loop from many starts, in parallel over the starts, and
+//! what the runs add up to (success rate; mean, median and worst steps and return).
+
+use crate::config::{Profile, TrigSource};
+use crate::deploy::{self, LoadedModel};
+use crate::error::HostError;
+use crate::starts::StartSpace;
+use friq_core::env::mountain_car::MountainCarParams;
+use rayon::prelude::*;
+
+/// The plant a model is evaluated on, its step limit and where its starts lie.
+#[derive(Clone, Debug)]
+pub struct EvalPlant {
+    /// The mountain car's constants.
+    pub params: MountainCarParams,
+    /// Its `cos`.
+    pub trig: TrigSource,
+    /// Steps per run.
+    pub max_steps: u32,
+    /// State names, box, Gymnasium's box and the default start.
+    pub space: StartSpace,
+}
+
+/// The plant `model` is evaluated on: the one place that says where it comes from. The model
+/// format records no plant yet, so it is `profile`'s (as `friq run` takes it), after checking
+/// that the model's state names are the profile's.
+///
+/// # Errors
+/// [`HostError::Config`] for a profile whose plant the closed loop does not cover,
+/// [`HostError::Usage`] for a model whose state names differ from the profile's.
+pub fn plant_for(model: &LoadedModel, profile: &Profile) -> Result<EvalPlant, HostError> {
+    let params = deploy::mountain_car_params(profile)?;
+    let names: Vec<String> = profile.state.iter().map(|d| d.name.clone()).collect();
+    let model_states = model.names.get(..model.names.len().saturating_sub(1));
+    if model_states != Some(names.as_slice()) {
+        return Err(HostError::Usage(format!(
+            "the model's states ({}) are not the profile {}'s ({})",
+            model_states.unwrap_or_default().join(", "),
+            profile.origin,
+            names.join(", ")
+        )));
+    }
+    Ok(EvalPlant {
+        params,
+        trig: profile.trig,
+        max_steps: profile.run.max_steps,
+        space: crate::train::plan::start_space(profile, &profile.run.start),
+    })
+}
+
+/// One run of an evaluation.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EvalRow {
+    /// The raw start state.
+    pub start: Vec<f64>,
+    /// Steps taken.
+    pub steps: u32,
+    /// Total reward.
+    pub total_reward: f64,
+    /// Reached the goal.
+    pub success: bool,
+}
+
+/// Runs `model` greedily from every start, in parallel; the rows are in the starts' order and
+/// the same on any number of threads.
+///
+/// # Errors
+/// The first failed run's [`HostError::Core`] (e.g. a start outside a universe).
+pub fn run_all(
+    model: &LoadedModel,
+    plant: &EvalPlant,
+    starts: &[Vec<f64>],
+) -> Result<Vec<EvalRow>, HostError> {
+    starts
+        .par_iter()
+        .map(|start| {
+            let r = model.run(plant.params, plant.trig, start, plant.max_steps)?;
+            Ok(EvalRow {
+                start: start.clone(),
+                steps: r.steps,
+                total_reward: r.total_reward,
+                success: r.success,
+            })
+        })
+        .collect()
+}
+
+/// Mean, median and worst of one quantity over the runs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Spread {
+    /// Mean.
+    pub mean: f64,
+    /// Median (the mean of the middle two of an even count).
+    pub median: f64,
+    /// Worst: most steps, least return.
+    pub worst: f64,
+}
+
+/// What an evaluation adds up to.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Summary {
+    /// Runs that reached the goal.
+    pub successes: usize,
+    /// Runs.
+    pub runs: usize,
+    /// Steps (a timeout counts the steps it ran).
+    pub steps: Spread,
+    /// Total reward.
+    pub total_reward: Spread,
+}
+
+fn spread(mut v: Vec<f64>, worst_is_max: bool) -> Spread {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n == 0 {
+        return Spread {
+            mean: 0.0,
+            median: 0.0,
+            worst: 0.0,
+        };
+    }
+    let median = if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        (v[n / 2 - 1] + v[n / 2]) / 2.0
+    };
+    Spread {
+        mean: v.iter().sum::<f64>() / n as f64,
+        median,
+        worst: if worst_is_max { v[n - 1] } else { v[0] },
+    }
+}
+
+/// The summary of `rows`.
+///
+/// ```
+/// use friq_host::eval::{summarize, EvalRow};
+/// let row = |steps, success| EvalRow { start: vec![], steps, total_reward: -f64::from(steps), success };
+/// let s = summarize(&[row(100, true), row(200, true), row(1000, false)]);
+/// assert_eq!((s.successes, s.runs), (2, 3));
+/// assert_eq!((s.steps.median, s.steps.worst, s.total_reward.worst), (200.0, 1000.0, -1000.0));
+/// ```
+pub fn summarize(rows: &[EvalRow]) -> Summary {
+    Summary {
+        successes: rows.iter().filter(|r| r.success).count(),
+        runs: rows.len(),
+        steps: spread(rows.iter().map(|r| f64::from(r.steps)).collect(), true),
+        total_reward: spread(rows.iter().map(|r| r.total_reward).collect(), false),
+    }
+}
+
+/// The CSV of an evaluation: the state names, `steps`, `return`, `outcome`; one row per start.
+pub fn csv(names: &[String], rows: &[EvalRow]) -> String {
+    let mut out = names.join(",");
+    out.push_str(",steps,return,outcome\n");
+    for r in rows {
+        for x in &r.start {
+            out.push_str(&format!("{x},"));
+        }
+        out.push_str(&format!(
+            "{},{},{}\n",
+            r.steps,
+            r.total_reward,
+            if r.success { "goal" } else { "timeout" }
+        ));
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_csv_has_a_row_per_start_and_the_median_of_an_even_count_is_the_middle_mean() {
+        let rows = vec![
+            EvalRow {
+                start: vec![-0.5, 0.0],
+                steps: 110,
+                total_reward: -90.0,
+                success: true,
+            },
+            EvalRow {
+                start: vec![-1.2, 0.01],
+                steps: 1000,
+                total_reward: -10000.0,
+                success: false,
+            },
+        ];
+        let text = csv(&["position".into(), "velocity".into()], &rows);
+        assert_eq!(
+            text,
+            "position,velocity,steps,return,outcome\n-0.5,0,110,-90,goal\n-1.2,0.01,1000,-10000,timeout\n"
+        );
+        assert_eq!(summarize(&rows).steps.median, 555.0);
+    }
+}
