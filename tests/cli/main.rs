@@ -5,6 +5,7 @@ mod bounds;
 mod commands;
 mod deploy;
 mod errors;
+mod eval;
 mod heuristic;
 mod inputs;
 mod instruction_budget;
