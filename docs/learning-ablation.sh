@@ -26,6 +26,8 @@ variants=(
   "γ = 1 and initial_q = 0|s/^gamma = 0.99/gamma = 1.0/;s/^initial_q = 1000.0/initial_q = 0.0/"
   "reference update (overwrite)|s/^update = \"paper\"/update = \"reference\"/"
   "α = 0.5|s/^alpha = 0.3/alpha = 0.5/"
+  "+ replay, 1 backward sweep|s/^initial_q = 1000.0/initial_q = 1000.0\nreplay_sweeps = 1/"
+  "+ replay, 2 backward sweeps|s/^initial_q = 1000.0/initial_q = 1000.0\nreplay_sweeps = 2/"
   "+ early stop, patience 100|s/^eval_every = 1/eval_every = 1\npatience = 100/"
   "keep-best on start+grid:5x3|s/^eval_starts = \"start\"/eval_starts = \"start+grid:5x3\"/"
   "step reward -1, goal 100|s/^goal_reward = 1000.0/goal_reward = 100.0/;s/^step_reward = -10.0/step_reward = -1.0/;s/^initial_q = 1000.0/initial_q = 100.0/;s/^insert_above = 1.0/insert_above = 0.1/;s/^insert_below = -4.0/insert_below = -0.4/"
@@ -36,7 +38,7 @@ variants=(
 stat() { awk '{s+=$1; if(NR==1||$1<lo)lo=$1; if(NR==1||$1>hi)hi=$1} END{printf "%.1f (%g–%g)", s/NR, lo, hi}'; }
 statf() { awk '{s+=$1; if(NR==1||$1<lo)lo=$1; if(NR==1||$1>hi)hi=$1} END{printf "%.3f (%.3f–%.3f)", s/NR, lo, hi}'; }
 stat1() { awk '{s+=$1; if(NR==1||$1<lo)lo=$1; if(NR==1||$1>hi)hi=$1} END{printf "%.1f (%.1f–%.1f)", s/NR, lo, hi}'; }
-stat2() { awk '{s+=$1; if(NR==1||$1<lo)lo=$1; if(NR==1||$1>hi)hi=$1} END{printf "%.2f (%.2f–%.2f)", s/NR, lo, hi}'; }
+stat3() { awk '{s+=$1; if(NR==1||$1<lo)lo=$1; if(NR==1||$1>hi)hi=$1} END{printf "%.3f (%.3f–%.3f)", s/NR, lo, hi}'; }
 
 echo "| variant | steps from (−0.5, 0) | runs ≤ 125 | grid:21x15 success | grid:21x15 mean steps | rules | episodes run | episode kept | training CPU s |"
 echo "|---|---|---|---|---|---|---|---|---|"
@@ -45,10 +47,13 @@ run_variant() {
   : >"$d"
   for seed in $(seq 1 "$seeds"); do
     local m=$work/m.friq
-    /usr/bin/time -o "$work/time" -f "%U %S" "$friq" train $profile --quiet --seed "$seed" \
-      --model-out "$m" >"$work/train.out" 2>/dev/null
+    # The training process's user + system CPU seconds (getrusage of the child, to microseconds).
     local cpu
-    cpu=$(awk '{print $1+$2}' "$work/time")
+    cpu=$(python3 -c 'import resource, subprocess, sys
+with open(sys.argv[1], "w") as out:
+    subprocess.run(sys.argv[2:], stdout=out, stderr=subprocess.DEVNULL, check=True)
+r = resource.getrusage(resource.RUSAGE_CHILDREN)
+print(r.ru_utime + r.ru_stime)' "$work/train.out" "$friq" train $profile --quiet --seed "$seed" --model-out "$m")
     local summary episodes kept rules
     summary=$(grep '^summary:' "$work/train.out")
     episodes=$(sed -E 's/.* episodes=([0-9]+).*/\1/' <<<"$summary")
@@ -69,7 +74,7 @@ run_variant() {
   printf "| %s | %s | %s/%s | %s | %s | %s | %s | %s | %s |\n" "$name" \
     "$(cut -d' ' -f1 "$d" | stat)" "$ok" "$seeds" "$(cut -d' ' -f2 "$d" | statf)" \
     "$(cut -d' ' -f3 "$d" | stat1)" "$(cut -d' ' -f4 "$d" | stat)" \
-    "$(cut -d' ' -f5 "$d" | stat)" "$(cut -d' ' -f6 "$d" | stat)" "$(cut -d' ' -f7 "$d" | stat2)"
+    "$(cut -d' ' -f5 "$d" | stat)" "$(cut -d' ' -f6 "$d" | stat)" "$(cut -d' ' -f7 "$d" | stat3)"
 }
 run_variant "reference profile" "--profile reference"
 for v in "${variants[@]}"; do

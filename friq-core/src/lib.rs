@@ -93,6 +93,7 @@ pub mod fixed_point;
 pub mod learner;
 pub mod model;
 pub mod policy;
+pub mod replay;
 pub mod rule;
 pub mod rulebase;
 pub mod run;

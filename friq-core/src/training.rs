@@ -10,6 +10,7 @@ use crate::env::{Environment, Quantizer, MAX_STATE_DIMS};
 use crate::error::{Error, Result};
 use crate::five::{Five, WeightCache};
 use crate::policy::Policy;
+use crate::replay::{replay_backward, Recorder, Transition};
 use crate::rulebase::RuleBase;
 use crate::run::{
     run_episode, Agent, ConstructConfig, ConstructOutcome, EpisodeReport, EpisodeResult, Observer,
@@ -45,6 +46,9 @@ pub struct Plan<'a> {
     pub ignore_convergence: bool,
     /// Keep-best and early stopping.
     pub evaluation: Option<Evaluation<'a>>,
+    /// Backward sweeps over each episode's recorded transitions after it (0: none; see
+    /// [`crate::replay`]); the recording holds as many steps as the replay buffer.
+    pub replay_sweeps: u32,
 }
 
 /// A greedy controller's result over a set of starts.
@@ -185,7 +189,8 @@ where
 /// Runs episodes as [`crate::run::construct`] does, with `plan`: `plant.start` is the fixed
 /// start. After each evaluation that improves on the best so far, `on_best` gets the rule base
 /// and its evaluation (to copy it: the caller keeps the best, so the core never holds two rule
-/// bases).
+/// bases). With `plan.replay_sweeps`, each episode's first `replay.len()` steps are recorded
+/// into `replay` and learned from again after it.
 ///
 /// # Errors
 /// As [`run_episode`], [`evaluate`], and [`Error::InvalidParameter`] for a bad ε schedule or an
@@ -198,6 +203,7 @@ pub fn construct_planned<S, E, Q, R, O, F, B, C, const D: usize, const N: usize,
     plan: &Plan<'_>,
     rng: &mut R,
     observer: &mut O,
+    replay: &mut [Transition<S, D>],
     mut on_episode: F,
     mut on_best: B,
 ) -> Result<PlannedOutcome>
@@ -250,9 +256,27 @@ where
             };
         }
         plan.starts.next(fixed, rng, start);
-        let (result, converged) = learn_one(
-            agent, env, quantizer, start, config, episode, rng, observer, prev,
-        )?;
+        let (result, converged) = if plan.replay_sweeps > 0 && !replay.is_empty() {
+            let mut recorder = Recorder::new(observer, replay);
+            let learned = learn_one(
+                agent,
+                env,
+                quantizer,
+                start,
+                config,
+                episode,
+                rng,
+                &mut recorder,
+                prev,
+            )?;
+            let n = recorder.len();
+            replay_backward(agent, replay.get(..n).unwrap_or(&[]), plan.replay_sweeps)?;
+            learned
+        } else {
+            learn_one(
+                agent, env, quantizer, start, config, episode, rng, observer, prev,
+            )?
+        };
         out.run.episodes = episode;
         out.run.steps += u64::from(result.steps);
         out.run.last = Some(result);

@@ -167,6 +167,9 @@ pub struct Learning {
     /// ε-greedy's floor of the decay.
     #[serde(default)]
     pub epsilon_min: f64,
+    /// Backward sweeps over each episode's transitions after it (replay; 0: none).
+    #[serde(default)]
+    pub replay_sweeps: u32,
 }
 
 fn one() -> f64 {

@@ -364,6 +364,7 @@ pub fn drive<E: Environment, Q: Quantizer, const D: usize>(
                 });
             };
             let plan = parts.plan();
+            let mut replay = parts.replay_buffer::<D>();
             let planned = match observer {
                 Some(f) => {
                     dyn_observer = DynObserver {
@@ -378,6 +379,7 @@ pub fn drive<E: Environment, Q: Quantizer, const D: usize>(
                         &plan,
                         &mut rng,
                         &mut dyn_observer,
+                        &mut replay,
                         &mut record,
                         keep,
                     )
@@ -389,6 +391,7 @@ pub fn drive<E: Environment, Q: Quantizer, const D: usize>(
                     &plan,
                     &mut rng,
                     &mut no_observer,
+                    &mut replay,
                     &mut record,
                     keep,
                 ),

@@ -18,6 +18,7 @@ pub struct PlanParts {
     patience: u32,
     eval_starts: Vec<f64>,
     max_steps: u32,
+    replay_sweeps: u32,
 }
 
 impl PlanParts {
@@ -33,7 +34,18 @@ impl PlanParts {
                 starts: &self.eval_starts,
                 max_steps: self.max_steps,
             }),
+            replay_sweeps: self.replay_sweeps,
         }
+    }
+
+    /// A buffer for the replay's recording: an episode's steps, or none without replay.
+    pub fn replay_buffer<const D: usize>(&self) -> Vec<friq_core::replay::Transition<f64, D>> {
+        let n = if self.replay_sweeps > 0 {
+            self.max_steps as usize
+        } else {
+            0
+        };
+        vec![Default::default(); n]
     }
 }
 
@@ -79,7 +91,12 @@ pub fn plan_parts(
         EpisodeStarts::Gym => sampled(&space.gym_box)?,
     };
     let ignore_convergence = r.stop == StopRule::None;
-    if epsilon.is_none() && !starts.explores() && !ignore_convergence && r.eval_every == 0 {
+    if epsilon.is_none()
+        && !starts.explores()
+        && !ignore_convergence
+        && r.eval_every == 0
+        && l.replay_sweeps == 0
+    {
         return Ok(None);
     }
     let mut eval_starts = Vec::new();
@@ -105,5 +122,6 @@ pub fn plan_parts(
         patience: r.patience,
         eval_starts,
         max_steps: r.max_steps,
+        replay_sweeps: l.replay_sweeps,
     }))
 }
