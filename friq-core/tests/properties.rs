@@ -417,3 +417,87 @@ fn a_full_rule_base_is_reported_as_capacity_exceeded() {
     assert_eq!(agent.rules.len(), 8);
     assert!(saw > 0, "large ΔQ events at new points must be reported");
 }
+
+/// [`run_to_end`] through `construct_planned` with `plan`: the episodes, the final consequents,
+/// and the best evaluation's episode.
+fn planned_to_end(
+    plan: &friq_core::training::Plan<'_>,
+    policy: Policy,
+    seed: u64,
+    episodes: u32,
+) -> (Vec<(u32, f64, usize)>, Vec<u64>, Option<u32>) {
+    let (mut agent, q) = mountain_agent(64, policy);
+    let mut env = MountainCar::<LibmTrig>::new(MountainCarParams::default());
+    let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(seed);
+    let mut log = Vec::new();
+    let cfg = ConstructConfig {
+        max_steps: 300,
+        max_episodes: episodes,
+        stop: StopCriterion {
+            reward_above: -5000.0,
+            q_tolerance: 500.0,
+        },
+    };
+    let mut replay = vec![friq_core::replay::Transition::default(); 300];
+    let out = friq_core::training::construct_planned(
+        &mut agent,
+        Plant {
+            env: &mut env,
+            quantizer: &q,
+            start: &[-0.5, 0.0],
+        },
+        &cfg,
+        plan,
+        &mut rng,
+        &mut (),
+        &mut replay,
+        |r| log.push((r.result.steps, r.result.total_reward, r.rules)),
+        |_, _| {},
+    )
+    .unwrap();
+    let bits = agent.rules.q().iter().map(|q| q.to_bits()).collect();
+    (log, bits, out.best.map(|b| b.episode))
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 12, .. ProptestConfig::default() })]
+
+    /// A plan that asks for nothing, or only for evaluations, runs `construct`'s episodes bit for
+    /// bit: evaluating between episodes neither learns nor draws a random number.
+    #[test]
+    fn an_empty_or_evaluating_plan_runs_constructs_episodes(seed in any::<u64>(), epsilon in 0.0f64..0.3) {
+        let policy = Policy::EpsilonGreedy { epsilon };
+        let (log, bits, _) = run_to_end(64, policy, seed, 4);
+        let empty = friq_core::training::Plan::default();
+        let (a, b, best) = planned_to_end(&empty, policy, seed, 4);
+        prop_assert_eq!((&log, &bits, best), (&a, &b, None));
+        let starts = [-0.5, 0.0, -1.0, 0.01];
+        let evaluating = friq_core::training::Plan {
+            evaluation: Some(friq_core::training::Evaluation {
+                every: 2,
+                patience: 0,
+                starts: &starts,
+                max_steps: 300,
+            }),
+            ..empty
+        };
+        let (a, b, best) = planned_to_end(&evaluating, policy, seed, 4);
+        prop_assert_eq!((&log, &bits), (&a, &b));
+        prop_assert!(best.is_some());
+    }
+
+    /// The same seed replays the same planned run (ε decay, exploring starts, replay) bit for bit.
+    #[test]
+    fn same_seed_same_planned_run(seed in any::<u64>()) {
+        let plan = friq_core::training::Plan {
+            epsilon: Some(friq_core::schedule::EpsilonSchedule { start: 0.2, decay: 0.9, min: 0.01 }),
+            starts: friq_core::schedule::StartSampler::uniform(&[-1.2, -0.07], &[0.4, 0.07], 0.5).unwrap(),
+            ignore_convergence: true,
+            evaluation: None,
+            replay_sweeps: 1,
+        };
+        let a = planned_to_end(&plan, Policy::Greedy, seed, 4);
+        let b = planned_to_end(&plan, Policy::Greedy, seed, 4);
+        prop_assert_eq!(a, b);
+    }
+}
