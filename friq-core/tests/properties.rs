@@ -418,14 +418,16 @@ fn a_full_rule_base_is_reported_as_capacity_exceeded() {
     assert!(saw > 0, "large ΔQ events at new points must be reported");
 }
 
-/// [`run_to_end`] through `construct_planned` with `plan`: the episodes, the final consequents,
-/// and the best evaluation's episode.
+/// A planned run's episodes, final consequents' bits and best evaluation's episode.
+type PlannedRun = (Vec<(u32, f64, usize)>, Vec<u64>, Option<u32>);
+
+/// [`run_to_end`] through `construct_planned` with `plan`.
 fn planned_to_end(
     plan: &friq_core::training::Plan<'_>,
     policy: Policy,
     seed: u64,
     episodes: u32,
-) -> (Vec<(u32, f64, usize)>, Vec<u64>, Option<u32>) {
+) -> PlannedRun {
     let (mut agent, q) = mountain_agent(64, policy);
     let mut env = MountainCar::<LibmTrig>::new(MountainCarParams::default());
     let mut rng = rand_pcg::Pcg64Mcg::seed_from_u64(seed);
