@@ -20,14 +20,14 @@ variants=(
   "FRIRL stop criterion|s/^stop = \"none\"/stop = \"frirl\"/"
   "no exploring starts|s/^episode_starts = \"box\"/episode_starts = \"fixed\"/"
   "greedy (no ε)|s/^policy = \"epsilon_greedy\"/policy = \"greedy\"/"
-  "ε 0.1 decaying ×0.995 to 0.01|s/^epsilon = 0.05/epsilon = 0.1\nepsilon_decay = 0.995\nepsilon_min = 0.01/"
+  "ε 0.1 decaying ×0.995 to 0.01|s/^epsilon = 0.05/epsilon = 0.1/;s/^epsilon_decay = 1.0/epsilon_decay = 0.995/;s/^epsilon_min = 0.0/epsilon_min = 0.01/"
   "γ = 1|s/^gamma = 0.99/gamma = 1.0/"
   "initial_q = 0|s/^initial_q = 1000.0/initial_q = 0.0/"
   "γ = 1 and initial_q = 0|s/^gamma = 0.99/gamma = 1.0/;s/^initial_q = 1000.0/initial_q = 0.0/"
   "reference update (overwrite)|s/^update = \"paper\"/update = \"reference\"/"
   "α = 0.5|s/^alpha = 0.3/alpha = 0.5/"
-  "+ replay, 1 backward sweep|s/^initial_q = 1000.0/initial_q = 1000.0\nreplay_sweeps = 1/"
-  "+ replay, 2 backward sweeps|s/^initial_q = 1000.0/initial_q = 1000.0\nreplay_sweeps = 2/"
+  "+ replay, 1 backward sweep|s/^replay_sweeps = 0/replay_sweeps = 1/"
+  "+ replay, 2 backward sweeps|s/^replay_sweeps = 0/replay_sweeps = 2/"
   "+ early stop, patience 100|s/^eval_every = 1/eval_every = 1\npatience = 100/"
   "keep-best on start+grid:5x3|s/^eval_starts = \"start\"/eval_starts = \"start+grid:5x3\"/"
   "step reward -1, goal 100|s/^goal_reward = 1000.0/goal_reward = 100.0/;s/^step_reward = -10.0/step_reward = -1.0/;s/^initial_q = 1000.0/initial_q = 100.0/;s/^insert_above = 1.0/insert_above = 0.1/;s/^insert_below = -4.0/insert_below = -0.4/"
@@ -81,5 +81,9 @@ for v in "${variants[@]}"; do
   name=${v%%|*}
   expr=${v#*|}
   sed -E "$expr" "$tuned" >"$work/v.toml"
+  if [ -n "$expr" ] && cmp -s "$tuned" "$work/v.toml"; then
+    echo "variant \`$name\` changes nothing in $tuned" >&2
+    exit 1
+  fi
   run_variant "$name" "--config $work/v.toml"
 done
