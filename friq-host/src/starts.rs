@@ -147,13 +147,17 @@ impl StartSpace {
     }
 }
 
-/// Evenly spaced points, ends included (one point: the middle).
+/// Evenly spaced points, both ends exactly included (one point: the middle).
 fn linspace((lo, hi): (f64, f64), n: usize) -> Vec<f64> {
     if n == 1 {
         return vec![lo + (hi - lo) / 2.0];
     }
+    // `lo·(1 − t) + hi·t`, not `lo + (hi − lo)·t`: both ends exact.
     (0..n)
-        .map(|i| lo + (hi - lo) * i as f64 / (n - 1) as f64)
+        .map(|i| {
+            let t = i as f64 / (n - 1) as f64;
+            lo * (1.0 - t) + hi * t
+        })
         .collect()
 }
 
