@@ -256,8 +256,8 @@ fn bad_plan_settings_name_their_key() {
         ),
         ("start_share = 0.3", "start_share = 1.5", "run.start_share"),
         (
-            "epsilon = 0.05",
-            "epsilon = 0.05\nepsilon_decay = 0.0",
+            "epsilon_decay = 1.0",
+            "epsilon_decay = 0.0",
             "learning.epsilon_decay",
         ),
         ("stop = \"none\"", "stop = \"never\"", "`never`"),
