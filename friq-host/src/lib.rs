@@ -18,6 +18,7 @@ pub mod error;
 pub mod escape;
 pub mod eval;
 pub mod expert;
+pub mod heuristic;
 pub mod input;
 pub mod output;
 pub mod plots;
