@@ -18,7 +18,7 @@ pub struct EvalArgs {
     profile: ProfileArgs,
     /// The starts: `grid:N1xN2` (evenly over the plant's state box, ends included),
     /// `random:K` (uniform over the box), `gym:K` (Gymnasium's start distribution), `start`
-    /// (the profile's), or a CSV file with a header of the state names.
+    /// (the profile's), a CSV file with a header of the state names, or sets joined by `+`.
     #[arg(long, value_name = "SET", default_value = "grid:21x15")]
     starts: String,
     /// Seed of `random:K` and `gym:K`.
