@@ -313,104 +313,93 @@ pub fn drive<E: Environment, Q: Quantizer, const D: usize>(
     let seed = options.seed.unwrap_or(profile.run.seed);
     let parts = plan::plan_parts(profile, &start, seed)?;
     let began = Instant::now();
-    let mut best: Option<BestRules> = None;
-    let mut stopped_early = false;
-    let failed = |e| HostError::core(format!("training profile `{}`", profile.name), e);
-    let mut no_observer = ();
-    let mut dyn_observer;
-    let outcome = match (&parts, observer) {
-        (None, Some(f)) => {
-            dyn_observer = DynObserver {
+    let plant = Plant {
+        env,
+        quantizer,
+        start: &start,
+    };
+    let parts = parts.as_ref();
+    let looped = match observer {
+        Some(f) => {
+            let mut obs = DynObserver {
                 f,
                 weighted: Vec::new(),
                 _b: std::marker::PhantomData,
             };
-            construct(
+            run_loop(
                 agent,
-                Plant {
-                    env,
-                    quantizer,
-                    start: &start,
-                },
+                plant,
                 &config,
+                parts,
                 &mut rng,
-                &mut dyn_observer,
+                &mut obs,
                 &mut record,
             )
         }
-        (None, None) => construct(
-            agent,
-            Plant {
-                env,
-                quantizer,
-                start: &start,
-            },
-            &config,
-            &mut rng,
-            &mut no_observer,
-            &mut record,
-        ),
-        (Some(parts), observer) => {
-            let plant = Plant {
-                env,
-                quantizer,
-                start: &start,
-            };
-            let keep = |rules: &friq_core::rulebase::RuleBase<f64, D, { crate::RULE_CAPACITY }>,
-                        b: &Best| {
-                best = Some(BestRules {
-                    best: *b,
-                    rules: rows(rules.iter()),
-                });
-            };
-            let plan = parts.plan();
-            let mut replay = parts.replay_buffer::<D>();
-            let planned = match observer {
-                Some(f) => {
-                    dyn_observer = DynObserver {
-                        f,
-                        weighted: Vec::new(),
-                        _b: std::marker::PhantomData,
-                    };
-                    construct_planned(
-                        agent,
-                        plant,
-                        &config,
-                        &plan,
-                        &mut rng,
-                        &mut dyn_observer,
-                        &mut replay,
-                        &mut record,
-                        keep,
-                    )
-                }
-                None => construct_planned(
-                    agent,
-                    plant,
-                    &config,
-                    &plan,
-                    &mut rng,
-                    &mut no_observer,
-                    &mut replay,
-                    &mut record,
-                    keep,
-                ),
-            };
-            planned.map(|p| {
-                stopped_early = p.stopped_early;
-                p.run
-            })
-        }
+        None => run_loop(agent, plant, &config, parts, &mut rng, &mut (), &mut record),
     }
-    .map_err(failed)?;
+    .map_err(|e| HostError::core(format!("training profile `{}`", profile.name), e))?;
     let wall = began.elapsed();
     let rules = rows(agent.rules.iter());
     Ok(TrainOutcome {
         episodes,
         rules,
-        outcome,
+        outcome: looped.outcome,
         wall,
+        best: looped.best,
+        stopped_early: looped.stopped_early,
+    })
+}
+
+/// What [`run_loop`] hands back.
+struct Looped {
+    outcome: ConstructOutcome,
+    best: Option<BestRules>,
+    stopped_early: bool,
+}
+
+/// FRIRL's construction without a plan, `construct_planned` with one (keeping the best rule
+/// base it reports).
+fn run_loop<E: Environment, Q: Quantizer, O: Observer<f64, D>, const D: usize>(
+    agent: &mut HostAgent<D>,
+    plant: Plant<'_, E, Q>,
+    config: &ConstructConfig,
+    parts: Option<&plan::PlanParts>,
+    rng: &mut rand_pcg::Pcg64Mcg,
+    observer: &mut O,
+    record: &mut impl FnMut(&EpisodeReport),
+) -> friq_core::Result<Looped> {
+    let Some(parts) = parts else {
+        return construct(agent, plant, config, rng, observer, record).map(|outcome| Looped {
+            outcome,
+            best: None,
+            stopped_early: false,
+        });
+    };
+    let mut best = None;
+    let keep = |rules: &friq_core::rulebase::RuleBase<f64, D, { crate::RULE_CAPACITY }>,
+                b: &Best| {
+        best = Some(BestRules {
+            best: *b,
+            rules: rows(rules.iter()),
+        });
+    };
+    let plan = parts.plan();
+    let mut replay = parts.replay_buffer::<D>();
+    let planned = construct_planned(
+        agent,
+        plant,
+        config,
+        &plan,
+        rng,
+        observer,
+        &mut replay,
+        record,
+        keep,
+    )?;
+    Ok(Looped {
+        outcome: planned.run,
         best,
-        stopped_early,
+        stopped_early: planned.stopped_early,
     })
 }
