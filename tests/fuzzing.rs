@@ -633,10 +633,7 @@ pub fn learn(data: &[u8]) {
         let config = ConstructConfig {
             max_steps: input.range(1, 64) as u32,
             max_episodes: input.range(1, 3) as u32,
-            stop: StopCriterion {
-                reward_above: input.any_f64(),
-                q_tolerance: input.any_f64(),
-            },
+            stop: StopCriterion::frirl(input.any_f64(), input.any_f64()),
         };
         let one_episode = input.bool();
         let mut plant = BytePlant {

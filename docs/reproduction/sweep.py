@@ -3,13 +3,15 @@
 choices the paper leaves open, each cell scored against the paper's Table 11 and Table 4.
 
 Grid (every combination; the rest is profile `paper`):
-  stop     the stop criterion's Q tolerance (`run.stop_q_tolerance`): 500 (FRIRL), 50, 0.05 (the
-           paper's "e.g. 0.05")
+  stop     the stop criterion's Q tolerance (`run.stop_q_tolerance`) with FRIRL's criterion: 500
+           (FRIRL), 50, 0.05 (the paper's "e.g. 0.05")
   step     the step reward outside the goal (`mountain_car.step_reward`): -10 (FRIRL), -1, 0
   goal     the goal reward g_max (`mountain_car.goal_reward`): 100 (the paper), 1000 (FRIRL)
   starts   per-run start positions, velocity 0: uniform in [-0.6, -0.4] (Gymnasium's reset),
            uniform in [-1.2, 0.3] ("different initial state space positions")
-and two readings of "convergence rate": the first successful episode (`first`, the same runs for
+plus the paper's own rule (`run.stop = "paper"`: tolerance 0.05 "through some episodes", K = 3
+or 5 in a row, no repeat) with step reward -10, both goal rewards and both start ranges; and two
+readings of "convergence rate": the first successful episode (`first`, the same runs for
 every stop value) and the episodes until the stop criterion (`stop`).
 
 Score of a cell (lower is better), from friq's Kaplan-Meier medians (a median not reached counts
@@ -35,7 +37,20 @@ GRID = {
 }
 
 
+PAPER_RULE = [("paper", k) for k in (3, 5)]
+
+
+def cells():
+    """(stop, step, goal, starts): FRIRL's criterion at a tolerance, or ("paper", K)."""
+    full = list(itertools.product(*GRID.values()))
+    paper = itertools.product(PAPER_RULE, [-10.0], GRID["goal"], GRID["starts"])
+    return full + list(paper)
+
+
 def profile(base, stop, step, goal):
+    if isinstance(stop, tuple):
+        base = base.replace("[run]\n", f"[run]\nstop = \"paper\"\nstop_episodes = {stop[1]}\n", 1)
+        stop = 0.05
     text = re.sub(r"^stop_q_tolerance = .*$", f"stop_q_tolerance = {stop}", base, flags=re.M)
     text = re.sub(r"^step_reward = .*$", f"step_reward = {step}", text, flags=re.M)
     return re.sub(r"^goal_reward = .*$", f"goal_reward = {goal}", text, flags=re.M)
@@ -91,23 +106,32 @@ def main():
     work = args.keep or tempfile.mkdtemp(prefix="friq-sweep-")
     os.makedirs(work, exist_ok=True)
     rows = []
-    for stop, step, goal, starts in itertools.product(*GRID.values()):
-        name = f"stop{stop}_step{step}_goal{goal}_starts{starts[0]}_{starts[1]}"
+    for stop, step, goal, starts in cells():
+        label = f"paper{stop[1]}" if isinstance(stop, tuple) else stop
+        name = f"stop{label}_step{step}_goal{goal}_starts{starts[0]}_{starts[1]}"
         path = os.path.join(work, name + ".toml")
-        open(path, "w").write(profile(base, stop, step, goal))
+        text = profile(base, stop, step, goal)
         out = os.path.join(work, name)
-        cmd = [args.friq, "study", "--runs", str(args.runs), "--jobs", str(args.jobs), "--config", path,
-               "--start-min", str(starts[0]), "--start-max", str(starts[1]), "--out", out]
-        subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+        # With --keep, a cell whose profile and run count are unchanged is not run again.
+        stamp = os.path.join(out + ".runs")
+        kept = os.path.exists(path) and open(path).read() == text and os.path.exists(stamp) \
+            and open(stamp).read() == str(args.runs)
+        if not kept:
+            open(path, "w").write(text)
+            cmd = [args.friq, "study", "--runs", str(args.runs), "--jobs", str(args.jobs), "--config", path,
+                   "--start-min", str(starts[0]), "--start-max", str(starts[1]), "--out", out]
+            subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+            open(stamp, "w").write(str(args.runs))
         m = medians(open(os.path.join(out, "summary.md")).read(), cap)
         for k, reading in enumerate(["first", "stop"]):
             if reading == "first" and stop != GRID["stop"][0]:
                 continue  # the first success does not depend on the stop criterion
-            rows.append((score(m, k), reading, stop if reading == "stop" else "–", step, goal, starts, m, k))
+            rule = f"paper, K = {stop[1]}, 0.05" if isinstance(stop, tuple) else f"FRIRL, {stop:g}"
+            rows.append((score(m, k), reading, rule if reading == "stop" else "–", step, goal, starts, m, k))
         print(f"done {name}", file=sys.stderr)
     rows.sort(key=lambda r: r[0][0])
     print(f"{args.runs} runs per configuration; medians in episodes (Kaplan–Meier, cap {cap}).\n")
-    print("| rank | reading | stop tolerance | step reward | goal reward | starts | score | T11 | T4 | τ (5 cases) | scale | empty | proper | fragment | partially incorrect | random | Table 4: η 1 / 0.6 / 0.37 / 0.075 / 0.00015 |")
+    print("| rank | reading | stop rule, tolerance | step reward | goal reward | starts | score | T11 | T4 | τ (5 cases) | scale | empty | proper | fragment | partially incorrect | random | Table 4: η 1 / 0.6 / 0.37 / 0.075 / 0.00015 |")
     print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for rank, ((s, t11, t4, tau, scale), reading, stop, step, goal, starts, m, k) in enumerate(rows, 1):
         cases = " | ".join(f"{m[c][k]:g}" for c in PAPER_11)

@@ -314,13 +314,67 @@ where
     })
 }
 
-/// FRIRL's stop criterion (spec §4.16).
+/// When a construction run stops: after `episodes` quiet episodes in a row, an episode being
+/// quiet when it adds no rule, its total reward exceeds `reward_above`, every rule's Q moved by
+/// less than `q_tolerance` during it and, with `repeat`, it has the previous episode's steps
+/// and total reward. FRIRL's criterion (spec §4.16) is [`StopCriterion::frirl`]; the paper's
+/// ("Q-update values smaller than a limit (e.g. 0.05) through some episodes and the rule-base
+/// size not changed") is `repeat: false` with its limit and `episodes` > 1.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StopCriterion {
     /// The episode's total reward must exceed this.
     pub reward_above: f64,
     /// Every rule's Q must have moved by less than this during the episode.
     pub q_tolerance: f64,
+    /// The episode must repeat the previous one's steps and total reward.
+    pub repeat: bool,
+    /// Quiet episodes in a row (0 counts as 1).
+    pub episodes: u32,
+}
+
+impl StopCriterion {
+    /// FRIRL's criterion: one quiet episode that repeats the previous one.
+    pub const fn frirl(reward_above: f64, q_tolerance: f64) -> Self {
+        Self {
+            reward_above,
+            q_tolerance,
+            repeat: true,
+            episodes: 1,
+        }
+    }
+}
+
+/// A run's progress toward its [`StopCriterion`]: the previous episode and the quiet
+/// episodes in a row up to the last one.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct StopWatch {
+    prev: Option<EpisodeResult>,
+    quiet: u32,
+}
+
+impl StopWatch {
+    /// After `result`, which added no rule if `no_new_rule`: whether the criterion holds now.
+    /// `q_still` (every Q moved less than the tolerance) is asked last: it reads every rule.
+    pub(crate) fn after(
+        &mut self,
+        stop: &StopCriterion,
+        result: EpisodeResult,
+        no_new_rule: bool,
+        q_still: impl FnOnce() -> bool,
+    ) -> bool {
+        let repeat = !stop.repeat
+            || self
+                .prev
+                .is_some_and(|p| p.steps == result.steps && p.total_reward == result.total_reward);
+        let quiet = no_new_rule && repeat && result.total_reward > stop.reward_above && q_still();
+        self.prev = Some(result);
+        self.quiet = if quiet {
+            self.quiet.saturating_add(1)
+        } else {
+            0
+        };
+        self.quiet >= stop.episodes.max(1)
+    }
 }
 
 /// Settings of a construction run.
@@ -393,14 +447,11 @@ where
         first_success: None,
         last: None,
     };
-    let mut prev: Option<EpisodeResult> = None;
+    let mut watch = StopWatch::default();
     let tolerance = S::from_f64(config.stop.q_tolerance);
     for episode in 1..=config.max_episodes {
         let n_before = agent.rules.len();
-        let before = &mut agent.scratch.q;
-        before.clear();
-        // `before` has the rule base's capacity, so this cannot fail.
-        let _ = before.extend_from_slice(agent.rules.q());
+        agent.snapshot_q();
         let result = run_episode(
             agent,
             plant.reborrow(),
@@ -415,17 +466,9 @@ where
         if result.success && outcome.first_success.is_none() {
             outcome.first_success = Some(episode);
         }
-        let repeat =
-            prev.is_some_and(|p| p.steps == result.steps && p.total_reward == result.total_reward);
-        let converged = agent.rules.len() == n_before
-            && repeat
-            && result.total_reward > config.stop.reward_above
-            && agent
-                .rules
-                .q()
-                .iter()
-                .zip(agent.scratch.q.iter())
-                .all(|(&q, &b)| (q - b).abs() < tolerance);
+        let converged = watch.after(&config.stop, result, agent.rules.len() == n_before, || {
+            agent.q_moved_below(tolerance)
+        });
         on_episode(&EpisodeReport {
             episode,
             result,
@@ -436,7 +479,66 @@ where
             outcome.converged = true;
             break;
         }
-        prev = Some(result);
     }
     Ok(outcome)
+}
+
+#[cfg(test)]
+mod tests {
+    extern crate std;
+    use super::*;
+
+    fn episode(steps: u32, total_reward: f64) -> EpisodeResult {
+        EpisodeResult {
+            steps,
+            total_reward,
+            success: true,
+            capacity_refusals: 0,
+        }
+    }
+
+    /// The episodes after which `stop` holds, over (result, no new rule, Q still) in order.
+    fn fired(stop: StopCriterion, run: &[(EpisodeResult, bool, bool)]) -> std::vec::Vec<usize> {
+        let mut watch = StopWatch::default();
+        let mut out = std::vec::Vec::new();
+        for (i, &(r, no_new, still)) in run.iter().enumerate() {
+            if watch.after(&stop, r, no_new, || still) {
+                out.push(i + 1);
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn frirl_needs_one_repeated_quiet_episode_and_the_paper_k_quiet_ones() {
+        let same = episode(100, -500.0);
+        let other = episode(120, -600.0);
+        let run = [
+            (same, true, true),
+            (same, true, true),
+            (other, true, true),
+            (same, false, true),
+            (same, true, false),
+            (same, true, true),
+            (same, true, true),
+        ];
+        let frirl = StopCriterion::frirl(-5000.0, 1.0);
+        // Episode 1 has no previous one; 3 differs; 4 adds a rule; 5 moves a Q.
+        assert_eq!(fired(frirl, &run), [2, 6, 7]);
+        let paper = StopCriterion {
+            repeat: false,
+            episodes: 3,
+            ..frirl
+        };
+        // Quiet: 1, 2, 3 (no repeat needed), then 6, 7 only after the breaks at 4 and 5.
+        assert_eq!(fired(paper, &run), [3]);
+        let low = StopCriterion {
+            reward_above: -550.0,
+            ..paper
+        };
+        assert_eq!(
+            fired(StopCriterion { episodes: 1, ..low }, &run),
+            [1, 2, 6, 7]
+        );
+    }
 }

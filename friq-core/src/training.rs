@@ -14,7 +14,7 @@ use crate::replay::{replay_backward, Recorder, Transition};
 use crate::rulebase::RuleBase;
 use crate::run::{
     run_episode, Agent, ConstructConfig, ConstructOutcome, EpisodeReport, EpisodeResult, Observer,
-    Plant,
+    Plant, StopWatch,
 };
 use crate::scalar::Scalar;
 use crate::schedule::{EpsilonSchedule, StartSampler};
@@ -243,7 +243,7 @@ where
         best: None,
         stopped_early: false,
     };
-    let mut prev: Option<EpisodeResult> = None;
+    let mut watch = StopWatch::default();
     let mut start = [0.0f64; MAX_STATE_DIMS];
     let start = start.get_mut(..k).ok_or(Error::WrongDimensionCount {
         expected: MAX_STATE_DIMS as u8,
@@ -267,14 +267,14 @@ where
                 episode,
                 rng,
                 &mut recorder,
-                prev,
+                &mut watch,
             )?;
             let n = recorder.len();
             replay_backward(agent, replay.get(..n).unwrap_or(&[]), plan.replay_sweeps)?;
             learned
         } else {
             learn_one(
-                agent, env, quantizer, start, config, episode, rng, observer, prev,
+                agent, env, quantizer, start, config, episode, rng, observer, &mut watch,
             )?
         };
         out.run.episodes = episode;
@@ -289,7 +289,6 @@ where
             rules: agent.rules.len(),
             converged,
         });
-        prev = Some(result);
         if let Some(e) = &plan.evaluation {
             let last = episode == config.max_episodes || (converged && !plan.ignore_convergence);
             if episode % e.every == 0 || last {
@@ -323,7 +322,7 @@ where
     Ok(out)
 }
 
-/// One learning episode from `start` and FRIRL's stop criterion after it (see
+/// One learning episode from `start` and the stop criterion after it (see
 /// [`crate::run::construct`]).
 #[allow(clippy::too_many_arguments)]
 fn learn_one<S, E, Q, R, O, C, const D: usize, const N: usize, const P: usize>(
@@ -335,7 +334,7 @@ fn learn_one<S, E, Q, R, O, C, const D: usize, const N: usize, const P: usize>(
     episode: u32,
     rng: &mut R,
     observer: &mut O,
-    prev: Option<EpisodeResult>,
+    watch: &mut StopWatch,
 ) -> Result<(EpisodeResult, bool)>
 where
     S: Scalar,
@@ -353,12 +352,9 @@ where
     };
     agent.snapshot_q();
     let result = run_episode(agent, plant, config.max_steps, episode, rng, observer)?;
-    let repeat =
-        prev.is_some_and(|p| p.steps == result.steps && p.total_reward == result.total_reward);
     let tolerance = S::from_f64(config.stop.q_tolerance);
-    let converged = agent.rules.len() == n_before
-        && repeat
-        && result.total_reward > config.stop.reward_above
-        && agent.q_moved_below(tolerance);
+    let converged = watch.after(&config.stop, result, agent.rules.len() == n_before, || {
+        agent.q_moved_below(tolerance)
+    });
     Ok((result, converged))
 }

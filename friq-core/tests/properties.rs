@@ -328,10 +328,7 @@ fn run_to_end(
     let cfg = ConstructConfig {
         max_steps: 300,
         max_episodes: episodes,
-        stop: StopCriterion {
-            reward_above: -5000.0,
-            q_tolerance: 500.0,
-        },
+        stop: StopCriterion::frirl(-5000.0, 500.0),
     };
     construct(
         &mut agent,
@@ -396,10 +393,7 @@ fn a_full_rule_base_is_reported_as_capacity_exceeded() {
     let cfg = ConstructConfig {
         max_steps: 200,
         max_episodes: 2,
-        stop: StopCriterion {
-            reward_above: -5000.0,
-            q_tolerance: 500.0,
-        },
+        stop: StopCriterion::frirl(-5000.0, 500.0),
     };
     construct(
         &mut agent,
@@ -435,10 +429,7 @@ fn planned_to_end(
     let cfg = ConstructConfig {
         max_steps: 300,
         max_episodes: episodes,
-        stop: StopCriterion {
-            reward_above: -5000.0,
-            q_tolerance: 500.0,
-        },
+        stop: StopCriterion::frirl(-5000.0, 500.0),
     };
     let mut replay = vec![friq_core::replay::Transition::default(); 300];
     let out = friq_core::training::construct_planned(

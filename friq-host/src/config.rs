@@ -188,9 +188,14 @@ fn one() -> f64 {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Default)]
 #[serde(rename_all = "snake_case")]
 pub enum StopRule {
-    /// FRIRL's criterion (`stop_reward_above`, `stop_q_tolerance`).
+    /// FRIRL's criterion (`stop_reward_above`, `stop_q_tolerance`): an episode that repeats
+    /// the previous one, adds no rule and moves no Q by the tolerance (`stop_episodes` of them
+    /// in a row).
     #[default]
     Frirl,
+    /// The paper's: `stop_episodes` episodes in a row that add no rule and move no Q by the
+    /// tolerance (its "e.g. 0.05"), above `stop_reward_above`, without FRIRL's repeat.
+    Paper,
     /// Never on its own: learning goes on past a solved, repeated episode (to the episode cap,
     /// or an early stop by `patience`).
     None,
@@ -207,6 +212,10 @@ pub enum EpisodeStarts {
     Box,
     /// Gymnasium's start distribution of the plant, with probability `start_share`.
     Gym,
+}
+
+fn one_episode() -> u32 {
+    1
 }
 
 /// `[run]`.
@@ -231,6 +240,9 @@ pub struct RunSettings {
     /// When the run stops before `max_episodes`.
     #[serde(default)]
     pub stop: StopRule,
+    /// Quiet episodes in a row that the stop criterion needs.
+    #[serde(default = "one_episode")]
+    pub stop_episodes: u32,
     /// Where episodes start.
     #[serde(default)]
     pub episode_starts: EpisodeStarts,

@@ -1,7 +1,7 @@
 //! A construction run of a profile: build the agent, run episodes until the stop criterion, and
 //! hand back the episode log and the rule base.
 
-use crate::config::Profile;
+use crate::config::{Profile, StopRule};
 use crate::error::HostError;
 use crate::setup;
 use crate::HostAgent;
@@ -288,8 +288,9 @@ pub fn drive<E: Environment, Q: Quantizer, const D: usize>(
         max_steps: profile.run.max_steps,
         max_episodes: profile.run.max_episodes,
         stop: StopCriterion {
-            reward_above: profile.run.stop_reward_above,
-            q_tolerance: profile.run.stop_q_tolerance,
+            repeat: profile.run.stop != StopRule::Paper,
+            episodes: profile.run.stop_episodes,
+            ..StopCriterion::frirl(profile.run.stop_reward_above, profile.run.stop_q_tolerance)
         },
     };
     let start = options

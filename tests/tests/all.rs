@@ -13,6 +13,7 @@ mod fuzz_corpus;
 mod heuristic;
 mod reference;
 mod stack_need;
+mod stop_rule;
 mod study;
 
 /// Cargo's test discovery is off for this crate (`autotests = false`), so a new file in

@@ -89,7 +89,15 @@ impl Profile {
         self.validate_environment()?;
         self.validate_quantizer()?;
         self.validate_heuristic_bias()?;
+        self.validate_stop_episodes()?;
         self.validate_start()
+    }
+
+    /// The stop criterion's run of quiet episodes: 1 to the episode bound.
+    fn validate_stop_episodes(&self) -> Result<(), HostError> {
+        let n = self.run.stop_episodes;
+        check::count(n.into(), EPISODES)
+            .map_err(|p| self.invalid("run.stop_episodes", format!("{n}: {p}")))
     }
 
     /// A heuristic bias is a finite number ≥ 0, and only for the heuristic policy.
