@@ -258,11 +258,14 @@ where
         plan.starts.next(fixed, rng, start);
         let (result, converged) = if plan.replay_sweeps > 0 && !replay.is_empty() {
             let mut recorder = Recorder::new(observer, replay);
-            let learned = learn_one(
-                agent,
-                env,
+            let plant = Plant {
+                env: &mut *env,
                 quantizer,
                 start,
+            };
+            let learned = learn_one(
+                agent,
+                plant,
                 config,
                 episode,
                 rng,
@@ -273,9 +276,12 @@ where
             replay_backward(agent, replay.get(..n).unwrap_or(&[]), plan.replay_sweeps)?;
             learned
         } else {
-            learn_one(
-                agent, env, quantizer, start, config, episode, rng, observer, &mut watch,
-            )?
+            let plant = Plant {
+                env: &mut *env,
+                quantizer,
+                start,
+            };
+            learn_one(agent, plant, config, episode, rng, observer, &mut watch)?
         };
         out.run.episodes = episode;
         out.run.steps += u64::from(result.steps);
@@ -324,12 +330,9 @@ where
 
 /// One learning episode from `start` and the stop criterion after it (see
 /// [`crate::run::construct`]).
-#[allow(clippy::too_many_arguments)]
 fn learn_one<S, E, Q, R, O, C, const D: usize, const N: usize, const P: usize>(
     agent: &mut Agent<S, D, N, P, C>,
-    env: &mut E,
-    quantizer: &Q,
-    start: &[f64],
+    plant: Plant<'_, E, Q>,
     config: &ConstructConfig,
     episode: u32,
     rng: &mut R,
@@ -345,11 +348,6 @@ where
     C: WeightCache<S>,
 {
     let n_before = agent.rules.len();
-    let plant = Plant {
-        env,
-        quantizer,
-        start,
-    };
     agent.snapshot_q();
     let result = run_episode(agent, plant, config.max_steps, episode, rng, observer)?;
     let tolerance = S::from_f64(config.stop.q_tolerance);
