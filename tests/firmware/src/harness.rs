@@ -3,12 +3,17 @@
 //! instructions), timings over the closed loop and at a grid point with exact hits for every
 //! action and one with none, the action sequence, and their report.
 
-use crate::{decide, decide_f64, fail, Ctl, MAX_STEPS, S};
+use crate::plant::{Ctl, STATES};
+use crate::scalar::S;
+use crate::{decide, decide_f64, fail};
 use core::arch::asm;
 use core::ptr::addr_of_mut;
 use cortex_m::peripheral::syst::SystClkSource;
 use cortex_m::peripheral::SYST;
 use cortex_m_semihosting::hprintln;
+
+/// The longest episode the harness records (the recorded step limit of the three plants).
+pub const MAX_STEPS: usize = 1000;
 
 /// Decisions timed together at one state.
 const REPEAT: u32 = 1000;
@@ -124,7 +129,7 @@ impl Timer {
         &mut self,
         c: &Ctl,
         step: usize,
-        observation: &[S; 2],
+        observation: &[S],
         state: &[f64],
     ) -> Result<friq_core::model::Decision<S>, friq_core::Error> {
         let t = now();
@@ -155,12 +160,8 @@ impl Timer {
     }
 
     /// Times `REPEAT` decisions at `s`; instructions per decision.
-    fn repeat(&self, c: &Ctl, s: Option<[S; 2]>, on_f64: bool) -> u64 {
-        let Some(s) = s else { return 0 };
-        let o = [
-            friq_core::Scalar::to_f64(s[0]),
-            friq_core::Scalar::to_f64(s[1]),
-        ];
+    fn repeat(&self, c: &Ctl, s: [S; STATES], on_f64: bool) -> u64 {
+        let o = s.map(|x| friq_core::Scalar::to_f64(x));
         let t = now();
         let mut acc = 0usize;
         for _ in 0..REPEAT {
@@ -181,36 +182,15 @@ impl Timer {
     /// Times decisions at a grid point where every action is an exact hit and at one where none
     /// is, then reports everything.
     pub fn report(&mut self, c: &Ctl, steps: usize) {
-        let steps = steps.min(MAX_STEPS);
-        let (mut exact_state, mut interp_state) = (None, None);
-        for &x in c.levels(0) {
-            for &v in c.levels(1) {
-                let s = [x, v];
-                let Ok(mut loc) = c.locate(&s) else {
-                    continue;
-                };
-                let mut hits = 0;
-                for &ai in c.action_indices() {
-                    loc.index[2] = ai;
-                    if c.rules().exact(&loc.index).is_some() {
-                        hits += 1;
-                    }
-                }
-                if hits == c.actions().len() && exact_state.is_none() {
-                    exact_state = Some(s);
-                }
-                if hits == 0 && interp_state.is_none() {
-                    interp_state = Some(s);
-                }
-            }
+        if steps > MAX_STEPS {
+            fail("the episode is longer than the harness records");
         }
-        let exact_f64 = if TIME_F64 {
-            self.repeat(c, exact_state, true)
-        } else {
-            0
-        };
-        let exact = self.repeat(c, exact_state, false);
-        let interp = self.repeat(c, interp_state, false);
+        let (exact_state, interp_state) = probe_states(c);
+        let exact_f64 = exact_state
+            .filter(|_| TIME_F64)
+            .map(|s| self.repeat(c, s, true));
+        let exact = exact_state.map(|s| self.repeat(c, s, false));
+        let interp = interp_state.map(|s| self.repeat(c, s, false));
 
         let mut seq = [0u8; MAX_STEPS];
         for (d, &a) in seq.iter_mut().zip(&self.actions[..steps]) {
@@ -242,10 +222,71 @@ impl Timer {
                 instr(min),
                 instr(max)
             );
-            hprintln!("exact_hit_f64_instructions: {}", exact_f64);
         }
         hprintln!("decision_mean_instructions: {}", mean * p / 1000);
-        hprintln!("exact_hit_instructions: {}", exact);
-        hprintln!("interpolated_instructions: {}", interp);
+        // A plant's grid may have no point where every action (or none) is an exact hit.
+        if let Some(x) = exact_f64 {
+            hprintln!("exact_hit_f64_instructions: {}", x);
+        }
+        if let Some(x) = exact {
+            hprintln!("exact_hit_instructions: {}", x);
+        }
+        if let Some(x) = interp {
+            hprintln!("interpolated_instructions: {}", x);
+        }
+    }
+}
+
+/// How many actions are exact hits at state `s` (a grid point).
+fn exact_hits(c: &Ctl, s: &[S; STATES]) -> usize {
+    let Ok(mut loc) = c.locate(s) else { return 0 };
+    let mut hits = 0;
+    for &ai in c.action_indices() {
+        if let Some(slot) = loc.index.last_mut() {
+            *slot = ai;
+        }
+        if c.rules().exact(&loc.index).is_some() {
+            hits += 1;
+        }
+    }
+    hits
+}
+
+/// The first grid point (over the quantization levels, the last dimension fastest) where every
+/// action is an exact hit, and the first where none is.
+fn probe_states(c: &Ctl) -> (Option<[S; STATES]>, Option<[S; STATES]>) {
+    let (mut exact, mut interp) = (None, None);
+    let mut at = [0usize; STATES];
+    loop {
+        let mut s = [<S as friq_core::Scalar>::ZERO; STATES];
+        for (k, (slot, &i)) in s.iter_mut().zip(&at).enumerate() {
+            match c.levels(k).get(i) {
+                Some(&x) => *slot = x,
+                None => return (exact, interp),
+            }
+        }
+        let hits = exact_hits(c, &s);
+        if hits == c.actions().len() && exact.is_none() {
+            exact = Some(s);
+        }
+        if hits == 0 && interp.is_none() {
+            interp = Some(s);
+        }
+        if exact.is_some() && interp.is_some() {
+            return (exact, interp);
+        }
+        // The next grid point: an odometer over the dimensions' levels.
+        let mut k = STATES;
+        loop {
+            let Some(prev) = k.checked_sub(1) else {
+                return (exact, interp);
+            };
+            k = prev;
+            at[k] += 1;
+            if at[k] < c.levels(k).len() {
+                break;
+            }
+            at[k] = 0;
+        }
     }
 }
