@@ -161,7 +161,7 @@ impl Timer {
 
     /// Times `REPEAT` decisions at `s`; instructions per decision.
     fn repeat(&self, c: &Ctl, s: [S; STATES], on_f64: bool) -> u64 {
-        let o = s.map(|x| friq_core::Scalar::to_f64(x));
+        let o = s.map(<S as friq_core::Scalar>::to_f64);
         let t = now();
         let mut acc = 0usize;
         for _ in 0..REPEAT {
