@@ -93,13 +93,16 @@ pub mod fixed_point;
 pub mod learner;
 pub mod model;
 pub mod policy;
+pub mod replay;
 pub mod rule;
 pub mod rulebase;
 pub mod run;
 pub mod scalar;
+pub mod schedule;
 pub mod space;
 #[cfg(test)]
 mod testing;
+pub mod training;
 pub mod universe;
 
 pub use error::{Error, ExpertProblem, Result};

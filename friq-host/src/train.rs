@@ -1,7 +1,7 @@
 //! A construction run of a profile: build the agent, run episodes until the stop criterion, and
 //! hand back the episode log and the rule base.
 
-use crate::config::Profile;
+use crate::config::{Profile, StopRule};
 use crate::error::HostError;
 use crate::setup;
 use crate::HostAgent;
@@ -12,8 +12,11 @@ use friq_core::run::{
     construct, ConstructConfig, ConstructOutcome, EpisodeReport, Observer, Plant, StepRecord,
     StopCriterion,
 };
+use friq_core::training::{construct_planned, Best};
 use rand_core::SeedableRng;
 use std::time::{Duration, Instant};
+
+pub mod plan;
 
 /// Options of a run beyond the profile.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -88,6 +91,36 @@ pub struct TrainOutcome {
     pub outcome: ConstructOutcome,
     /// Wall time of the construction (setup excluded).
     pub wall: Duration,
+    /// With an evaluating plan (`run.eval_every`): the best rule base evaluated and when.
+    pub best: Option<BestRules>,
+    /// The plan's evaluation stopped the run (`run.patience`).
+    pub stopped_early: bool,
+}
+
+/// The best rule base of a run that evaluates, with its evaluation.
+#[derive(Clone, Debug)]
+pub struct BestRules {
+    /// The episode after which it was evaluated, and its score.
+    pub best: Best,
+    /// The rules, in rule order.
+    pub rules: Vec<RuleRow>,
+}
+
+impl TrainOutcome {
+    /// The rule base to write out: the best evaluated if the run evaluated, else the final one.
+    pub fn kept_rules(&self) -> &[RuleRow] {
+        self.best.as_ref().map_or(&self.rules, |b| &b.rules)
+    }
+}
+
+fn rows<const D: usize>(rules: impl Iterator<Item = Rule<f64, D>>) -> Vec<RuleRow> {
+    rules
+        .map(|r| RuleRow {
+            antecedents: r.antecedents.to_vec(),
+            q: r.q,
+            provenance: r.provenance,
+        })
+        .collect()
 }
 
 struct DynObserver<'a, 'b> {
@@ -255,8 +288,9 @@ pub fn drive<E: Environment, Q: Quantizer, const D: usize>(
         max_steps: profile.run.max_steps,
         max_episodes: profile.run.max_episodes,
         stop: StopCriterion {
-            reward_above: profile.run.stop_reward_above,
-            q_tolerance: profile.run.stop_q_tolerance,
+            repeat: profile.run.stop != StopRule::Paper,
+            episodes: profile.run.stop_episodes,
+            ..StopCriterion::frirl(profile.run.stop_reward_above, profile.run.stop_q_tolerance)
         },
     };
     let start = options
@@ -277,55 +311,96 @@ pub fn drive<E: Environment, Q: Quantizer, const D: usize>(
         on_episode(&row);
         episodes.push(row);
     };
+    let seed = options.seed.unwrap_or(profile.run.seed);
+    let parts = plan::plan_parts(profile, &start, seed)?;
     let began = Instant::now();
-    let outcome = match observer {
+    let plant = Plant {
+        env,
+        quantizer,
+        start: &start,
+    };
+    let parts = parts.as_ref();
+    let looped = match observer {
         Some(f) => {
             let mut obs = DynObserver {
                 f,
                 weighted: Vec::new(),
                 _b: std::marker::PhantomData,
             };
-            construct(
+            run_loop(
                 agent,
-                Plant {
-                    env,
-                    quantizer,
-                    start: &start,
-                },
+                plant,
                 &config,
+                parts,
                 &mut rng,
                 &mut obs,
                 &mut record,
             )
         }
-        None => construct(
-            agent,
-            Plant {
-                env,
-                quantizer,
-                start: &start,
-            },
-            &config,
-            &mut rng,
-            &mut (),
-            &mut record,
-        ),
+        None => run_loop(agent, plant, &config, parts, &mut rng, &mut (), &mut record),
     }
     .map_err(|e| HostError::core(format!("training profile `{}`", profile.name), e))?;
     let wall = began.elapsed();
-    let rules = agent
-        .rules
-        .iter()
-        .map(|r| RuleRow {
-            antecedents: r.antecedents.to_vec(),
-            q: r.q,
-            provenance: r.provenance,
-        })
-        .collect();
+    let rules = rows(agent.rules.iter());
     Ok(TrainOutcome {
         episodes,
         rules,
-        outcome,
+        outcome: looped.outcome,
         wall,
+        best: looped.best,
+        stopped_early: looped.stopped_early,
+    })
+}
+
+/// What [`run_loop`] hands back.
+struct Looped {
+    outcome: ConstructOutcome,
+    best: Option<BestRules>,
+    stopped_early: bool,
+}
+
+/// FRIRL's construction without a plan, `construct_planned` with one (keeping the best rule
+/// base it reports).
+fn run_loop<E: Environment, Q: Quantizer, O: Observer<f64, D>, const D: usize>(
+    agent: &mut HostAgent<D>,
+    plant: Plant<'_, E, Q>,
+    config: &ConstructConfig,
+    parts: Option<&plan::PlanParts>,
+    rng: &mut rand_pcg::Pcg64Mcg,
+    observer: &mut O,
+    record: &mut impl FnMut(&EpisodeReport),
+) -> friq_core::Result<Looped> {
+    let Some(parts) = parts else {
+        return construct(agent, plant, config, rng, observer, record).map(|outcome| Looped {
+            outcome,
+            best: None,
+            stopped_early: false,
+        });
+    };
+    let mut best = None;
+    let keep = |rules: &friq_core::rulebase::RuleBase<f64, D, { crate::RULE_CAPACITY }>,
+                b: &Best| {
+        best = Some(BestRules {
+            best: *b,
+            rules: rows(rules.iter()),
+        });
+    };
+    let plan = parts.plan();
+    let mut replay = parts.replay_buffer::<D>();
+    let planned = construct_planned(
+        agent,
+        plant,
+        config,
+        &plan,
+        rng,
+        observer,
+        &mut replay,
+        record,
+        keep,
+    )?;
+    Ok(Looped {
+        outcome: planned.run,
+        best,
+        stopped_early: planned.stopped_early,
     })
 }

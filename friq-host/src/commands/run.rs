@@ -41,14 +41,9 @@ pub struct RunArgs {
     actions: bool,
 }
 
-/// `--start` for `model`: one value per state dimension, finite, inside the recorded plant's
-/// limits and inside the universes, as a profile's `run.start`.
-pub fn model_start(
-    model: &LoadedModel,
-    file: &str,
-    start: Option<&[f64]>,
-) -> Result<(), HostError> {
-    let Some(start) = start else { return Ok(()) };
+/// Why `start` cannot start an episode of `model` (one value per state dimension, finite, inside
+/// the recorded plant's limits and inside the universes, as a profile's `run.start`), if it cannot.
+pub fn model_start_problem(model: &LoadedModel, start: &[f64]) -> Option<String> {
     let states = usize::from(model.info.states);
     let dims: Vec<StartDim<'_>> = model
         .dims
@@ -60,7 +55,17 @@ pub fn model_start(
         })
         .collect();
     let plant = model.info.recorded.map(|r| r.plant);
-    match start_problem_of(plant.as_ref(), &dims, start) {
+    start_problem_of(plant.as_ref(), &dims, start)
+}
+
+/// `--start` for `model`, refused as [`model_start_problem`] says.
+pub fn model_start(
+    model: &LoadedModel,
+    file: &str,
+    start: Option<&[f64]>,
+) -> Result<(), HostError> {
+    let Some(start) = start else { return Ok(()) };
+    match model_start_problem(model, start) {
         None => Ok(()),
         Some(problem) => {
             let values: Vec<String> = start.iter().map(f64::to_string).collect();

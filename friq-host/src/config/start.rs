@@ -80,14 +80,7 @@ impl Profile {
     /// Why `start` cannot start an episode of this profile, if it cannot
     /// ([`start_problem_of`] its plant and state dimensions).
     pub fn start_problem(&self, start: &[f64]) -> Option<String> {
-        let dims: Vec<StartDim<'_>> = self
-            .state
-            .iter()
-            .map(|d| StartDim {
-                name: &d.name,
-                universe: universe_range(d.universe_points, d.universe_step),
-            })
-            .collect();
+        let dims = self.start_dims();
         let plant = self.plant_tables();
         start_problem_of(plant.as_ref(), &dims, start)
             .map(|p| p.replace("the plant has", "the profile has"))
@@ -102,12 +95,66 @@ impl Profile {
         }
     }
 
+    /// The plant's state box ([`state_box_of`] the profile's plant and universes).
+    pub fn state_box(&self) -> Vec<(f64, f64)> {
+        state_box_of(self.plant_tables().as_ref(), &self.start_dims())
+    }
+
+    /// Gymnasium's start distribution ([`gym_box_of`] the profile's plant).
+    pub fn gym_box(&self) -> Vec<(f64, f64)> {
+        gym_box_of(self.plant_tables().as_ref(), self.state.len())
+    }
+
+    /// The state dimensions as a start is checked against them.
+    fn start_dims(&self) -> Vec<StartDim<'_>> {
+        self.state
+            .iter()
+            .map(|d| StartDim {
+                name: &d.name,
+                universe: universe_range(d.universe_points, d.universe_step),
+            })
+            .collect()
+    }
+
     /// The plant of the profile's tables (the first present; none for a profile without one).
     fn plant_tables(&self) -> Option<PlantSpec> {
         let mc = self.mountain_car.map(PlantSpec::MountainCar);
         let cp = self.cartpole.map(PlantSpec::CartPole);
         mc.or(cp).or(self.acrobot.map(PlantSpec::Acrobot))
     }
+}
+
+/// The plant's state box, `(low, high)` per state dimension of `dims`: where `friq eval`'s
+/// grids and random starts and the exploring starts of training lie. Mountain car: position from
+/// the wall to the goal, velocity within the speed limit; otherwise the plant's limits, and the
+/// dimension's universe where the plant sets none.
+pub fn state_box_of(plant: Option<&PlantSpec>, dims: &[StartDim<'_>]) -> Vec<(f64, f64)> {
+    dims.iter()
+        .enumerate()
+        .map(|(k, d)| {
+            let limit = plant.map_or(Limit::NONE, |p| plant_limit(p, k));
+            let high = match (plant, k) {
+                (Some(PlantSpec::MountainCar(p)), 0) => p.goal_position,
+                _ => limit.high,
+            };
+            (limit.low.max(d.universe.0), high.min(d.universe.1))
+        })
+        .collect()
+}
+
+/// Gymnasium's start distribution of the plant over `n` state dimensions, as a box to draw
+/// uniformly from (`low = high` fixes a dimension): MountainCar-v0 position in [−0.6, −0.4] at
+/// rest, CartPole-v1 every component in [−0.05, 0.05], Acrobot-v1 (and any other) in
+/// [−0.1, 0.1].
+pub fn gym_box_of(plant: Option<&PlantSpec>, n: usize) -> Vec<(f64, f64)> {
+    (0..n)
+        .map(|k| match (plant, k) {
+            (Some(PlantSpec::MountainCar(_)), 0) => (-0.6, -0.4),
+            (Some(PlantSpec::MountainCar(_)), _) => (0.0, 0.0),
+            (Some(PlantSpec::CartPole(_)), _) => (-0.05, 0.05),
+            _ => (-0.1, 0.1),
+        })
+        .collect()
 }
 
 /// The states the plant's step keeps a state within, or ends the episode outside of.
