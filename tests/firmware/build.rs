@@ -24,7 +24,7 @@ fn main() {
     fs::copy(layout, out.join("memory.x")).expect("the memory layout is readable");
     println!("cargo:rustc-link-search={}", out.display());
 
-    let plant = feature(&["cartpole", "acrobot"], "reference");
+    let plant = feature(&["cartpole", "acrobot", "tuned"], "reference");
     let scalar = feature(&["f64", "i16f16", "i32f32"], "f32");
     let dir = PathBuf::from(env::var_os("CARGO_MANIFEST_DIR").expect("cargo sets it"));
     let model = dir.join(format!("../../fixtures/models/{plant}-{scalar}.friq"));

@@ -34,9 +34,11 @@ const TYPES: [ScalarType; 4] = [
 fn committed_models(profile: &str, prefix: &str, rules: usize) -> Vec<friq_host::train::RuleRow> {
     let profile = Profile::builtin(profile).unwrap();
     let run = train(&profile, &TrainOptions::default(), &mut |_| {}, None).unwrap();
-    assert_eq!(run.rules.len(), rules);
+    // What `--model-out` writes: the best evaluated rule base if the profile evaluates.
+    let kept = run.kept_rules().to_vec();
+    assert_eq!(kept.len(), rules);
     for t in TYPES {
-        let bytes = deploy::export(&profile, &run.rules, t, "export").unwrap();
+        let bytes = deploy::export(&profile, &kept, t, "export").unwrap();
         let name = format!("{prefix}-{}.friq", t.name());
         if std::env::var_os("FRIQ_BLESS").is_some() {
             std::fs::write(fixture(&name), &bytes).unwrap();
@@ -44,7 +46,7 @@ fn committed_models(profile: &str, prefix: &str, rules: usize) -> Vec<friq_host:
         let committed = std::fs::read(fixture(&name)).unwrap();
         assert_eq!(bytes, committed, "fixtures/models/{name} is stale");
     }
-    run.rules
+    kept
 }
 
 #[test]
@@ -55,6 +57,7 @@ fn committed_models_are_what_training_exports() {
     assert_eq!(model.rules(), rules);
     committed_models("cartpole", "cartpole", 182);
     committed_models("acrobot", "acrobot", 367);
+    committed_models("tuned", "tuned", 171);
 }
 
 #[test]

@@ -211,6 +211,8 @@ fn variants() -> Vec<Variant> {
         all.push(v(M4F, plant, F32, false));
     }
     all.push(v(M4F, "cartpole", I32f32, true));
+    // The near-optimal controller of the `tuned` profile (issue 33), as deployed in f32.
+    all.push(v(M4F, "tuned", F32, true));
     all
 }
 

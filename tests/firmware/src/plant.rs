@@ -1,5 +1,5 @@
 //! The plant of the build, chosen by the features `cartpole`, `acrobot` (the first on wins; none:
-//! the reference mountain car), the controller sized to its model, and the plant built from the
+//! the mountain car, of the reference model or with `tuned` the tuned one), the controller sized to its model, and the plant built from the
 //! constants the model records (with libm's `sin`/`cos`, as the host's runs of a model).
 
 use crate::scalar::S;
@@ -13,9 +13,13 @@ mod chosen {
 
     pub const NAME: &str = "mountain_car";
     pub const STATES: usize = 2;
-    /// Two states and the action; 128 rules (a power of two above the reference's 110); 10
-    /// quantization levels per dimension and actions (the position grid has 10 points).
+    /// Two states and the action; 128 rules (a power of two above the reference's 110; 256
+    /// above the tuned model's 171); 10 quantization levels per dimension and actions (the
+    /// position grid has 10 points).
+    #[cfg(not(feature = "tuned"))]
     pub type Ctl = Controller<S, 3, 128, 10>;
+    #[cfg(feature = "tuned")]
+    pub type Ctl = Controller<S, 3, 256, 10>;
     pub type Plant = MountainCar<LibmTrig>;
 
     pub fn build(spec: &PlantSpec) -> Option<Plant> {
