@@ -91,7 +91,7 @@ impl<S: Scalar, const D: usize, const P: usize> Space<S, D, P> {
             actions: Vec::new(),
             action_index: Vec::new(),
             action_ve: Vec::new(),
-            shepard: Self::PLACEHOLDER_SHEPARD,
+            shepard: Self::UNBUILT_SHEPARD,
         }
     }
 
@@ -104,9 +104,16 @@ impl<S: Scalar, const D: usize, const P: usize> Space<S, D, P> {
             actions: crate::empty_vec::empty(),
             action_index: crate::empty_vec::empty(),
             action_ve: crate::empty_vec::empty(),
-            shepard: Self::PLACEHOLDER_SHEPARD,
+            shepard: Self::UNBUILT_SHEPARD,
         }
     }
+
+    // All zero bits, so that a static controller (`Controller::new`) lies in `.bss` and costs no
+    // flash for an initial image; an unbuilt space is never evaluated.
+    const UNBUILT_SHEPARD: Shepard = Shepard {
+        power: 0,
+        mode: PowerMode::Multiplied,
+    };
 
     const PLACEHOLDER_SHEPARD: Shepard = Shepard {
         power: D as u32,

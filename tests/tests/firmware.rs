@@ -28,18 +28,22 @@ struct Core {
     name: &'static str,
     target: &'static str,
     machine: &'static [&'static str],
+    /// The cargo profile of its builds (`tests/firmware/Cargo.toml`).
+    profile: &'static str,
 }
 
 const M4F: Core = Core {
     name: "m4f",
     target: "thumbv7em-none-eabihf",
     machine: &["-M", "mps2-an386", "-cpu", "cortex-m4"],
+    profile: "release",
 };
 
 const M0: Core = Core {
     name: "m0",
     target: "thumbv6m-none-eabi",
     machine: &["-M", "microbit"],
+    profile: "release-m0",
 };
 
 /// One firmware build: the core, the plant's model (`reference`, `cartpole`, `acrobot`), the
@@ -84,7 +88,13 @@ fn build(v: Variant) -> PathBuf {
     let (core, features) = (v.core, v.features());
     let status = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
         .current_dir(&dir)
-        .args(["build", "--release", "--quiet", "--no-default-features"])
+        .args([
+            "build",
+            "--profile",
+            core.profile,
+            "--quiet",
+            "--no-default-features",
+        ])
         .args(["--features", &features, "--target", core.target])
         .arg("--target-dir")
         .arg(&target_dir)
@@ -100,7 +110,10 @@ fn build(v: Variant) -> PathBuf {
         core.target,
         core.target
     );
-    let elf = target_dir.join(core.target).join("release/friq-firmware");
+    let elf = target_dir
+        .join(core.target)
+        .join(core.profile)
+        .join("friq-firmware");
     // Keep one ELF per build for the size report.
     let copy = target_dir.join(format!("friq-firmware-{}.elf", v.name().replace(' ', "-")));
     std::fs::copy(&elf, &copy).expect("the firmware ELF exists");
