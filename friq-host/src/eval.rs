@@ -103,8 +103,11 @@ pub struct EvalRow {
     pub steps: u32,
     /// Total reward.
     pub total_reward: f64,
-    /// Reached the goal.
+    /// Succeeded: reached the goal, or for a plant kept up rather than driven to a goal
+    /// (cart-pole) lasted to the step limit without failing.
     pub success: bool,
+    /// `goal`, `failure` or `timeout` (the step limit).
+    pub outcome: &'static str,
 }
 
 /// Runs `model` greedily from every start, in parallel; the rows are in the starts' order and
@@ -121,11 +124,13 @@ pub fn run_all(
         .par_iter()
         .map(|start| {
             let r = model.run(plant.plant, plant.trig, start, plant.max_steps)?;
+            let kept_up = matches!(plant.plant, PlantSpec::CartPole(_)) && !r.ended;
             Ok(EvalRow {
                 start: start.clone(),
                 steps: r.steps,
                 total_reward: r.total_reward,
-                success: r.success,
+                success: r.success || kept_up,
+                outcome: r.outcome(),
             })
         })
         .collect()
@@ -181,7 +186,9 @@ fn spread(mut v: Vec<f64>, worst_is_max: bool) -> Spread {
 ///
 /// ```
 /// use friq_host::eval::{summarize, EvalRow};
-/// let row = |steps, success| EvalRow { start: vec![], steps, total_reward: -f64::from(steps), success };
+/// let row = |steps, success| EvalRow {
+///     start: vec![], steps, total_reward: -f64::from(steps), success, outcome: "goal",
+/// };
 /// let s = summarize(&[row(100, true), row(200, true), row(1000, false)]);
 /// assert_eq!((s.successes, s.runs), (2, 3));
 /// assert_eq!((s.steps.median, s.steps.worst, s.total_reward.worst), (200.0, 1000.0, -1000.0));
@@ -203,12 +210,7 @@ pub fn csv(names: &[String], rows: &[EvalRow]) -> String {
         for x in &r.start {
             out.push_str(&format!("{x},"));
         }
-        out.push_str(&format!(
-            "{},{},{}\n",
-            r.steps,
-            r.total_reward,
-            if r.success { "goal" } else { "timeout" }
-        ));
+        out.push_str(&format!("{},{},{}\n", r.steps, r.total_reward, r.outcome));
     }
     out
 }
@@ -225,12 +227,14 @@ mod tests {
                 steps: 110,
                 total_reward: -90.0,
                 success: true,
+                outcome: "goal",
             },
             EvalRow {
                 start: vec![-1.2, 0.01],
                 steps: 1000,
                 total_reward: -10000.0,
                 success: false,
+                outcome: "timeout",
             },
         ];
         let text = csv(&["position".into(), "velocity".into()], &rows);

@@ -317,3 +317,35 @@ fn the_tuned_profile_meets_its_goal_and_repeats_byte_for_byte() {
     assert!(ok, "{err}");
     assert_ne!(std::fs::read(&a).unwrap(), std::fs::read(&c).unwrap());
 }
+
+#[test]
+fn eval_takes_the_plant_from_the_model_and_counts_a_balanced_pole_as_a_success() {
+    let dir = tempfile::tempdir().unwrap();
+    let models = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../fixtures/models");
+    for (model, outcome) in [
+        ("cartpole-f32.friq", "timeout"),
+        ("acrobot-f32.friq", "goal"),
+    ] {
+        let csv = dir.path().join(format!("{model}.csv"));
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_friq"))
+            .arg("eval")
+            .arg(models.join(model))
+            .args(["--starts", "start", "--csv"])
+            .arg(&csv)
+            .output()
+            .unwrap();
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        assert!(
+            out.status.success(),
+            "{model}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert!(
+            stdout.contains("success rate: 1.0000 (1/1)"),
+            "{model}: {stdout}"
+        );
+        let text = std::fs::read_to_string(&csv).unwrap();
+        let row = text.lines().nth(1).unwrap();
+        assert!(row.ends_with(&format!(",{outcome}")), "{model}: {row}");
+    }
+}
