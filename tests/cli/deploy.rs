@@ -1,18 +1,6 @@
 //! `friq train --model-out`, `friq export`, `friq inspect` and `friq run` end to end.
 
-use std::process::Command;
-
-fn friq(args: &[&str]) -> (bool, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_friq"))
-        .args(args)
-        .output()
-        .expect("friq runs");
-    (
-        out.status.success(),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+use crate::support::friq_text as friq;
 
 /// A scratch directory of the test's own, removed when it ends.
 fn scratch() -> tempfile::TempDir {

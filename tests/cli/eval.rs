@@ -1,19 +1,8 @@
 //! `friq eval`, keep-best training and the tuned profile, end to end.
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
-fn friq(args: &[&str]) -> (bool, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_friq"))
-        .args(args)
-        .output()
-        .expect("friq runs");
-    (
-        out.status.success(),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+use crate::support::friq_text as friq;
 
 fn scratch() -> tempfile::TempDir {
     tempfile::Builder::new()

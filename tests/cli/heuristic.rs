@@ -1,22 +1,8 @@
 //! The heuristic policy (eq. (9)) on the command line: refused without expert rules to obey, and
 //! a warning when a heuristic run never reaches the goal.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn fixture(rel: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../fixtures")
-        .join(rel)
-}
-
-fn friq(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_friq"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .unwrap()
-}
+use crate::support::{fixture, friq_in as friq};
+use std::path::Path;
 
 #[test]
 fn a_heuristic_policy_without_expert_rules_is_refused_at_its_key() {

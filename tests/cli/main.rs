@@ -13,6 +13,7 @@ mod outputs;
 mod stdout;
 mod study_dir;
 mod study_options;
+mod support;
 
 /// The binary's test is declared by path, so a new file here runs only once it is declared
 /// above; this test says so instead of letting it sit.

@@ -1,15 +1,7 @@
 //! `friq study`'s choices: cases, η values, expert files, profiles and every run's model.
 
+use crate::support::friq_in as friq;
 use std::path::Path;
-use std::process::{Command, Output};
-
-fn friq(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_friq"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .unwrap()
-}
 
 /// The one line of a refused command (status 2, nothing written).
 fn refused(dir: &Path, args: &[&str]) -> String {
