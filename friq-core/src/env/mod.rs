@@ -5,6 +5,7 @@
 
 pub mod acrobot;
 pub mod cartpole;
+pub mod gym_mountain_car;
 pub mod mountain_car;
 
 use crate::error::{Error, Result};

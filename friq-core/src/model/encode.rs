@@ -130,6 +130,19 @@ fn record<const D: usize>(w: &mut Writer<'_>, spec: &ModelSpec<'_>) -> Result<()
                 w.put(&x)?;
             }
         }
+        PlantSpec::GymMountainCar(p) => {
+            for x in [
+                p.force,
+                p.gravity,
+                p.max_speed,
+                p.min_position,
+                p.max_position,
+                p.goal_position,
+                p.goal_velocity,
+            ] {
+                w.put(&x)?;
+            }
+        }
         PlantSpec::CartPole(p) => {
             for x in [
                 p.gravity,

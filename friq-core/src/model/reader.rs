@@ -7,6 +7,7 @@ use super::record::{PlantSpec, QuantizerSpec, Recorded};
 use super::wire::ModelScalar;
 use crate::env::acrobot::AcrobotParams;
 use crate::env::cartpole::{CartPoleParams, CartPoleQuantizer};
+use crate::env::gym_mountain_car::GymMountainCarParams;
 use crate::env::mountain_car::MountainCarParams;
 use crate::env::MAX_STATE_DIMS;
 use crate::space::{PowerMode, Shepard};
@@ -194,7 +195,16 @@ impl<'a> Reader<'a> {
                 goal_reward: self.take(C)?,
                 step_reward: self.take(C)?,
             }),
-            _ => return Err(self.malformed(1, "the plant (0 to 3)")),
+            4 => PlantSpec::GymMountainCar(GymMountainCarParams {
+                force: self.take(C)?,
+                gravity: self.take(C)?,
+                max_speed: self.take(C)?,
+                min_position: self.take(C)?,
+                max_position: self.take(C)?,
+                goal_position: self.take(C)?,
+                goal_velocity: self.take(C)?,
+            }),
+            _ => return Err(self.malformed(1, "the plant (0 to 4)")),
         };
         let refused = |invalid| ModelError::Refused { dim: None, invalid };
         match plant {
@@ -202,6 +212,7 @@ impl<'a> Reader<'a> {
             PlantSpec::MountainCar(p) => p.validate().map_err(refused),
             PlantSpec::CartPole(p) => p.validate().map_err(refused),
             PlantSpec::Acrobot(p) => p.validate().map_err(refused),
+            PlantSpec::GymMountainCar(p) => p.validate().map_err(refused),
         }?;
         Ok(plant)
     }

@@ -4,6 +4,7 @@
 
 use crate::env::acrobot::AcrobotParams;
 use crate::env::cartpole::{CartPoleParams, CartPoleQuantizer};
+use crate::env::gym_mountain_car::GymMountainCarParams;
 use crate::env::mountain_car::MountainCarParams;
 use crate::env::MAX_STATE_DIMS;
 
@@ -19,6 +20,8 @@ pub enum PlantSpec {
     CartPole(CartPoleParams),
     /// [`crate::env::acrobot::Acrobot`].
     Acrobot(AcrobotParams),
+    /// [`crate::env::gym_mountain_car::GymMountainCar`], Gymnasium's MountainCar-v0.
+    GymMountainCar(GymMountainCarParams),
 }
 
 impl PlantSpec {
@@ -29,10 +32,12 @@ impl PlantSpec {
             PlantSpec::MountainCar(_) => 1,
             PlantSpec::CartPole(_) => 2,
             PlantSpec::Acrobot(_) => 3,
+            PlantSpec::GymMountainCar(_) => 4,
         }
     }
 
-    /// `external`, `mountain_car`, `cartpole` or `acrobot` (a profile's `environment`).
+    /// `external`, `mountain_car`, `cartpole`, `acrobot` or `gym_mountain_car` (a profile's
+    /// `environment`).
     ///
     /// ```
     /// use friq_core::model::PlantSpec;
@@ -44,6 +49,7 @@ impl PlantSpec {
             PlantSpec::MountainCar(_) => "mountain_car",
             PlantSpec::CartPole(_) => "cartpole",
             PlantSpec::Acrobot(_) => "acrobot",
+            PlantSpec::GymMountainCar(_) => "gym_mountain_car",
         }
     }
 
@@ -57,7 +63,7 @@ impl PlantSpec {
     pub fn states(&self) -> Option<usize> {
         match self {
             PlantSpec::External => None,
-            PlantSpec::MountainCar(_) => Some(2),
+            PlantSpec::MountainCar(_) | PlantSpec::GymMountainCar(_) => Some(2),
             PlantSpec::CartPole(_) | PlantSpec::Acrobot(_) => Some(4),
         }
     }
@@ -66,6 +72,12 @@ impl PlantSpec {
 impl From<MountainCarParams> for PlantSpec {
     fn from(p: MountainCarParams) -> Self {
         PlantSpec::MountainCar(p)
+    }
+}
+
+impl From<GymMountainCarParams> for PlantSpec {
+    fn from(p: GymMountainCarParams) -> Self {
+        PlantSpec::GymMountainCar(p)
     }
 }
 
