@@ -11,6 +11,7 @@ mod validate;
 use crate::error::{locate_key, HostError};
 use friq_core::env::acrobot::AcrobotParams;
 use friq_core::env::cartpole::{CartPoleParams, CartPoleQuantizer};
+use friq_core::env::gym_mountain_car::GymMountainCarParams;
 use friq_core::env::mountain_car::MountainCarParams;
 use serde::Deserialize;
 use std::path::Path;
@@ -35,6 +36,10 @@ pub const BUILTIN_PROFILES: &[(&str, &str)] = &[
         include_str!("../../fixtures/profiles/acrobot.toml"),
     ),
     ("tuned", include_str!("../../fixtures/profiles/tuned.toml")),
+    (
+        "gym_mountain_car",
+        include_str!("../../fixtures/profiles/gym_mountain_car.toml"),
+    ),
 ];
 
 /// Which plant a profile drives.
@@ -48,6 +53,8 @@ pub enum EnvironmentKind {
     CartPole,
     /// FRIRL's acrobot (`[acrobot]`, 4 state dimensions).
     Acrobot,
+    /// Gymnasium's MountainCar-v0 (`[gym_mountain_car]`, 2 state dimensions).
+    GymMountainCar,
 }
 
 impl EnvironmentKind {
@@ -57,13 +64,14 @@ impl EnvironmentKind {
             Self::MountainCar => "mountain_car",
             Self::CartPole => "cartpole",
             Self::Acrobot => "acrobot",
+            Self::GymMountainCar => "gym_mountain_car",
         }
     }
 
     /// Number of state dimensions of the plant.
     pub fn state_dims(self) -> usize {
         match self {
-            Self::MountainCar => 2,
+            Self::MountainCar | Self::GymMountainCar => 2,
             Self::CartPole | Self::Acrobot => 4,
         }
     }
@@ -341,6 +349,8 @@ pub struct Profile {
     pub cartpole: Option<CartPoleParams>,
     /// Acrobot constants (required for `environment = "acrobot"`).
     pub acrobot: Option<AcrobotParams>,
+    /// Gymnasium's MountainCar-v0 constants (required for `environment = "gym_mountain_car"`).
+    pub gym_mountain_car: Option<GymMountainCarParams>,
     /// Cart-pole quantizer constants (required for `quantizer = "cartpole"`).
     pub cartpole_quantizer: Option<CartPoleQuantizer>,
     /// Where the profile came from (file name or `builtin:NAME`), for error messages.

@@ -8,6 +8,7 @@ use crate::error::HostError;
 use crate::{HostAgent, StdTrig, UNIVERSE_CAPACITY};
 use friq_core::env::acrobot::Acrobot;
 use friq_core::env::cartpole::{CartPole, CartPoleQuantizer};
+use friq_core::env::gym_mountain_car::GymMountainCar;
 use friq_core::env::mountain_car::MountainCar;
 use friq_core::env::{
     Environment, GridQuantizer, LibmTrig, ObservationGrid, Quantizer, Transition,
@@ -387,6 +388,10 @@ pub enum Plant {
     AcrobotStd(Acrobot<StdTrig>),
     /// Acrobot, `libm` `sin`/`cos`.
     AcrobotLibm(Acrobot<LibmTrig>),
+    /// Gymnasium's MountainCar-v0, platform `cos` (Gymnasium's `math.cos`).
+    GymMountainCarStd(GymMountainCar<StdTrig>),
+    /// Gymnasium's MountainCar-v0, `libm` `cos`.
+    GymMountainCarLibm(GymMountainCar<LibmTrig>),
 }
 
 macro_rules! each_plant {
@@ -398,6 +403,8 @@ macro_rules! each_plant {
             Plant::CartPoleLibm($p) => $e,
             Plant::AcrobotStd($p) => $e,
             Plant::AcrobotLibm($p) => $e,
+            Plant::GymMountainCarStd($p) => $e,
+            Plant::GymMountainCarLibm($p) => $e,
         }
     };
 }
@@ -449,6 +456,16 @@ pub fn plant(p: &Profile) -> Result<Plant, HostError> {
                 Plant::AcrobotStd(Acrobot::new(params).map_err(|e| refused("acrobot", e))?)
             } else {
                 Plant::AcrobotLibm(Acrobot::new(params).map_err(|e| refused("acrobot", e))?)
+            }
+        }
+        EnvironmentKind::GymMountainCar => {
+            let params = p
+                .gym_mountain_car
+                .ok_or_else(|| missing("gym_mountain_car"))?;
+            if std {
+                Plant::GymMountainCarStd(GymMountainCar::new(params))
+            } else {
+                Plant::GymMountainCarLibm(GymMountainCar::new(params))
             }
         }
     })

@@ -10,6 +10,7 @@ mod deploy;
 mod expert;
 mod firmware;
 mod fuzz_corpus;
+mod gym_mountain_car;
 mod heuristic;
 mod reference;
 mod stack_need;

@@ -120,7 +120,8 @@ impl Profile {
     fn plant_tables(&self) -> Option<PlantSpec> {
         let mc = self.mountain_car.map(PlantSpec::MountainCar);
         let cp = self.cartpole.map(PlantSpec::CartPole);
-        mc.or(cp).or(self.acrobot.map(PlantSpec::Acrobot))
+        let gym = self.gym_mountain_car.map(PlantSpec::GymMountainCar);
+        mc.or(cp).or(self.acrobot.map(PlantSpec::Acrobot)).or(gym)
     }
 }
 
@@ -135,6 +136,7 @@ pub fn state_box_of(plant: Option<&PlantSpec>, dims: &[StartDim<'_>]) -> Vec<(f6
             let limit = plant.map_or(Limit::NONE, |p| plant_limit(p, k));
             let high = match (plant, k) {
                 (Some(PlantSpec::MountainCar(p)), 0) => p.goal_position,
+                (Some(PlantSpec::GymMountainCar(p)), 0) => p.goal_position,
                 _ => limit.high,
             };
             (limit.low.max(d.universe.0), high.min(d.universe.1))
@@ -149,8 +151,8 @@ pub fn state_box_of(plant: Option<&PlantSpec>, dims: &[StartDim<'_>]) -> Vec<(f6
 pub fn gym_box_of(plant: Option<&PlantSpec>, n: usize) -> Vec<(f64, f64)> {
     (0..n)
         .map(|k| match (plant, k) {
-            (Some(PlantSpec::MountainCar(_)), 0) => (-0.6, -0.4),
-            (Some(PlantSpec::MountainCar(_)), _) => (0.0, 0.0),
+            (Some(PlantSpec::MountainCar(_) | PlantSpec::GymMountainCar(_)), 0) => (-0.6, -0.4),
+            (Some(PlantSpec::MountainCar(_) | PlantSpec::GymMountainCar(_)), _) => (0.0, 0.0),
             (Some(PlantSpec::CartPole(_)), _) => (-0.05, 0.05),
             _ => (-0.1, 0.1),
         })
@@ -167,6 +169,15 @@ fn plant_limit(plant: &PlantSpec, k: usize) -> Limit {
                 keys: "mountain_car.min_position",
             },
             1 => Limit::symmetric(p.max_speed, "mountain_car.max_speed"),
+            _ => Limit::NONE,
+        },
+        PlantSpec::GymMountainCar(p) => match k {
+            0 => Limit {
+                low: p.min_position,
+                high: p.max_position,
+                keys: "gym_mountain_car.min_position, max_position",
+            },
+            1 => Limit::symmetric(p.max_speed, "gym_mountain_car.max_speed"),
             _ => Limit::NONE,
         },
         PlantSpec::CartPole(p) => match k {

@@ -12,6 +12,7 @@ use friq_core::check::list::{self, ListProblem};
 use friq_core::check::{self, Check, Count, Interval, Invalid, Real};
 use friq_core::env::acrobot::AcrobotParams;
 use friq_core::env::cartpole::{CartPoleParams, CartPoleQuantizer};
+use friq_core::env::gym_mountain_car::GymMountainCarParams;
 use friq_core::env::mountain_car::MountainCarParams;
 
 /// The most points a universe or grid may have: the compiled universe capacity.
@@ -285,6 +286,10 @@ impl Profile {
             (self.mountain_car.is_some(), EnvironmentKind::MountainCar),
             (self.cartpole.is_some(), EnvironmentKind::CartPole),
             (self.acrobot.is_some(), EnvironmentKind::Acrobot),
+            (
+                self.gym_mountain_car.is_some(),
+                EnvironmentKind::GymMountainCar,
+            ),
         ] {
             let table = wanted.name();
             if given && env != wanted {
@@ -307,6 +312,9 @@ impl Profile {
         }
         if let Some(p) = &self.acrobot {
             self.table("acrobot", AcrobotParams::CHECKS, p)?;
+        }
+        if let Some(p) = &self.gym_mountain_car {
+            self.table("gym_mountain_car", GymMountainCarParams::CHECKS, p)?;
         }
         Ok(())
     }
@@ -357,6 +365,7 @@ mod tests {
             keys("mountain_car", MountainCarParams::CHECKS),
             keys("cartpole", CartPoleParams::CHECKS),
             keys("acrobot", AcrobotParams::CHECKS),
+            keys("gym_mountain_car", GymMountainCarParams::CHECKS),
             keys("cartpole_quantizer", CartPoleQuantizer::CHECKS),
         ];
         for (prefix, key) in rows.concat() {

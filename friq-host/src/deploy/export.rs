@@ -67,6 +67,11 @@ pub fn plant_spec(profile: &Profile) -> Result<PlantSpec, HostError> {
         EnvironmentKind::Acrobot => {
             PlantSpec::Acrobot(profile.acrobot.ok_or_else(|| missing("acrobot"))?)
         }
+        EnvironmentKind::GymMountainCar => PlantSpec::GymMountainCar(
+            profile
+                .gym_mountain_car
+                .ok_or_else(|| missing("gym_mountain_car"))?,
+        ),
     })
 }
 

@@ -7,6 +7,7 @@ use crate::error::HostError;
 use crate::setup::Plant;
 use friq_core::env::acrobot::Acrobot;
 use friq_core::env::cartpole::CartPole;
+use friq_core::env::gym_mountain_car::GymMountainCar;
 use friq_core::env::mountain_car::MountainCar;
 use friq_core::env::{Environment, LibmTrig};
 use friq_core::model::{ModelScalar, PlantSpec};
@@ -72,6 +73,8 @@ pub fn plant(spec: &PlantSpec, trig: TrigSource) -> Result<Plant, HostError> {
         PlantSpec::CartPole(p) => Plant::CartPoleLibm(CartPole::new(p).map_err(refused)?),
         PlantSpec::Acrobot(p) if std => Plant::AcrobotStd(Acrobot::new(p).map_err(refused)?),
         PlantSpec::Acrobot(p) => Plant::AcrobotLibm(Acrobot::new(p).map_err(refused)?),
+        PlantSpec::GymMountainCar(p) if std => Plant::GymMountainCarStd(GymMountainCar::new(p)),
+        PlantSpec::GymMountainCar(p) => Plant::GymMountainCarLibm(GymMountainCar::new(p)),
     })
 }
 
