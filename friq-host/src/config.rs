@@ -55,6 +55,9 @@ pub enum EnvironmentKind {
     Acrobot,
     /// Gymnasium's MountainCar-v0 (`[gym_mountain_car]`, 2 state dimensions).
     GymMountainCar,
+    /// A plant of the program's own (no table, any number of state dimensions): trained with
+    /// [`crate::train::train_plant`], recorded in a model as [`friq_core::model::PlantSpec::External`].
+    External,
 }
 
 impl EnvironmentKind {
@@ -65,14 +68,16 @@ impl EnvironmentKind {
             Self::CartPole => "cartpole",
             Self::Acrobot => "acrobot",
             Self::GymMountainCar => "gym_mountain_car",
+            Self::External => "external",
         }
     }
 
-    /// Number of state dimensions of the plant.
-    pub fn state_dims(self) -> usize {
+    /// Number of state dimensions of the plant (`None` for an external one: any).
+    pub fn state_dims(self) -> Option<usize> {
         match self {
-            Self::MountainCar | Self::GymMountainCar => 2,
-            Self::CartPole | Self::Acrobot => 4,
+            Self::MountainCar | Self::GymMountainCar => Some(2),
+            Self::CartPole | Self::Acrobot => Some(4),
+            Self::External => None,
         }
     }
 }

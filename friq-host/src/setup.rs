@@ -458,6 +458,12 @@ pub fn plant(p: &Profile) -> Result<Plant, HostError> {
                 Plant::AcrobotLibm(Acrobot::new(params).map_err(|e| refused("acrobot", e))?)
             }
         }
+        EnvironmentKind::External => {
+            return Err(p.invalid(
+                "environment",
+                "`external`: the plant is a program's own (friq_host::train::train_plant)",
+            ))
+        }
         EnvironmentKind::GymMountainCar => {
             let params = p
                 .gym_mountain_car

@@ -168,15 +168,79 @@ pub fn train(
     if !cfg!(debug_assertions) {
         return train_here(profile, options, on_episode, observer);
     }
+    on_run_stack(|| train_here(profile, options, on_episode, observer))
+}
+
+/// `run()` on a thread with a [`RUN_STACK`] stack.
+fn on_run_stack<T: Send>(
+    run: impl FnOnce() -> Result<T, HostError> + Send,
+) -> Result<T, HostError> {
     std::thread::scope(|scope| {
         std::thread::Builder::new()
             .name("friq-train".into())
             .stack_size(RUN_STACK)
-            .spawn_scoped(scope, || train_here(profile, options, on_episode, observer))
+            .spawn_scoped(scope, run)
             .map_err(|e| HostError::Usage(format!("cannot start the training thread: {e}")))?
             .join()
             .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
     })
+}
+
+/// Runs the construction of `profile` on `plant`, a plant of the program's own: the profile
+/// gives the universes, the quantizer, the learning and the plan (`environment = "external"`, or
+/// any plant's, whose table is then not used); `on_episode` is called after every episode. As
+/// [`train`] otherwise, on a plant of 2 or 4 state dimensions. It runs on a thread with a
+/// [`RUN_STACK`] stack whatever the build: it is instantiated in the caller's crate, with the
+/// caller's optimisation settings, which may build the agent on the stack rather than in place.
+///
+/// # Errors
+/// [`HostError::Config`] for a profile the core refuses or whose state dimensions are not the
+/// plant's; [`HostError::Core`] if the run fails.
+pub fn train_plant<E: Environment + Send>(
+    profile: &Profile,
+    options: &TrainOptions,
+    plant: &mut E,
+    on_episode: &mut (dyn FnMut(&EpisodeRow) + Send),
+) -> Result<TrainOutcome, HostError> {
+    let states = plant.state_dims();
+    if states != profile.state.len() {
+        return Err(profile.invalid(
+            "state",
+            format!(
+                "the plant has {states} state dimensions, the profile {}",
+                profile.state.len()
+            ),
+        ));
+    }
+    on_run_stack(|| {
+        let quantizer = setup::quantizer(profile)?;
+        match profile.antecedents() {
+            3 => {
+                let mut agent = initial_agent::<3>(profile, options)?;
+                drive(
+                    profile, options, &mut agent, plant, &quantizer, on_episode, None,
+                )
+            }
+            5 => {
+                let mut agent = initial_agent::<5>(profile, options)?;
+                drive(
+                    profile, options, &mut agent, plant, &quantizer, on_episode, None,
+                )
+            }
+            n => Err(unsupported(profile, n)),
+        }
+    })
+}
+
+/// The error of a profile whose number of antecedents this build has no agent for.
+fn unsupported(profile: &Profile, antecedents: usize) -> HostError {
+    profile.invalid(
+        "state",
+        format!(
+            "{} state dimensions are not supported by this build (supported: 2, 4)",
+            antecedents - 1
+        ),
+    )
 }
 
 /// Stack of the thread a run of a debug build executes on.
@@ -196,13 +260,7 @@ pub fn train_here(
     match profile.antecedents() {
         3 => train_d::<3>(profile, options, on_episode, observer),
         5 => train_d::<5>(profile, options, on_episode, observer),
-        n => Err(profile.invalid(
-            "state",
-            format!(
-                "{} state dimensions are not supported by this build (supported: 2, 4)",
-                n - 1
-            ),
-        )),
+        n => Err(unsupported(profile, n)),
     }
 }
 

@@ -270,13 +270,12 @@ impl Profile {
     /// plant's table.
     fn validate_environment(&self) -> Result<(), HostError> {
         let env = self.environment;
-        if self.state.len() != env.state_dims() {
+        if let Some(n) = env.state_dims().filter(|&n| n != self.state.len()) {
             return Err(self.invalid(
                 "state",
                 format!(
-                    "{} has exactly {} state dimensions, the profile gives {}",
+                    "{} has exactly {n} state dimensions, the profile gives {}",
                     env.name(),
-                    env.state_dims(),
                     self.state.len()
                 ),
             ));
