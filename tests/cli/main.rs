@@ -6,6 +6,7 @@ mod commands;
 mod deploy;
 mod errors;
 mod eval;
+mod gym;
 mod heuristic;
 mod inputs;
 mod instruction_budget;
