@@ -1,6 +1,7 @@
 //! Deployment on the host side: export a trained rule base as a `.friq` model file, read rules
 //! TSV files back (`tsv.rs`), load model files of any scalar kind and state count (`loaded.rs`),
-//! rebuild a model's training space (`view.rs`) and run models greedily (`greedy.rs`).
+//! rebuild a model's training space (`view.rs`), run models greedily (`greedy.rs`) and tally
+//! each rule's part in the decisions (`usage.rs`).
 //!
 //! Training is always `f64`; the scalar type only chooses what the exported controller computes
 //! in. The plant stays `f64` everywhere.
@@ -9,16 +10,18 @@ mod export;
 mod greedy;
 mod loaded;
 mod tsv;
+mod usage;
 mod view;
 
 pub use export::{export, export_loaded, exportable, plant_spec};
 pub use greedy::{action_checksum, plant, GreedyRun};
-pub(crate) use loaded::with_dims_of;
 pub use loaded::{
     load, universe_in, AnyController, DimFile, Dims, HostController, LoadedModel, HOST_MAX_STATES,
     MODEL_POINT_CAPACITY, MODEL_RULE_CAPACITY,
 };
+pub(crate) use loaded::{with_controller, with_dims_of};
 pub use tsv::parse_rules;
+pub use usage::{Usage, WEIGHT_LABELS};
 pub use view::{training_view, TrainingView};
 
 use crate::error::HostError;

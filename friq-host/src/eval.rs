@@ -1,9 +1,10 @@
 //! `friq eval`: a model's greedy closed loop from many starts, in parallel over the starts, and
-//! what the runs add up to (success rate; mean, median and worst steps and return).
+//! what the runs add up to (success rate; mean, median and worst steps and return; each rule's
+//! usage).
 
 use crate::config::start::{gym_box_of, state_box_of, StartDim};
 use crate::config::{universe_range, Profile, TrigSource};
-use crate::deploy::{self, LoadedModel};
+use crate::deploy::{self, LoadedModel, Usage};
 use crate::error::HostError;
 use crate::starts::StartSpace;
 use friq_core::model::PlantSpec;
@@ -122,18 +123,54 @@ pub fn run_all(
 ) -> Result<Vec<EvalRow>, HostError> {
     starts
         .par_iter()
-        .map(|start| {
-            let r = model.run(plant.plant, plant.trig, start, plant.max_steps)?;
-            let kept_up = matches!(plant.plant, PlantSpec::CartPole(_)) && !r.ended;
-            Ok(EvalRow {
-                start: start.clone(),
-                steps: r.steps,
-                total_reward: r.total_reward,
-                success: r.success || kept_up,
-                outcome: r.outcome(),
-            })
-        })
+        .map(|start| run_one(model, plant, start, None))
         .collect()
+}
+
+/// [`run_all`] with every rule's usage tallied over all the runs, added up in the starts' order
+/// (so the sums are the same on any number of threads).
+///
+/// # Errors
+/// As [`run_all`].
+pub fn usage_all(
+    model: &LoadedModel,
+    plant: &EvalPlant,
+    starts: &[Vec<f64>],
+) -> Result<(Vec<EvalRow>, Usage), HostError> {
+    let rules = model.rules().len();
+    let runs: Vec<(EvalRow, Usage)> = starts
+        .par_iter()
+        .map(|start| {
+            let mut usage = Usage::new(rules);
+            run_one(model, plant, start, Some(&mut usage)).map(|row| (row, usage))
+        })
+        .collect::<Result<_, _>>()?;
+    let mut total = Usage::new(rules);
+    let rows = runs
+        .into_iter()
+        .map(|(row, usage)| {
+            total.add(&usage);
+            row
+        })
+        .collect();
+    Ok((rows, total))
+}
+
+fn run_one(
+    model: &LoadedModel,
+    plant: &EvalPlant,
+    start: &[f64],
+    usage: Option<&mut Usage>,
+) -> Result<EvalRow, HostError> {
+    let r = model.run_tallied(plant.plant, plant.trig, start, plant.max_steps, usage)?;
+    let kept_up = matches!(plant.plant, PlantSpec::CartPole(_)) && !r.ended;
+    Ok(EvalRow {
+        start: start.to_vec(),
+        steps: r.steps,
+        total_reward: r.total_reward,
+        success: r.success || kept_up,
+        outcome: r.outcome(),
+    })
 }
 
 /// Mean, median and worst of one quantity over the runs.

@@ -14,6 +14,7 @@ pub mod bench;
 pub mod cache;
 pub mod config;
 pub mod deploy;
+pub mod distill;
 pub mod error;
 pub mod escape;
 pub mod eval;

@@ -34,6 +34,8 @@ enum Command {
     Run(commands::run::RunArgs),
     /// Run a model file greedily from many starts: success rate, steps and return.
     Eval(commands::eval::EvalArgs),
+    /// Turn a model's rule base into expert production rules (an expert TOML file).
+    Distill(commands::distill::DistillArgs),
 }
 
 fn main() -> ExitCode {
@@ -50,6 +52,7 @@ fn main() -> ExitCode {
         Some(Command::Inspect(args)) => commands::inspect::run(&args),
         Some(Command::Run(args)) => commands::run::run(&args),
         Some(Command::Eval(args)) => commands::eval::run(&args),
+        Some(Command::Distill(args)) => commands::distill::run(&args),
         Some(Command::Profiles) => {
             for (name, _) in friq_host::config::BUILTIN_PROFILES {
                 commands::out(format_args!("{name}\n"));

@@ -14,6 +14,7 @@ mod stdout;
 mod study_dir;
 mod study_options;
 mod support;
+mod usage_distill;
 
 /// The binary's test is declared by path, so a new file here runs only once it is declared
 /// above; this test says so instead of letting it sit.

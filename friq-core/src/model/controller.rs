@@ -124,6 +124,33 @@ impl<S: ModelScalar, const D: usize, const N: usize, const P: usize> Controller<
         &self.rules
     }
 
+    /// FIVE over the loaded model, for queries located by [`Controller::locate`] with the action
+    /// slot set (from [`Controller::action_indices`] and [`Controller::action_ves`]): the
+    /// controller's space has no universes, so a raw query gives [`Error::OutsideUniverse`].
+    ///
+    /// ```
+    /// use friq_core::five::{Query, Weighting};
+    /// use friq_core::model::Controller;
+    ///
+    /// # fn main() -> Result<(), friq_core::Error> {
+    /// let bytes = include_bytes!("../../../fixtures/models/reference-f32.friq");
+    /// let mut controller: Controller<f32, 3, 128, 10> = Controller::new();
+    /// controller.load(bytes)?;
+    /// let mut query = controller.locate(&[-0.5, 0.0])?;
+    /// query.index[2] = controller.action_indices()[0];
+    /// query.ve[2] = controller.action_ves()[0];
+    /// let mut w = [0.0f32; 128];
+    /// match controller.five().weights(Query::Located(&query), &mut w)? {
+    ///     Weighting::Hit(rule) => assert!(rule < controller.rules().len()),
+    ///     Weighting::Spread => assert!((w.iter().sum::<f32>() - 1.0).abs() < 1e-4),
+    /// }
+    /// # Ok(())
+    /// # }
+    /// ```
+    pub fn five(&self) -> Five<'_, S, D, N, P> {
+        Five::new(&self.space, &self.rules)
+    }
+
     /// The action values of the loaded model (empty before a load).
     pub fn actions(&self) -> &[S] {
         if self.loaded {

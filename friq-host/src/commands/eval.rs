@@ -2,9 +2,11 @@
 
 use super::ProfileArgs;
 use clap::Args;
+use friq_host::config::Profile;
 use friq_host::config::TrigSource;
+use friq_host::deploy::LoadedModel;
 use friq_host::error::HostError;
-use friq_host::eval::{self, Summary};
+use friq_host::eval::{self, EvalPlant, Summary};
 use friq_host::starts::StartSet;
 use friq_host::{deploy, input};
 use std::path::PathBuf;
@@ -50,21 +52,7 @@ pub fn run(args: &EvalArgs) -> Result<(), HostError> {
     let bytes = input::read_bytes(&args.model, input::MODEL)?;
     let model = deploy::load(&bytes, &args.model.display().to_string())?;
     let plant = eval::plant_for(&model, &profile, args.trig)?;
-    let starts = plant.space.generate(&set, args.seed, "--starts")?;
-    for s in &starts {
-        let problem = match model.info.recorded {
-            Some(_) => super::run::model_start_problem(&model, s),
-            None => profile.start_problem(s),
-        };
-        if let Some(problem) = problem {
-            let values: Vec<String> = s.iter().map(f64::to_string).collect();
-            return Err(HostError::Usage(format!(
-                "--starts {}: start {} {problem}",
-                args.starts,
-                values.join(",")
-            )));
-        }
-    }
+    let starts = starts(&model, &profile, &plant, (&set, &args.starts), args.seed)?;
     let rows = eval::run_all(&model, &plant, &starts)?;
     if let Some(path) = &args.csv {
         super::write_file(path, &eval::csv(&plant.space.names, &rows))?;
@@ -89,6 +77,35 @@ pub fn run(args: &EvalArgs) -> Result<(), HostError> {
     }
     print_summary(&args.starts, &eval::summarize(&rows));
     Ok(())
+}
+
+/// The starts of `set` (given as `text` to `--starts`) for `model` on `plant`, each checked as a
+/// start of the model (of `profile` for a version-1 model).
+///
+/// # Errors
+/// [`HostError::Usage`] naming `--starts` and the first start that cannot start an episode.
+pub fn starts(
+    model: &LoadedModel,
+    profile: &Profile,
+    plant: &EvalPlant,
+    (set, text): (&StartSet, &str),
+    seed: u64,
+) -> Result<Vec<Vec<f64>>, HostError> {
+    let starts = plant.space.generate(set, seed, "--starts")?;
+    for s in &starts {
+        let problem = match model.info.recorded {
+            Some(_) => super::run::model_start_problem(model, s),
+            None => profile.start_problem(s),
+        };
+        if let Some(problem) = problem {
+            let values: Vec<String> = s.iter().map(f64::to_string).collect();
+            return Err(HostError::Usage(format!(
+                "--starts {text}: start {} {problem}",
+                values.join(",")
+            )));
+        }
+    }
+    Ok(starts)
 }
 
 fn print_summary(set: &str, s: &Summary) {

@@ -3,12 +3,17 @@
 use super::ProfileArgs;
 use clap::Args;
 use friq_core::model::KindName;
-use friq_host::deploy::{self, LoadedModel};
+use friq_host::deploy::{self, LoadedModel, Usage};
 use friq_host::error::HostError;
 use friq_host::escape::escape;
+use friq_host::eval::{self, EvalRow};
 use friq_host::input;
+use friq_host::starts::StartSet;
+use rules::RuleView;
 use std::fmt::Write as _;
 use std::path::PathBuf;
+
+mod rules;
 
 /// Arguments of `friq inspect`.
 #[derive(Args, Debug)]
@@ -20,8 +25,9 @@ pub struct InspectArgs {
     /// format version 1, the plant of `--usage`; default: the reference profile).
     #[command(flatten)]
     profile: ProfileArgs,
-    /// Run one greedy episode (the model's plant, start and step limit) and count how often
-    /// each rule decided.
+    /// Run the model greedily (its plant and step limit; from its start, `--start` or each of
+    /// `--starts`) and show per rule how often it decided and its accumulated normalised FIVE
+    /// weight, absolute, as a share of all and labelled.
     #[arg(long)]
     usage: bool,
     /// Start state of the `--usage` episode, one value per state dimension (default: the
@@ -31,10 +37,21 @@ pub struct InspectArgs {
         value_name = "X,...",
         value_delimiter = ',',
         allow_hyphen_values = true,
-        num_args = 1
+        num_args = 1,
+        conflicts_with = "starts"
     )]
     start: Option<Vec<f64>>,
-    /// The plant's `sin`/`cos` in the `--usage` episode.
+    /// Tally `--usage` over these starts, as `friq eval --starts` takes them (`grid:21x15`,
+    /// `random:K`, `gym:K`, `start`, a CSV file, or sets joined by `+`).
+    #[arg(long, value_name = "SET", requires = "usage")]
+    starts: Option<String>,
+    /// Seed of `--starts random:K` and `gym:K`.
+    #[arg(long, default_value_t = 0, requires = "starts")]
+    seed: u64,
+    /// Show each rule as a sentence: `IF position is LEFT3 AND … THEN Q = … (label)`.
+    #[arg(long)]
+    rules: bool,
+    /// The plant's `sin`/`cos` in the `--usage` runs.
     #[arg(long, value_enum, default_value_t = friq_host::config::TrigSource::Libm)]
     trig: friq_host::config::TrigSource,
 }
@@ -55,51 +72,53 @@ pub fn q_label(q: f64, max_abs: f64) -> &'static str {
     }
 }
 
-/// The term of `value` on a grid: the term of the grid point it sits on (within a thousandth
-/// of the smallest grid spacing, which absorbs the rounding of f32 and fixed-point models), the
-/// nearest point's term marked `~` with the value otherwise, or the value when there are no
-/// terms. Terms come from a file, so they are escaped.
-fn term(value: f64, grid: &[f64], terms: &[String]) -> String {
-    let spacing = grid
-        .windows(2)
-        .map(|w| (w[1] - w[0]).abs())
-        .fold(f64::INFINITY, f64::min);
-    let tolerance = if spacing.is_finite() {
-        spacing / 1000.0
-    } else {
-        0.0
-    };
-    let nearest = grid
-        .iter()
-        .enumerate()
-        .min_by(|a, b| (a.1 - value).abs().total_cmp(&(b.1 - value).abs()));
-    match nearest.and_then(|(i, &g)| terms.get(i).map(|t| (t, g))) {
-        Some((t, g)) if (g - value).abs() <= tolerance => escape(t).into_owned(),
-        Some((t, _)) => format!("~{}({value})", escape(t)),
-        None => format!("{value}"),
-    }
-}
-
-/// `cell` padded with spaces to `width` characters. By hand, not with a formatting width:
-/// those are limited to 16 bits and panic beyond, and a name or term can be longer.
-fn pad(cell: &str, width: usize) -> String {
-    let mut out = String::with_capacity(width.max(cell.len()));
-    out.push_str(cell);
-    out.extend(std::iter::repeat_n(
-        ' ',
-        width.saturating_sub(cell.chars().count()),
-    ));
-    out
-}
-
-/// Renders the report of `friq inspect`.
-pub fn report(
-    model: &LoadedModel,
-    file: &str,
-    terms: &[Vec<String>],
-    usage: Option<&deploy::GreedyRun>,
-) -> String {
+/// Renders the report of `friq inspect`: the header, then the rules as a table or as sentences.
+pub fn report(model: &LoadedModel, file: &str, rules: &RuleView<'_>, shown: Shown<'_>) -> String {
     let mut o = String::new();
+    header(&mut o, model, file);
+    let _ = writeln!(o, "rules: {}", model.info.rules);
+    if shown.sentences {
+        rules.sentences(&mut o);
+    } else {
+        rules.table(&mut o);
+    }
+    if let Some((runs, set, usage)) = shown.usage {
+        let _ = writeln!(o, "{}", usage_line(runs, set, usage));
+    }
+    o
+}
+
+/// How `friq inspect` shows the rules: as sentences or a table, and the usage's runs.
+#[derive(Clone, Copy)]
+pub struct Shown<'a> {
+    /// One sentence per rule (`--rules`).
+    pub sentences: bool,
+    /// The greedy runs the usage was tallied over, the start set's text, and the usage.
+    pub usage: Option<(&'a [EvalRow], &'a str, &'a Usage)>,
+}
+
+/// The last line of `--usage`: over what the rules' usage was tallied.
+fn usage_line(runs: &[EvalRow], set: &str, usage: &Usage) -> String {
+    let used = usage.rules_deciding();
+    let weighted = usage.rules_weighted();
+    if let [run] = runs {
+        return format!(
+            "usage: one greedy episode, steps: {}, outcome: {}, rules used: {used}, rules weighted: {weighted}",
+            run.steps, run.outcome
+        );
+    }
+    let s = eval::summarize(runs);
+    format!(
+        "usage: {} greedy episodes ({}), successes: {}, mean steps: {:.2}, rules used: {used}, rules weighted: {weighted}",
+        s.runs,
+        escape(set),
+        s.successes,
+        s.steps.mean
+    )
+}
+
+/// The model's header: format, sizes, dimensions, what it records.
+fn header(o: &mut String, model: &LoadedModel, file: &str) {
     let i = &model.info;
     let _ = writeln!(o, "model: {}", escape(file));
     let _ = writeln!(
@@ -114,11 +133,14 @@ pub fn report(
         "sizes: {} bytes (header {}, rules {}, CRC 4)",
         i.bytes, i.header_bytes, i.rule_bytes
     );
-    let actions = model.actions();
     let _ = writeln!(
         o,
         "states: {}, actions: {} {:?}, Shepard power {} ({:?})",
-        i.states, i.actions, actions, i.shepard.power, i.shepard.mode
+        i.states,
+        i.actions,
+        model.actions(),
+        i.shepard.power,
+        i.shepard.mode
     );
     let _ = writeln!(o, "{}", episode_line(i));
     let _ = writeln!(o, "device: {}", model.controller_alias());
@@ -145,58 +167,6 @@ pub fn report(
             }
         }
     }
-    let rules = model.rules();
-    let _ = writeln!(o, "rules: {}", rules.len());
-    let max_abs = rules.iter().map(|r| r.q.abs()).fold(0.0, f64::max);
-    let mut header: Vec<String> = names.iter().map(|n| escape(n).into_owned()).collect();
-    header.insert(0, "#".into());
-    header.extend(["q".into(), "label".into(), "origin".into()]);
-    if usage.is_some() {
-        header.push("used".into());
-    }
-    let mut table = vec![header];
-    for (n, r) in rules.iter().enumerate() {
-        let mut row = vec![n.to_string()];
-        for (k, &a) in r.antecedents.iter().enumerate() {
-            let empty = Vec::new();
-            let t = terms.get(k).unwrap_or(&empty);
-            let grid = grids
-                .get(k)
-                .map_or(actions.as_slice(), |(g, _)| g.as_slice());
-            row.push(term(a, grid, t));
-        }
-        row.push(format!("{:.3}", r.q));
-        row.push(q_label(r.q, max_abs).into());
-        row.push(friq_host::tsv::provenance_name(r.provenance));
-        if let Some(u) = usage {
-            row.push(u.usage.get(n).copied().unwrap_or(0).to_string());
-        }
-        table.push(row);
-    }
-    let cols = table.first().map_or(0, Vec::len);
-    let widths: Vec<usize> = (0..cols)
-        .map(|c| {
-            table
-                .iter()
-                .map(|r| r.get(c).map_or(0, |s| s.chars().count()))
-                .max()
-                .unwrap_or(0)
-        })
-        .collect();
-    for row in &table {
-        let line: Vec<String> = row.iter().zip(&widths).map(|(s, &w)| pad(s, w)).collect();
-        let _ = writeln!(o, "  {}", line.join("  ").trim_end());
-    }
-    if let Some(u) = usage {
-        let _ = writeln!(
-            o,
-            "usage: one greedy episode, steps: {}, outcome: {}, rules used: {}",
-            u.steps,
-            u.outcome(),
-            u.usage.iter().filter(|&&c| c > 0).count()
-        );
-    }
-    o
 }
 
 /// The plant, quantizer, start state and step limit a model records.
@@ -227,17 +197,40 @@ pub fn run(args: &InspectArgs) -> Result<(), HostError> {
     } else {
         model.terms()
     };
-    let usage = if args.usage {
-        Some(super::run::episode(
-            &model,
-            &file,
-            &args.profile,
-            args.start.as_deref(),
-            args.trig,
-        )?)
+    let tallied = if args.usage {
+        Some(usage(args, &model, &file)?)
     } else {
         None
     };
-    outp!("{}", report(&model, &file, &terms, usage.as_ref()));
+    let set = args.starts.as_deref().unwrap_or("start");
+    let shown = Shown {
+        sentences: args.rules,
+        usage: tallied.as_ref().map(|(rows, u)| (rows.as_slice(), set, u)),
+    };
+    let view = RuleView::new(&model, &terms, tallied.as_ref().map(|(_, u)| u));
+    outp!("{}", report(&model, &file, &view, shown));
     Ok(())
+}
+
+/// The greedy runs of `--usage` and the rules' usage over them.
+fn usage(
+    args: &InspectArgs,
+    model: &LoadedModel,
+    file: &str,
+) -> Result<(Vec<EvalRow>, Usage), HostError> {
+    let profile = args.profile.load()?;
+    let plant = eval::plant_for(model, &profile, args.trig)?;
+    let starts = match &args.starts {
+        Some(text) => {
+            let set = StartSet::parse(text, "--starts")?;
+            super::eval::starts(model, &profile, &plant, (&set, text), args.seed)?
+        }
+        None => vec![super::run::one_start(
+            model,
+            file,
+            &args.profile,
+            args.start.as_deref(),
+        )?],
+    };
+    eval::usage_all(model, &plant, &starts)
 }

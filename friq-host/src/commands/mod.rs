@@ -22,6 +22,7 @@ macro_rules! outp {
 }
 
 pub mod bench;
+pub mod distill;
 pub mod eval;
 pub mod expert;
 pub mod export;

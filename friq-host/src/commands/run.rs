@@ -77,6 +77,24 @@ pub fn model_start(
     }
 }
 
+/// The start of `model`'s greedy episode: `--start` checked against the recorded plant, or for
+/// a version-1 model the profile's, else the model's (the profile's) default start.
+///
+/// # Errors
+/// [`HostError::Usage`] naming `--start` and what is wrong with it; a profile's load errors.
+pub fn one_start(
+    model: &LoadedModel,
+    file: &str,
+    profile: &ProfileArgs,
+    start: Option<&[f64]>,
+) -> Result<Vec<f64>, HostError> {
+    if let Some(r) = model.info.recorded {
+        model_start(model, file, start)?;
+        return Ok(start.unwrap_or(r.start()).to_vec());
+    }
+    super::start_state(&profile.load()?, start)
+}
+
 /// The greedy episode of `model`: its recorded plant, or for a version-1 model the profile's.
 pub fn episode(
     model: &LoadedModel,
@@ -85,12 +103,11 @@ pub fn episode(
     start: Option<&[f64]>,
     trig: TrigSource,
 ) -> Result<deploy::GreedyRun, HostError> {
+    let start = one_start(model, file, profile, start)?;
     if model.info.recorded.is_some() {
-        model_start(model, file, start)?;
-        return model.run_recorded(trig, start);
+        return model.run_recorded(trig, Some(&start));
     }
     let profile = profile.load()?;
-    let start = super::start_state(&profile, start)?;
     model.run(
         deploy::plant_spec(&profile)?,
         trig,

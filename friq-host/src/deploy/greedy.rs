@@ -2,6 +2,7 @@
 //! the observations handed to the controller in its scalar type, as a device's sensor gives them.
 
 use super::loaded::{with_controller, HostController, LoadedModel};
+use super::usage::Usage;
 use crate::config::TrigSource;
 use crate::error::HostError;
 use crate::setup::Plant;
@@ -25,9 +26,6 @@ pub struct GreedyRun {
     pub total_reward: f64,
     /// The chosen action indices, in order.
     pub actions: Vec<u16>,
-    /// How often each rule decided: the exactly hit rule of the chosen `(s, a)`, else the
-    /// nearest rule in VE distance (first of equals).
-    pub usage: Vec<u32>,
 }
 
 impl GreedyRun {
@@ -75,11 +73,13 @@ pub fn plant(spec: &PlantSpec, trig: TrigSource) -> Result<Plant, HostError> {
     })
 }
 
+/// One greedy episode of `c` on `env`, each decision also tallied into `usage` if given.
 fn run_with<S: ModelScalar, const D: usize>(
     c: &HostController<S, D>,
     env: &mut Plant,
     start: &[f64],
     max_steps: u32,
+    mut usage: Option<&mut Usage>,
 ) -> Result<GreedyRun, Error> {
     env.reset(start)?;
     let mut run = GreedyRun {
@@ -88,17 +88,14 @@ fn run_with<S: ModelScalar, const D: usize>(
         ended: false,
         total_reward: 0.0,
         actions: Vec::new(),
-        usage: vec![0u32; c.rules().len()],
     };
     while run.steps < max_steps {
         // The observation as a device's sensor gives it, in the controller's scalar type.
         let observation: Vec<S> = env.state().iter().map(|&x| S::from_f64(x)).collect();
         let decision = c.decide(&observation)?;
         run.actions.push(decision.action as u16);
-        if let Some(rule) = deciding_rule(c, &observation, decision.action)? {
-            if let Some(slot) = run.usage.get_mut(rule) {
-                *slot += 1;
-            }
+        if let Some(u) = usage.as_deref_mut() {
+            u.tally(c, &observation, decision.action)?;
         }
         let t = env.step(decision.value.to_f64());
         run.steps += 1;
@@ -110,43 +107,6 @@ fn run_with<S: ModelScalar, const D: usize>(
         }
     }
     Ok(run)
-}
-
-/// The rule that decided `action` at `observation`: the exactly hit rule of the quantized
-/// `(s, a)`, else the nearest rule in VE distance (first of equals).
-fn deciding_rule<S: ModelScalar, const D: usize>(
-    c: &HostController<S, D>,
-    observation: &[S],
-    action: usize,
-) -> Result<Option<usize>, Error> {
-    let mut located = c.locate(observation)?;
-    let (Some(&i), Some(&v)) = (c.action_indices().get(action), c.action_ves().get(action)) else {
-        return Ok(None);
-    };
-    if let (Some(slot), Some(e)) = (located.index.last_mut(), located.ve.last_mut()) {
-        (*slot, *e) = (i, v);
-    }
-    Ok(c.rules()
-        .exact(&located.index)
-        .or_else(|| nearest(c, &located.ve)))
-}
-
-fn nearest<S: ModelScalar, const D: usize>(
-    c: &HostController<S, D>,
-    query: &[S; D],
-) -> Option<usize> {
-    let mut best: Option<(f64, usize)> = None;
-    for (r, ve) in c.rules().ve_rows().enumerate() {
-        let d: f64 = ve
-            .iter()
-            .zip(query)
-            .map(|(&a, &b)| (a.to_f64() - b.to_f64()).powi(2))
-            .sum();
-        if best.is_none_or(|(m, _)| d < m) {
-            best = Some((d, r));
-        }
-    }
-    best.map(|(_, r)| r)
 }
 
 impl LoadedModel {
@@ -162,8 +122,25 @@ impl LoadedModel {
         start: &[f64],
         max_steps: u32,
     ) -> Result<GreedyRun, HostError> {
+        self.run_tallied(plant_spec, trig, start, max_steps, None)
+    }
+
+    /// [`LoadedModel::run`], each decision also tallied into `usage` (sized to the rule base by
+    /// [`Usage::new`]) if given.
+    ///
+    /// # Errors
+    /// As [`LoadedModel::run`].
+    pub fn run_tallied(
+        &self,
+        plant_spec: impl Into<PlantSpec>,
+        trig: TrigSource,
+        start: &[f64],
+        max_steps: u32,
+        usage: Option<&mut Usage>,
+    ) -> Result<GreedyRun, HostError> {
         let mut env = plant(&plant_spec.into(), trig)?;
-        let r = with_controller!(&self.controller, c => run_with(c, &mut env, start, max_steps));
+        let r =
+            with_controller!(&self.controller, c => run_with(c, &mut env, start, max_steps, usage));
         r.map_err(|e| HostError::core(format!("running the model from {start:?}"), e))
     }
 
