@@ -1,5 +1,5 @@
 //! Distillation: a Q rule base turned back into expert production rules (`friq distill`), one
-//! per distinct rule state, its action the greedy action of FIVE at that state, in the expert
+//! per rule state (per universe point of the states), its action the greedy action of FIVE at that state, in the expert
 //! file format (`expert.rs`) so that `friq train --expert` and `friq study --expert` take it.
 
 use crate::deploy::{training_view, with_controller, HostController, LoadedModel};
@@ -23,7 +23,8 @@ pub struct Distilled {
 }
 
 /// The distilled rules of `model` (read from `bytes`), in the order their states first appear
-/// among the rules.
+/// among the rules; of several states on one universe point (rules merged off the grid) the
+/// first.
 ///
 /// # Errors
 /// [`HostError::Model`] naming `origin` if the model's space cannot be rebuilt,
@@ -47,15 +48,18 @@ fn typed<S: ModelScalar, const D: usize>(
     let actions = model.actions();
     let mut values = vec![S::ZERO; actions.len()];
     let mut out: Vec<Distilled> = Vec::new();
+    // The universe points of the states taken: two states on one point are one expert state.
+    let mut seen: Vec<[u16; D]> = Vec::new();
     for rule in &rules {
         let state = rule.antecedents.get(..D - 1).unwrap_or_default();
-        if out.iter().any(|d| d.state == state) {
+        let typed: Vec<S> = state.iter().map(|&x| S::from_f64(x)).collect();
+        let at_rule = |e| HostError::core(format!("{origin}: FIVE at the rule state {state:?}"), e);
+        let point = view.space.locate_state(&typed).map_err(at_rule)?.index;
+        if seen.contains(&point) {
             continue;
         }
-        let typed: Vec<S> = state.iter().map(|&x| S::from_f64(x)).collect();
-        view.action_values(&typed, &mut values).map_err(|e| {
-            HostError::core(format!("{origin}: FIVE at the rule state {state:?}"), e)
-        })?;
+        seen.push(point);
+        view.action_values(&typed, &mut values).map_err(at_rule)?;
         let best = argmax(&values);
         let action_value = actions.get(best.action).copied();
         let at = rules.iter().position(|r| {
@@ -73,12 +77,13 @@ fn typed<S: ModelScalar, const D: usize>(
 }
 
 /// `distilled` as an expert file (`[[rule]]` tables with the state `names`, the action's value,
-/// `q_init` and, in `note`, where it came from), headed by a comment naming `origin`.
+/// `q_init` if `with_q` and, in `note`, where it came from), headed by a comment naming `origin`.
+/// Without `q_init` a run starts the rules at eq. (12)'s `Q_init = η · g_max / (1 − γ)`.
 pub fn expert_toml(
     model: &LoadedModel,
     names: &[String],
     distilled: &[Distilled],
-    origin: &str,
+    (origin, with_q): (&str, bool),
 ) -> String {
     let rules = model.rules();
     let actions = model.actions();
@@ -87,10 +92,15 @@ pub fn expert_toml(
         o,
         "# Expert rules distilled by `friq distill` from\n# {}\n\
          # ({} rules, {} rule states): one rule per rule state, its action the greedy action\n\
-         # of FIVE there, q_init its Q value.",
+         # of FIVE there, {}.",
         origin.replace(['\n', '\r'], " "),
         rules.len(),
-        distilled.len()
+        distilled.len(),
+        if with_q {
+            "q_init its Q value"
+        } else {
+            "no q_init (a run starts them at eta * g_max / (1 - gamma))"
+        }
     );
     for d in distilled {
         o.push_str("\n[[rule]]\n");
@@ -99,7 +109,9 @@ pub fn expert_toml(
         }
         let action = actions.get(d.action).copied().unwrap_or(f64::NAN);
         let _ = writeln!(o, "action = {action:?}");
-        let _ = writeln!(o, "q_init = {:?}", d.q);
+        if with_q {
+            let _ = writeln!(o, "q_init = {:?}", d.q);
+        }
         let note = match d.rule.and_then(|r| rules.get(r).map(|x| (r, x))) {
             Some((r, x)) => format!("rule {r} ({})", provenance_name(x.provenance)),
             None => "interpolated".into(),

@@ -179,6 +179,39 @@ fn distill_gives_one_expert_rule_per_rule_state_that_training_takes() {
 }
 
 #[test]
+fn distill_leaves_q_init_to_eta_when_asked() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = model("reference-f64.friq");
+    let with_q = dir.path().join("q.toml");
+    let without = dir.path().join("eta.toml");
+    for (path, q_init) in [(&with_q, "model"), (&without, "eta")] {
+        let (ok, _, err) = friq_text(&[
+            "distill",
+            &m,
+            "--q-init",
+            q_init,
+            "--out",
+            path.to_str().unwrap(),
+        ]);
+        assert!(ok, "{err}");
+    }
+    let with_q = std::fs::read_to_string(with_q).unwrap();
+    let without = std::fs::read_to_string(without).unwrap();
+    let rules = with_q.matches("[[rule]]").count();
+    assert_eq!(with_q.matches("\nq_init = ").count(), rules);
+    assert_eq!(without.matches("[[rule]]").count(), rules);
+    assert!(!without.contains("\nq_init"), "{without}");
+    // Otherwise the same rules.
+    let strip = |t: &str| -> Vec<String> {
+        t.lines()
+            .filter(|l| !l.starts_with('#') && !l.starts_with("q_init"))
+            .map(String::from)
+            .collect()
+    };
+    assert_eq!(strip(&with_q), strip(&without));
+}
+
+#[test]
 fn distill_refuses_what_it_cannot_write() {
     let m = model("reference-f64.friq");
     let (ok, _, err) = friq_text(&["distill", &m, "--out", "/nonexistent-dir/x.toml"]);

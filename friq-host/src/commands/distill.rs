@@ -20,6 +20,20 @@ pub struct DistillArgs {
     /// The expert file to write (TOML).
     #[arg(long, short, value_name = "FILE")]
     out: PathBuf,
+    /// Each rule's `q_init`: `model` (its Q value in the model) or `eta` (none written, so a
+    /// run starts it at `Q_init = η · g_max / (1 − γ)` of its own profile, as the paper's expert
+    /// rules).
+    #[arg(long, value_enum, default_value_t = QInit::Model)]
+    q_init: QInit,
+}
+
+/// Where a distilled rule's initial Q value comes from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum QInit {
+    /// The model's Q value at the rule's state and action.
+    Model,
+    /// The run's `η · g_max / (1 − γ)`.
+    Eta,
 }
 
 /// `friq distill`.
@@ -30,7 +44,12 @@ pub fn run(args: &DistillArgs) -> Result<(), HostError> {
     let model = deploy::load(&bytes, &file)?;
     let names = state_names(args, &model, &file)?;
     let distilled = distill::distill(&model, &bytes, &file)?;
-    let text = distill::expert_toml(&model, &names, &distilled, &file);
+    let text = distill::expert_toml(
+        &model,
+        &names,
+        &distilled,
+        (&file, args.q_init == QInit::Model),
+    );
     super::write_file(&args.out, &text)?;
     outln!(
         "expert: {} ({} rules from {} rules of {})",
