@@ -2,9 +2,12 @@
 //!
 //! `grid:N1xN2…` (one count per state dimension, evenly over the plant's state box, ends
 //! included), `random:K` (uniform over the box), `gym:K` (Gymnasium's start distribution),
+//! `gym-seeds:K` (the starts Gymnasium's `reset(seed=s)` draws for `s` from the seed on),
 //! `start` (the profile's start alone), the name of a CSV file with a header of the state
 //! names and one start per row, or several of these joined by `+` (their starts one after the
 //! other, e.g. `start+grid:5x3`).
+
+mod gym_seeds;
 
 use crate::error::HostError;
 use rand_core::{RngCore, SeedableRng};
@@ -21,6 +24,9 @@ pub enum StartSet {
     Random(usize),
     /// This many draws from Gymnasium's start distribution.
     Gym(usize),
+    /// The starts of Gymnasium's `reset(seed=s)` for this many seeds `s`, from the set's seed on
+    /// (numpy's generator, [`gym_seeds`]).
+    GymSeeds(usize),
     /// Starts read from a CSV file.
     Csv(PathBuf),
     /// The starts of several sets, one after the other (`SET+SET…`).
@@ -79,9 +85,12 @@ impl StartSet {
         if let Some(rest) = text.strip_prefix("gym:") {
             return Ok(Self::Gym(count(rest)?));
         }
+        if let Some(rest) = text.strip_prefix("gym-seeds:") {
+            return Ok(Self::GymSeeds(count(rest)?));
+        }
         if text.is_empty() {
             return Err(bad(
-                "expected grid:N1xN2, random:K, gym:K, start or a CSV file",
+                "expected grid:N1xN2, random:K, gym:K, gym-seeds:K, start or a CSV file",
             ));
         }
         Ok(Self::Csv(PathBuf::from(text)))
@@ -135,6 +144,9 @@ impl StartSpace {
             }
             StartSet::Random(k) => Ok(draw(&self.state_box, *k, &mut rng)),
             StartSet::Gym(k) => Ok(draw(&self.gym_box, *k, &mut rng)),
+            StartSet::GymSeeds(k) => Ok((0..*k as u64)
+                .map(|i| gym_seeds::start(seed.wrapping_add(i), &self.gym_box))
+                .collect()),
             StartSet::Csv(path) => read_csv(path, &self.names),
             StartSet::Union(sets) => {
                 let mut all = Vec::new();

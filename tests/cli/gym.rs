@@ -50,11 +50,17 @@ fn a_gym_mountain_car_model_records_its_plant_and_solves_the_task() {
     let steps: f64 = after(&out, "steps:").parse().unwrap();
     let total: f64 = after(&out, "total_reward:").parse().unwrap();
     assert_eq!(total, -steps);
-    let (ok, out, err) = friq_text(&["eval", model, "--starts", "gym:100"]);
-    assert!(ok, "{err}");
-    assert!(out.contains("success rate: 1.0000 (100/100)"), "{out}");
-    let mean: f64 = after(&out, "return: mean").parse().unwrap();
-    assert!(mean >= -110.0, "{out}");
+    // friq's draws of Gymnasium's starts, and Gymnasium's own of seeds 0..99.
+    for set in ["gym:100", "gym-seeds:100"] {
+        let (ok, out, err) = friq_text(&["eval", model, "--starts", set]);
+        assert!(ok, "{err}");
+        assert!(
+            out.contains("success rate: 1.0000 (100/100)"),
+            "{set}: {out}"
+        );
+        let mean: f64 = after(&out, "return: mean").parse().unwrap();
+        assert!(mean >= -110.0, "{set}: {out}");
+    }
 }
 
 #[test]

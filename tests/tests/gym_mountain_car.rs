@@ -165,3 +165,27 @@ fn the_builtin_profile_drives_the_same_plant() {
     );
     assert_eq!(r.first_difference, None, "{r:?}");
 }
+
+/// `friq eval --starts gym-seeds:K`'s starts are Gymnasium's: the first reset of every seed of
+/// the file is `reset(seed=s)`.
+#[test]
+fn gym_seeds_are_the_starts_of_gymnasiums_reset() {
+    let space = friq_host::starts::StartSpace {
+        names: vec!["position".into(), "velocity".into()],
+        state_box: vec![(-1.2, 0.5), (-0.07, 0.07)],
+        gym_box: vec![(-0.6, -0.4), (0.0, 0.0)],
+        start: vec![-0.5, 0.0],
+    };
+    let text = friq_tests::read_fixture("gym/mountain_car_v0_trajectory.csv");
+    let mut seen = 0;
+    for line in text.lines().filter(|l| l.contains(",random,0,,")) {
+        let f: Vec<&str> = line.split(',').collect();
+        let seed: u64 = f[0].parse().unwrap();
+        let set = friq_host::starts::StartSet::GymSeeds(1);
+        let starts = space.generate(&set, seed, "--starts").unwrap();
+        let want = [f[4].parse::<f64>().unwrap(), f[5].parse().unwrap()];
+        assert_eq!(starts, [want], "seed {seed}");
+        seen += 1;
+    }
+    assert_eq!(seen, 8);
+}

@@ -24,11 +24,12 @@ pub struct EvalArgs {
     #[arg(long, value_enum, default_value_t = TrigSource::Libm)]
     trig: TrigSource,
     /// The starts: `grid:N1xN2` (evenly over the plant's state box, ends included),
-    /// `random:K` (uniform over the box), `gym:K` (Gymnasium's start distribution), `start`
-    /// (the profile's), a CSV file with a header of the state names, or sets joined by `+`.
+    /// `random:K` (uniform over the box), `gym:K` (Gymnasium's start distribution),
+    /// `gym-seeds:K` (Gymnasium's `reset(seed=s)` for K seeds from `--seed` on), `start` (the
+    /// profile's), a CSV file with a header of the state names, or sets joined by `+`.
     #[arg(long, value_name = "SET", default_value = "grid:21x15")]
     starts: String,
-    /// Seed of `random:K` and `gym:K`.
+    /// Seed of `random:K` and `gym:K`; the first seed of `gym-seeds:K`.
     #[arg(long, default_value_t = 0)]
     seed: u64,
     /// Write one row per start (state, steps, return, outcome).

@@ -42,10 +42,10 @@ pub struct InspectArgs {
     )]
     start: Option<Vec<f64>>,
     /// Tally `--usage` over these starts, as `friq eval --starts` takes them (`grid:21x15`,
-    /// `random:K`, `gym:K`, `start`, a CSV file, or sets joined by `+`).
+    /// `random:K`, `gym:K`, `gym-seeds:K`, `start`, a CSV file, or sets joined by `+`).
     #[arg(long, value_name = "SET", requires = "usage")]
     starts: Option<String>,
-    /// Seed of `--starts random:K` and `gym:K`.
+    /// Seed of `--starts random:K` and `gym:K`; the first seed of `gym-seeds:K`.
     #[arg(long, default_value_t = 0, requires = "starts")]
     seed: u64,
     /// Show each rule as a sentence: `IF position is LEFT3 AND … THEN Q = … (label)`.
