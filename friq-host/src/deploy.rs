@@ -1,6 +1,7 @@
 //! Deployment on the host side: export a trained rule base as a `.friq` model file, read rules
 //! TSV files back (`tsv.rs`), load model files of any scalar kind and state count (`loaded.rs`),
-//! rebuild a model's training space (`view.rs`) and run models greedily (`greedy.rs`).
+//! rebuild a model's training space (`view.rs`), run models greedily (`greedy.rs`) and write a
+//! loaded model again with other rules (`rewrite.rs`).
 //!
 //! Training is always `f64`; the scalar type only chooses what the exported controller computes
 //! in. The plant stays `f64` everywhere.
@@ -8,6 +9,7 @@
 mod export;
 mod greedy;
 mod loaded;
+mod rewrite;
 mod tsv;
 mod view;
 
@@ -18,6 +20,7 @@ pub use loaded::{
     load, universe_in, AnyController, DimFile, Dims, HostController, LoadedModel, HOST_MAX_STATES,
     MODEL_POINT_CAPACITY, MODEL_RULE_CAPACITY,
 };
+pub use rewrite::rewrite;
 pub use tsv::parse_rules;
 pub use view::{training_view, TrainingView};
 

@@ -34,6 +34,8 @@ enum Command {
     Run(commands::run::RunArgs),
     /// Run a model file greedily from many starts: success rate, steps and return.
     Eval(commands::eval::EvalArgs),
+    /// Reduce a model's rule base: fewer rules that still solve its task.
+    Reduce(commands::reduce::ReduceArgs),
 }
 
 fn main() -> ExitCode {
@@ -50,6 +52,7 @@ fn main() -> ExitCode {
         Some(Command::Inspect(args)) => commands::inspect::run(&args),
         Some(Command::Run(args)) => commands::run::run(&args),
         Some(Command::Eval(args)) => commands::eval::run(&args),
+        Some(Command::Reduce(args)) => commands::reduce::run(&args),
         Some(Command::Profiles) => {
             for (name, _) in friq_host::config::BUILTIN_PROFILES {
                 commands::out(format_args!("{name}\n"));

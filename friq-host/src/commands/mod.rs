@@ -26,6 +26,7 @@ pub mod eval;
 pub mod expert;
 pub mod export;
 pub mod inspect;
+pub mod reduce;
 pub mod run;
 pub mod study;
 pub mod train;

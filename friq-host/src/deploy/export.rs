@@ -165,7 +165,7 @@ pub fn export_loaded(
 }
 
 /// The rules as `D`-antecedent rules, encoded in `scalar`.
-fn encode_dims<const D: usize>(
+pub(super) fn encode_dims<const D: usize>(
     spec: &ModelSpec<'_>,
     rules: &[RuleRow],
     scalar: ScalarType,
