@@ -10,6 +10,7 @@ mod heuristic;
 mod inputs;
 mod instruction_budget;
 mod outputs;
+mod reduce;
 mod stdout;
 mod study_dir;
 mod study_options;
