@@ -6,7 +6,7 @@
 //! A strategy is one function of the type [`StrategyFn`] over the constructed rules, the
 //! [`Context`] and a judge, registered in [`STRATEGIES`]; the judge of a model is
 //! [`judge::ModelJudge`]; [`all::reduce_all`] runs several in parallel. The unit tests of each
-//! family judge with hand-made rules of a known answer ([`test_judge`]).
+//! family judge with hand-made rules of a known answer (`test_judge.rs`).
 
 pub mod all;
 mod build;
