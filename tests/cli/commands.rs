@@ -209,7 +209,7 @@ fn every_subcommand_help_opens_with_its_listed_description() {
         })
         .filter(|(name, _)| name != "help")
         .collect();
-    assert_eq!(listed.len(), 8, "{top}");
+    assert_eq!(listed.len(), 9, "{top}");
     for (name, about) in &listed {
         let out = friq().args([name.as_str(), "--help"]).output().unwrap();
         assert!(out.status.success(), "{name}");
