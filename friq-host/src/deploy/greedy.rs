@@ -9,8 +9,9 @@ use friq_core::env::acrobot::Acrobot;
 use friq_core::env::cartpole::CartPole;
 use friq_core::env::mountain_car::MountainCar;
 use friq_core::env::{Environment, LibmTrig};
-use friq_core::model::{ModelScalar, PlantSpec};
+use friq_core::model::{Decision, ModelScalar, PlantSpec};
 use friq_core::Error;
+use std::collections::HashMap;
 
 /// A greedy closed-loop episode of a model.
 #[derive(Clone, Debug, PartialEq)]
@@ -90,12 +91,23 @@ fn run_with<S: ModelScalar, const D: usize>(
         actions: Vec::new(),
         usage: vec![0u32; c.rules().len()],
     };
+    // A decision depends on the quantized state alone, and an episode visits few of them.
+    let mut decided: HashMap<[u16; D], (Decision<S>, Option<usize>)> = HashMap::new();
     while run.steps < max_steps {
         // The observation as a device's sensor gives it, in the controller's scalar type.
         let observation: Vec<S> = env.state().iter().map(|&x| S::from_f64(x)).collect();
-        let decision = c.decide(&observation)?;
+        let cell = c.locate(&observation)?.index;
+        let (decision, rule) = match decided.get(&cell) {
+            Some(&known) => known,
+            None => {
+                let decision = c.decide(&observation)?;
+                let rule = deciding_rule(c, &observation, decision.action)?;
+                decided.insert(cell, (decision, rule));
+                (decision, rule)
+            }
+        };
         run.actions.push(decision.action as u16);
-        if let Some(rule) = deciding_rule(c, &observation, decision.action)? {
+        if let Some(rule) = rule {
             if let Some(slot) = run.usage.get_mut(rule) {
                 *slot += 1;
             }
