@@ -144,21 +144,6 @@ impl<'a> ModelJudge<'a> {
             evaluations: 0,
         })
     }
-
-    /// Whether the runs `runs` pass against the last accepted base.
-    fn passes(&self, runs: &[Run]) -> bool {
-        let c = &self.criteria;
-        runs.iter()
-            .zip(&self.limits)
-            .zip(&self.previous)
-            .all(|((r, &limit), &before)| {
-                r.success
-                    && r.reward > c.reward_above
-                    && r.steps <= limit
-                    && ((r.reward - before).abs() <= c.tolerance
-                        || (c.allow_better && r.reward >= before))
-            })
-    }
 }
 
 impl Judge for ModelJudge<'_> {
@@ -179,7 +164,7 @@ impl Judge for ModelJudge<'_> {
                 runs
             }
         };
-        let ok = self.passes(&runs);
+        let ok = passes(&self.criteria, &self.limits, &self.previous, &runs);
         if ok {
             self.previous = runs.iter().map(|r| r.reward).collect();
         }
@@ -193,5 +178,66 @@ impl Judge for ModelJudge<'_> {
             .enumerate()
             .map(|(k, (&x, u))| u.index(x, k as u8).map_or(x, |i| u.ve_at(i)))
             .collect()
+    }
+}
+
+/// Whether `runs` pass: from each start a success, a reward above the threshold, no more steps
+/// than `limits` and a reward within the tolerance of `previous` (or better, if allowed).
+fn passes(c: &Criteria, limits: &[u32], previous: &[f64], runs: &[Run]) -> bool {
+    runs.len() == limits.len()
+        && runs
+            .iter()
+            .zip(limits)
+            .zip(previous)
+            .all(|((r, &limit), &before)| {
+                r.success
+                    && r.reward > c.reward_above
+                    && r.steps <= limit
+                    && ((r.reward - before).abs() <= c.tolerance
+                        || (c.allow_better && r.reward >= before))
+            })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_run_passes_within_the_tolerance_or_better_if_allowed_and_never_slower() {
+        let mut c = Criteria {
+            reward_above: -5000.0,
+            tolerance: 1500.0,
+            allow_better: false,
+            most_evaluations: 10,
+        };
+        let run = |steps, reward| Run {
+            steps,
+            reward,
+            success: true,
+        };
+        let ok = |c: &Criteria, runs: &[Run]| passes(c, &[400, 400], &[-3000.0, -3000.0], runs);
+        assert!(ok(&c, &[run(400, -4500.0), run(10, -1500.0)]));
+        assert!(!ok(&c, &[run(401, -3000.0), run(400, -3000.0)]), "slower");
+        assert!(
+            !ok(&c, &[run(400, -4501.0), run(400, -3000.0)]),
+            "beyond the tolerance"
+        );
+        assert!(
+            !ok(&c, &[run(400, -1000.0), run(400, -3000.0)]),
+            "better beyond it"
+        );
+        c.allow_better = true;
+        assert!(ok(&c, &[run(400, -1000.0), run(400, -3000.0)]));
+        c.tolerance = 5000.0;
+        assert!(
+            !ok(&c, &[run(400, -5000.0), run(400, -3000.0)]),
+            "not above -5000"
+        );
+        let failed = Run {
+            success: false,
+            ..run(300, -2000.0)
+        };
+        assert!(!ok(&c, &[failed, run(400, -3000.0)]), "no success");
+        assert!(!ok(&c, &[run(400, -3000.0)]), "a run missing");
     }
 }
