@@ -34,6 +34,8 @@ enum Command {
     Run(commands::run::RunArgs),
     /// Run a model file greedily from many starts: success rate, steps and return.
     Eval(commands::eval::EvalArgs),
+    /// Turn a model's rule base into expert production rules (an expert TOML file).
+    Distill(commands::distill::DistillArgs),
     /// Reduce a model's rule base: fewer rules that still solve its task.
     Reduce(commands::reduce::ReduceArgs),
 }
@@ -52,6 +54,7 @@ fn main() -> ExitCode {
         Some(Command::Inspect(args)) => commands::inspect::run(&args),
         Some(Command::Run(args)) => commands::run::run(&args),
         Some(Command::Eval(args)) => commands::eval::run(&args),
+        Some(Command::Distill(args)) => commands::distill::run(&args),
         Some(Command::Reduce(args)) => commands::reduce::run(&args),
         Some(Command::Profiles) => {
             for (name, _) in friq_host::config::BUILTIN_PROFILES {

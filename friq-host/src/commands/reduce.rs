@@ -4,7 +4,7 @@ use super::ProfileArgs;
 use clap::Args;
 use friq_core::model::{PlantSpec, Recorded};
 use friq_host::config::{Profile, TrigSource};
-use friq_host::deploy::{self, LoadedModel};
+use friq_host::deploy;
 use friq_host::error::HostError;
 use friq_host::eval::{self, EvalPlant};
 use friq_host::reduce::all::{self, Outcome};
@@ -89,16 +89,9 @@ pub fn run(args: &ReduceArgs) -> Result<(), HostError> {
         Some(_) => None,
         None => Some(args.profile.load()?),
     };
-    let plant = eval::plant_for(&model, &fallback(profile.as_ref())?, args.trig)?;
-    let starts = plant.space.generate(&set, args.seed, "--starts")?;
-    for s in &starts {
-        if let Some(problem) = start_problem(&model, profile.as_ref(), s) {
-            return Err(HostError::Usage(format!(
-                "--starts {}: start {s:?} {problem}",
-                args.starts
-            )));
-        }
-    }
+    let fallback = fallback(profile.as_ref())?;
+    let plant = eval::plant_for(&model, &fallback, args.trig)?;
+    let starts = super::eval::starts(&model, &fallback, &plant, (&set, &args.starts), args.seed)?;
     let criteria = Criteria {
         reward_above: match args.reward_above {
             Some(r) => r,
@@ -148,13 +141,6 @@ fn fallback(profile: Option<&Profile>) -> Result<Profile, HostError> {
     match profile {
         Some(p) => Ok(p.clone()),
         None => Profile::builtin("reference"),
-    }
-}
-
-fn start_problem(model: &LoadedModel, profile: Option<&Profile>, s: &[f64]) -> Option<String> {
-    match profile {
-        None => super::run::model_start_problem(model, s),
-        Some(p) => p.start_problem(s),
     }
 }
 
