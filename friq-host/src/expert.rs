@@ -619,7 +619,7 @@ impl ValidationReport {
     /// The summary line.
     pub fn summary(&self) -> String {
         format!(
-            "expert validation: {} of {} expert rules confirmed (the greedy action at their state is the expert's); {} never changed by learning; rule-base reduction does not exist yet, so no rule was removed",
+            "expert validation: {} of {} expert rules confirmed (the greedy action at their state is the expert's); {} never changed by learning; training removes no rule (`friq reduce` on the model does)",
             self.confirmed(),
             self.rows.len(),
             self.untouched()
