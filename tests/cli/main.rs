@@ -11,6 +11,7 @@ mod heuristic;
 mod inputs;
 mod instruction_budget;
 mod outputs;
+mod reduce;
 mod stdout;
 mod study_dir;
 mod study_options;
