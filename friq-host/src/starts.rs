@@ -25,7 +25,7 @@ pub enum StartSet {
     /// This many draws from Gymnasium's start distribution.
     Gym(usize),
     /// The starts of Gymnasium's `reset(seed=s)` for this many seeds `s`, from the set's seed on
-    /// (numpy's generator, [`gym_seeds`]).
+    /// (numpy's generator, in `starts/gym_seeds.rs`).
     GymSeeds(usize),
     /// Starts read from a CSV file.
     Csv(PathBuf),
