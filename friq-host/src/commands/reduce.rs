@@ -155,6 +155,7 @@ fn default_reward_above(plant: &EvalPlant, profile: Option<&Profile>) -> Result<
         PlantSpec::MountainCar(_) | PlantSpec::External => "reference",
         PlantSpec::CartPole(_) => "cartpole",
         PlantSpec::Acrobot(_) => "acrobot",
+        PlantSpec::GymMountainCar(_) => "gym_mountain_car",
     };
     Ok(Profile::builtin(name)?.run.stop_reward_above)
 }
