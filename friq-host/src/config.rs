@@ -48,6 +48,9 @@ pub enum EnvironmentKind {
     CartPole,
     /// FRIRL's acrobot (`[acrobot]`, 4 state dimensions).
     Acrobot,
+    /// A plant outside friq (a Gymnasium environment driven from Python, a device): any number
+    /// of state dimensions the host supports, no table; friq cannot simulate it.
+    External,
 }
 
 impl EnvironmentKind {
@@ -57,14 +60,16 @@ impl EnvironmentKind {
             Self::MountainCar => "mountain_car",
             Self::CartPole => "cartpole",
             Self::Acrobot => "acrobot",
+            Self::External => "external",
         }
     }
 
-    /// Number of state dimensions of the plant.
-    pub fn state_dims(self) -> usize {
+    /// Number of state dimensions of the plant (`None` for an external plant: any).
+    pub fn state_dims(self) -> Option<usize> {
         match self {
-            Self::MountainCar => 2,
-            Self::CartPole | Self::Acrobot => 4,
+            Self::MountainCar => Some(2),
+            Self::CartPole | Self::Acrobot => Some(4),
+            Self::External => None,
         }
     }
 }

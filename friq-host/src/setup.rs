@@ -451,5 +451,11 @@ pub fn plant(p: &Profile) -> Result<Plant, HostError> {
                 Plant::AcrobotLibm(Acrobot::new(params).map_err(|e| refused("acrobot", e))?)
             }
         }
+        EnvironmentKind::External => {
+            return Err(p.invalid(
+                "environment",
+                "the plant is external: friq cannot simulate it (train it from Python)",
+            ))
+        }
     })
 }

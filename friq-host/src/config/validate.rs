@@ -269,16 +269,27 @@ impl Profile {
     /// plant's table.
     fn validate_environment(&self) -> Result<(), HostError> {
         let env = self.environment;
-        if self.state.len() != env.state_dims() {
-            return Err(self.invalid(
-                "state",
-                format!(
-                    "{} has exactly {} state dimensions, the profile gives {}",
-                    env.name(),
-                    env.state_dims(),
-                    self.state.len()
-                ),
-            ));
+        let states = self.state.len();
+        match env.state_dims() {
+            Some(n) if n != states => {
+                return Err(self.invalid(
+                    "state",
+                    format!(
+                        "{} has exactly {n} state dimensions, the profile gives {states}",
+                        env.name(),
+                    ),
+                ));
+            }
+            None if !(1..=crate::deploy::HOST_MAX_STATES).contains(&states) => {
+                return Err(self.invalid(
+                    "state",
+                    format!(
+                        "an external plant has 1 to {} state dimensions, the profile gives {states}",
+                        crate::deploy::HOST_MAX_STATES
+                    ),
+                ));
+            }
+            _ => {}
         }
         // Exactly the plant's own table: a table of another plant is a mistake, not a no-op.
         for (given, wanted) in [

@@ -67,6 +67,7 @@ pub fn plant_spec(profile: &Profile) -> Result<PlantSpec, HostError> {
         EnvironmentKind::Acrobot => {
             PlantSpec::Acrobot(profile.acrobot.ok_or_else(|| missing("acrobot"))?)
         }
+        EnvironmentKind::External => PlantSpec::External,
     })
 }
 
