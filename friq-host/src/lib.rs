@@ -22,6 +22,7 @@ pub mod heuristic;
 pub mod input;
 pub mod output;
 pub mod plots;
+pub mod session;
 pub mod setup;
 pub mod starts;
 pub mod study;
