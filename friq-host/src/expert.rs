@@ -286,8 +286,12 @@ impl ExpertFile {
         eta: f64,
     ) -> Result<(Vec<RuleRow>, MergeSummary), HostError> {
         let merged = match profile.antecedents() {
+            2 => self.merged_d::<2>(profile, eta),
             3 => self.merged_d::<3>(profile, eta),
+            4 => self.merged_d::<4>(profile, eta),
             5 => self.merged_d::<5>(profile, eta),
+            6 => self.merged_d::<6>(profile, eta),
+            7 => self.merged_d::<7>(profile, eta),
             n => Err(profile.invalid(
                 "state",
                 format!(
@@ -325,8 +329,12 @@ impl ExpertFile {
 
     fn check(&self, profile: &Profile) -> Result<(), HostError> {
         match profile.antecedents() {
+            2 => self.check_d::<2>(profile),
             3 => self.check_d::<3>(profile),
+            4 => self.check_d::<4>(profile),
             5 => self.check_d::<5>(profile),
+            6 => self.check_d::<6>(profile),
+            7 => self.check_d::<7>(profile),
             n => Err(profile.invalid(
                 "state",
                 format!(

@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# The Python package's tests (friq-py/tests, pytest on the real gymnasium): a virtual environment
+# in target/py-venv with maturin, gymnasium, pytest and numpy from PyPI, the package built into it
+# in the test command's `ci` profile (the same target directory as the cargo tests, so friq-core
+# and friq-host are reused), and the `friq` binary of that build for the CLI round trips.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+venv=target/py-venv
+if [ ! -x "$venv/bin/python" ]; then
+    python3 -m venv "$venv"
+fi
+"$venv/bin/python" -m pip install --quiet --disable-pip-version-check maturin gymnasium pytest numpy
+cargo build --profile ci -p friq-host --bin friq
+# No build isolation: the maturin just installed, not a fresh copy per build.
+"$venv/bin/python" -m pip install --quiet --disable-pip-version-check --no-build-isolation --force-reinstall --no-deps ./friq-py
+FRIQ_BIN="$PWD/target/ci/friq" "$venv/bin/python" -m pytest -q friq-py/tests "$@"
