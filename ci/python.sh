@@ -12,5 +12,5 @@ fi
 "$venv/bin/python" -m pip install --quiet --disable-pip-version-check maturin gymnasium pytest numpy
 cargo build --profile ci -p friq-host --bin friq
 # No build isolation: the maturin just installed, not a fresh copy per build.
-"$venv/bin/python" -m pip install --quiet --disable-pip-version-check --no-build-isolation --force-reinstall --no-deps ./friq-py
+"$venv/bin/python" -m pip install --quiet --disable-pip-version-check --no-build-isolation --force-reinstall --no-deps ${FRIQ_PIP_VERBOSE:+-v} ./friq-py
 FRIQ_BIN="$PWD/target/ci/friq" "$venv/bin/python" -m pytest -q friq-py/tests "$@"

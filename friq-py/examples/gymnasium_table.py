@@ -13,6 +13,7 @@ import json
 import time
 
 import gymnasium as gym
+import numpy as np
 
 import friq
 
@@ -25,6 +26,23 @@ class Counted(gym.Wrapper):
     def step(self, action):
         self.steps += 1
         return self.env.step(action)
+
+
+def mountain_car_starts(share, seed):
+    """Exploring starts on MountainCar-v0: with probability `share` an episode starts anywhere
+    in the state box (position in [-1.2, 0.5), velocity in [-0.07, 0.07]) instead of at
+    Gymnasium's start; the dynamics stay Gymnasium's."""
+    rng = np.random.default_rng(seed)
+
+    def reset(env, episode_seed):
+        obs, _ = env.reset(seed=episode_seed)
+        if rng.random() < share:
+            state = np.array([rng.uniform(-1.2, 0.5), rng.uniform(-0.07, 0.07)])
+            env.unwrapped.state = state
+            obs = state.astype(np.float32)
+        return obs
+
+    return reset
 
 
 def rust_share(agent, env, episodes, seed):
@@ -61,6 +79,8 @@ def main():
     p.add_argument("--set", default="{}", help="settings as JSON")
     p.add_argument("--model", default=None)
     p.add_argument("--share-episodes", type=int, default=20)
+    p.add_argument("--explore", type=float, default=0.0,
+                   help="MountainCar-v0: share of episodes from exploring starts")
     a = p.parse_args()
     settings = json.loads(a.set)
     env = gym.make(a.env)
@@ -68,7 +88,8 @@ def main():
     agent = friq.Agent.for_env(counted, **settings)
     began = time.perf_counter()
     history = agent.fit(counted, episodes=a.episodes, seed=a.seed, eval_every=a.eval_every,
-                        eval_episodes=a.eval_episodes)
+                        eval_episodes=a.eval_episodes,
+                        reset=mountain_car_starts(a.explore, a.seed) if a.explore else None)
     wall = time.perf_counter() - began
     score = agent.evaluate(env, episodes=100, seed=0)
     if a.model:
@@ -77,7 +98,7 @@ def main():
     share, share_steps = rust_share(agent, env, a.share_episodes, 50_000)
     print(json.dumps({
         "env": a.env, "settings": settings, "episodes": a.episodes, "seed": a.seed,
-        "eval_every": a.eval_every, "eval_episodes": a.eval_episodes,
+        "eval_every": a.eval_every, "eval_episodes": a.eval_episodes, "explore": a.explore,
         "train_steps": history[-1]["steps"], "all_steps": counted.steps,
         "best_episode": getattr(agent, "best_episode", None),
         "rules": agent.rule_count, "train_wall_s": round(wall, 2),

@@ -61,7 +61,8 @@ def test_the_same_seed_gives_the_same_run_and_another_seed_another(cartpole):
 def test_evaluate_reports_returns_lengths_and_success(mountain_car):
     agent = friq.Agent.for_env(mountain_car)
     score = agent.evaluate(mountain_car, episodes=3, seed=0)
-    assert set(score) == {"mean_return", "std_return", "mean_length", "success_rate"}
+    assert set(score) == {"mean_return", "std_return", "mean_length", "success_rate", "returns", "lengths"}
+    assert score["returns"] == [-200.0] * 3
     # The untrained greedy car never reaches the flag in 200 steps: -1 per step.
     assert score["mean_return"] == -200.0 and score["std_return"] == 0.0
     assert score["mean_length"] == 200.0 and score["success_rate"] == 0.0

@@ -241,6 +241,7 @@ class Agent:
         eval_episodes: int = 10,
         eval_env: Any = None,
         eval_seed: int = 10_000,
+        reset: Optional[Callable[[Any, Optional[int]], Any]] = None,
     ) -> List[Dict[str, Any]]:
         """Runs ``episodes`` episodes of FRIQ-learning on ``env``; returns one dict per
         episode (``episode``, ``return``, ``length``, ``terminated``, ``truncated``,
@@ -254,6 +255,9 @@ class Agent:
         With ``eval_every = K > 0``, every K-th episode (and the last) the greedy agent runs
         ``eval_episodes`` episodes on ``eval_env`` (default ``env``) from seeds ``eval_seed``
         on, and the rule base with the best mean return is kept at the end (keep-best).
+
+        ``reset(env, seed)`` replaces ``env.reset(seed=seed)[0]`` for the training episodes
+        (exploring starts: put the plant into another state, return its observation).
         """
         s = self._session
         if seed is not None:
@@ -263,7 +267,11 @@ class Agent:
         total_steps = sum(h["length"] for h in self.history)
         step = s.step
         for i in range(episodes):
-            obs, _ = env.reset(seed=None if seed is None else int(seed) + i)
+            episode_seed = None if seed is None else int(seed) + i
+            if reset is None:
+                obs, _ = env.reset(seed=episode_seed)
+            else:
+                obs = reset(env, episode_seed)
             a = s.begin(obs)
             ret, length, term, trunc = 0.0, 0, False, False
             kind, extra = self._action_kind
@@ -302,12 +310,12 @@ class Agent:
             self.best_episode = best[2]
         return history
 
-    def evaluate(self, env: Any, episodes: int = 100, seed: Optional[int] = 0) -> Dict[str, float]:
+    def evaluate(self, env: Any, episodes: int = 100, seed: Optional[int] = 0) -> Dict[str, Any]:
         """Runs ``episodes`` greedy episodes on ``env`` (episode ``i`` from
         ``env.reset(seed=seed + i)``); returns ``mean_return``, ``std_return``,
-        ``mean_length`` and ``success_rate`` (the share of episodes that terminated rather
+        ``mean_length``, ``success_rate`` (the share of episodes that terminated rather
         than being truncated; for CartPole-v1, where termination is failure, the share that
-        reached the step limit)."""
+        reached the step limit), and the per-episode ``returns`` and ``lengths``."""
         returns, lengths, successes = [], [], 0
         act = self._session.act
         kind, extra = self._action_kind
@@ -333,6 +341,8 @@ class Agent:
             "std_return": std,
             "mean_length": sum(lengths) / len(lengths),
             "success_rate": successes / len(returns),
+            "returns": returns,
+            "lengths": lengths,
         }
 
     # files --------------------------------------------------------------------------------
