@@ -102,7 +102,7 @@ def main():
         "train_steps": history[-1]["steps"], "all_steps": counted.steps,
         "best_episode": getattr(agent, "best_episode", None),
         "rules": agent.rule_count, "train_wall_s": round(wall, 2),
-        **{k: round(v, 3) for k, v in score.items()},
+        **{k: round(v, 3) for k, v in score.items() if not isinstance(v, list)},
         "rust_share": round(share, 3), "share_steps": share_steps,
     }))
 

@@ -101,6 +101,10 @@ class Agent:
             "state": states,
             "action": action,
         }
+        plant = _profile.plant_tables(env_id, base)
+        if plant:
+            doc["run"]["start"] = plant.pop("_start")
+            doc.update(plant)
         self._origin = origin if profile is not None else "settings"
         self._toml = _profile.to_toml(doc)
         self._seed = seed

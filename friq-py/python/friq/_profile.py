@@ -279,3 +279,22 @@ def run_table(base: Mapping[str, Any], s: Mapping[str, Any], given: Mapping[str,
         if given.get(k) is not None:
             run[k] = given[k]
     return run
+
+
+#: Gymnasium environments whose dynamics friq simulates itself: their models record that plant
+#: (not `external`), so that `friq run` and `friq eval` replay them.
+SIMULATED = {"MountainCar-v0": "gym_mountain_car"}
+
+
+def plant_tables(env_id: Optional[str], base: Mapping[str, Any]) -> Dict[str, Any]:
+    """``environment`` and the plant's table for an environment friq simulates (from the
+    built-in profile of that plant), else nothing (the plant stays ``external``)."""
+    plant = SIMULATED.get(env_id or "")
+    if plant is None or plant not in _friq.builtin_profiles():
+        return {}
+    builtin = tomllib.loads(_friq.builtin_profile(plant))
+    out: Dict[str, Any] = {"environment": plant, plant: base.get(plant, builtin[plant])}
+    if "trig" in builtin:
+        out["trig"] = base.get("trig", builtin["trig"])
+    out["_start"] = builtin["run"]["start"]
+    return out
