@@ -471,6 +471,37 @@ mod tests {
     }
 
     #[test]
+    fn an_external_plant_takes_1_to_6_state_dimensions_and_cannot_be_simulated() {
+        let mut doc: toml::Table = toml::from_str(BUILTIN_PROFILES[0].1).unwrap();
+        doc.insert("environment".into(), "external".into());
+        doc.remove("mountain_car");
+        let text = toml::to_string(&doc).unwrap();
+        let p = Profile::parse(&text, "ext").unwrap();
+        assert_eq!(p.environment.state_dims(), None);
+        let err = crate::setup::plant(&p).unwrap_err().to_string();
+        assert!(err.contains("the plant is external"), "{err}");
+        let first = doc["state"].as_array().unwrap()[0].clone();
+        let states = (0..7)
+            .map(|k| {
+                let mut d = first.clone();
+                d.as_table_mut()
+                    .unwrap()
+                    .insert("name".into(), format!("s{k}").into());
+                d.as_table_mut().unwrap().remove("terms");
+                d
+            })
+            .collect();
+        doc.insert("state".into(), toml::Value::Array(states));
+        let err = Profile::parse(&toml::to_string(&doc).unwrap(), "ext")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("an external plant has 1 to 6 state dimensions, the profile gives 7"),
+            "{err}"
+        );
+    }
+
+    #[test]
     fn an_unknown_builtin_profile_is_a_usage_error() {
         let err = Profile::builtin("no such profile").unwrap_err().to_string();
         assert!(err.contains("unknown profile `no such profile`"), "{err}");

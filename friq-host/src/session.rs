@@ -331,3 +331,108 @@ impl<const D: usize> Typed<D> {
             .map_err(|e| at(obs, e))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A one-state external profile: grid [-1, 0, 1], actions -1 and +1, no exploration.
+    fn profile(extra: &str) -> Profile {
+        let text = format!(
+            r#"
+name = "one"
+environment = "external"
+[learning]
+alpha = 0.5
+gamma = 1.0
+insert_above = 0.0
+insert_below = 0.0
+weight_threshold = 0.05
+update = "paper"
+initial_q = 10.0
+{extra}
+[run]
+max_steps = 10
+max_episodes = 1
+capacity = 64
+stop_reward_above = 0.0
+stop_q_tolerance = 1.0
+start = [0.0]
+[[state]]
+name = "x"
+grid = [-1.0, 0.0, 1.0]
+step = 1.0
+steepness = 1.0
+universe_points = 21
+universe_step = 0.1
+[action]
+name = "a"
+values = [-1.0, 1.0]
+step = 2.0
+scaling = [[-1.0, 0.5, 0.5], [1.0, 0.5, 0.5]]
+universe_points = 21
+universe_step = 0.1
+"#
+        );
+        Profile::parse(&text, "one").unwrap()
+    }
+
+    /// Runs `f` on a thread with a training run's stack (a debug build's agent is built on it).
+    fn big_stack(f: impl FnOnce() + Send) {
+        std::thread::scope(|s| {
+            std::thread::Builder::new()
+                .stack_size(crate::train::RUN_STACK)
+                .spawn_scoped(s, f)
+                .unwrap()
+                .join()
+                .unwrap()
+        });
+    }
+
+    #[test]
+    fn a_terminal_step_learns_the_reward_alone_and_ends_the_episode() {
+        big_stack(|| {
+            let mut s = Session::new(&profile(""), None, 1).unwrap();
+            assert_eq!(s.rule_count(), 4);
+            let a = s.begin(&[0.2]).unwrap();
+            assert!(a < 2);
+            assert_eq!(s.step(1.0, &[0.1], true).unwrap(), None);
+            // The rule learned at (0, a): halfway from the interpolated Q toward the reward 1.
+            let learned: Vec<f64> = s.rules().iter().skip(4).map(|r| r.q).collect();
+            assert_eq!(learned, [10.0 + 0.5 * (1.0 - 10.0)]);
+            let err = s.step(1.0, &[0.1], false).unwrap_err().to_string();
+            assert!(err.contains("a step outside an episode"), "{err}");
+        });
+    }
+
+    #[test]
+    fn a_step_that_does_not_terminate_bootstraps_from_the_next_action() {
+        big_stack(|| {
+            let mut s = Session::new(&profile(""), None, 1).unwrap();
+            s.begin(&[0.0]).unwrap();
+            assert!(s.step(2.0, &[0.0], false).unwrap().is_some());
+            // gamma 1, reward 2, and the next state valued 10 as this one: halfway to 12.
+            let learned: Vec<f64> = s.rules().iter().skip(4).map(|r| r.q).collect();
+            assert_eq!(learned, [11.0]);
+        });
+    }
+
+    #[test]
+    fn a_seed_fixes_the_exploration_and_bad_observations_are_errors() {
+        big_stack(|| {
+            let p = profile("policy = \"epsilon_greedy\"\nepsilon = 0.5");
+            let run = |seed| {
+                let mut s = Session::new(&p, None, seed).unwrap();
+                (0..40)
+                    .map(|_| s.begin(&[0.0]).unwrap())
+                    .collect::<Vec<_>>()
+            };
+            assert_eq!(run(3), run(3));
+            assert_ne!(run(3), run(4));
+            let mut s = Session::new(&p, None, 3).unwrap();
+            assert!(s.act(&[f64::NAN]).is_err());
+            assert!(s.act(&[0.0, 0.0]).is_err());
+            assert_eq!(s.act(&[5.0]).unwrap(), s.act(&[1.0]).unwrap());
+        });
+    }
+}
