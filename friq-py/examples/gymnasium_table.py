@@ -91,6 +91,7 @@ def main():
                         eval_episodes=a.eval_episodes,
                         reset=mountain_car_starts(a.explore, a.seed) if a.explore else None)
     wall = time.perf_counter() - began
+    rules = agent.rule_count
     score = agent.evaluate(env, episodes=100, seed=0)
     if a.model:
         agent.save(a.model)
@@ -101,7 +102,7 @@ def main():
         "eval_every": a.eval_every, "eval_episodes": a.eval_episodes, "explore": a.explore,
         "train_steps": history[-1]["steps"], "all_steps": counted.steps,
         "best_episode": getattr(agent, "best_episode", None),
-        "rules": agent.rule_count, "train_wall_s": round(wall, 2),
+        "rules": rules, "train_wall_s": round(wall, 2),
         **{k: round(v, 3) for k, v in score.items() if not isinstance(v, list)},
         "rust_share": round(share, 3), "share_steps": share_steps,
     }))
