@@ -10,6 +10,7 @@ mod deploy;
 mod expert;
 mod firmware;
 mod fuzz_corpus;
+mod gym_models;
 mod heuristic;
 mod reference;
 mod stack_need;
