@@ -9,8 +9,12 @@ venv=target/py-venv
 if [ ! -x "$venv/bin/python" ]; then
     python3 -m venv "$venv"
 fi
+# maturin's build hook runs `maturin` from PATH.
+export PATH="$PWD/$venv/bin:$PATH"
 "$venv/bin/python" -m pip install --quiet --disable-pip-version-check maturin gymnasium pytest numpy
-cargo build --profile ci -p friq-host --bin friq
+# The `friq` binary of the test build (the same command as ci/test.sh's, so after it nothing is
+# rebuilt: a `-p friq-host` build unifies other features and builds friq-core and friq-host again).
+cargo test --workspace --exclude friq-py --profile ci --no-run --quiet
 # No build isolation: the maturin just installed, not a fresh copy per build.
 "$venv/bin/python" -m pip install --quiet --disable-pip-version-check --no-build-isolation --force-reinstall --no-deps ${FRIQ_PIP_VERBOSE:+-v} ./friq-py
 FRIQ_BIN="$PWD/target/ci/friq" "$venv/bin/python" -m pytest -q friq-py/tests "$@"
