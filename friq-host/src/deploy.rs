@@ -1,7 +1,8 @@
 //! Deployment on the host side: export a trained rule base as a `.friq` model file, read rules
 //! TSV files back (`tsv.rs`), load model files of any scalar kind and state count (`loaded.rs`),
-//! rebuild a model's training space (`view.rs`), run models greedily (`greedy.rs`) and tally
-//! each rule's part in the decisions (`usage.rs`).
+//! rebuild a model's training space (`view.rs`), run models greedily (`greedy.rs`), tally
+//! each rule's part in the decisions (`usage.rs`) and write a loaded model again with other rules
+//! (`rewrite.rs`).
 //!
 //! Training is always `f64`; the scalar type only chooses what the exported controller computes
 //! in. The plant stays `f64` everywhere.
@@ -9,6 +10,7 @@
 mod export;
 mod greedy;
 mod loaded;
+mod rewrite;
 mod tsv;
 mod usage;
 mod view;
@@ -20,6 +22,7 @@ pub use loaded::{
     MODEL_POINT_CAPACITY, MODEL_RULE_CAPACITY,
 };
 pub(crate) use loaded::{with_controller, with_dims_of};
+pub use rewrite::rewrite;
 pub use tsv::parse_rules;
 pub use usage::{Usage, WEIGHT_LABELS};
 pub use view::{training_view, TrainingView};
