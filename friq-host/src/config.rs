@@ -55,8 +55,9 @@ pub enum EnvironmentKind {
     Acrobot,
     /// Gymnasium's MountainCar-v0 (`[gym_mountain_car]`, 2 state dimensions).
     GymMountainCar,
-    /// A plant of the program's own (no table, any number of state dimensions): trained with
-    /// [`crate::train::train_plant`], recorded in a model as [`friq_core::model::PlantSpec::External`].
+    /// A plant of the program's own, outside friq (a Gymnasium environment driven from Python,
+    /// a device): no table, 1 to 6 state dimensions; trained with [`crate::train::train_plant`]
+    /// or a [`crate::session`], recorded in a model as [`friq_core::model::PlantSpec::External`].
     External,
 }
 
@@ -478,6 +479,37 @@ mod tests {
             let profile = Profile::builtin(name).unwrap();
             assert_eq!(profile.origin, format!("builtin:{name}"));
         }
+    }
+
+    #[test]
+    fn an_external_plant_takes_1_to_6_state_dimensions_and_cannot_be_simulated() {
+        let mut doc: toml::Table = toml::from_str(BUILTIN_PROFILES[0].1).unwrap();
+        doc.insert("environment".into(), "external".into());
+        doc.remove("mountain_car");
+        let text = toml::to_string(&doc).unwrap();
+        let p = Profile::parse(&text, "ext").unwrap();
+        assert_eq!(p.environment.state_dims(), None);
+        let err = crate::setup::plant(&p).unwrap_err().to_string();
+        assert!(err.contains("the plant is external"), "{err}");
+        let first = doc["state"].as_array().unwrap()[0].clone();
+        let states = (0..7)
+            .map(|k| {
+                let mut d = first.clone();
+                d.as_table_mut()
+                    .unwrap()
+                    .insert("name".into(), format!("s{k}").into());
+                d.as_table_mut().unwrap().remove("terms");
+                d
+            })
+            .collect();
+        doc.insert("state".into(), toml::Value::Array(states));
+        let err = Profile::parse(&toml::to_string(&doc).unwrap(), "ext")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("an external plant has 1 to 6 state dimensions, the profile gives 7"),
+            "{err}"
+        );
     }
 
     #[test]

@@ -24,6 +24,7 @@ pub mod input;
 pub mod output;
 pub mod plots;
 pub mod reduce;
+pub mod session;
 pub mod setup;
 pub mod starts;
 pub mod study;

@@ -461,7 +461,7 @@ pub fn plant(p: &Profile) -> Result<Plant, HostError> {
         EnvironmentKind::External => {
             return Err(p.invalid(
                 "environment",
-                "`external`: the plant is a program's own (friq_host::train::train_plant)",
+                "`external`: the plant is a program's own (friq_host::train::train_plant, or from Python)",
             ))
         }
         EnvironmentKind::GymMountainCar => {

@@ -11,6 +11,7 @@ mod expert;
 mod firmware;
 mod fuzz_corpus;
 mod gym_mountain_car;
+mod gym_models;
 mod heuristic;
 mod reference;
 mod stack_need;
