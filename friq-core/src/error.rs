@@ -110,6 +110,12 @@ pub enum Error {
         /// What is wrong with it.
         problem: ExpertProblem,
     },
+    /// A rule's don't-care set names the action antecedent (always cared for) or an antecedent
+    /// the rule does not have.
+    InvalidDontCare {
+        /// The first such antecedent (0-based; the action is the last one).
+        dim: u8,
+    },
     /// A model file cannot be loaded, or a model cannot be written.
     Model(ModelError),
 }
@@ -253,6 +259,10 @@ impl fmt::Display for Error {
             Error::InvalidExpertRule { rule, problem } => {
                 write!(f, "expert rule {}: {problem}", u32::from(rule) + 1)
             }
+            Error::InvalidDontCare { dim } => write!(
+                f,
+                "dimension {dim}: only a state antecedent of the rule can be a don't care"
+            ),
             Error::Model(e) => e.fmt(f),
         }
     }

@@ -615,14 +615,14 @@ impl<S: Scalar, const D: usize, const P: usize> Learner<S, D, P> {
         // included), then each rule's weight again, bit-identical, to update in place.
         let mut sum = LaneSum::default();
         for r in 0..n {
-            if let Some(ve) = rules.ve_of(r) {
+            if let Some(ve) = rules.ve_toward(r, &here.ve) {
                 sum.add(r, space.weight(distance(&ve, &here.ve)));
             }
         }
         let den = sum.total();
         let mut updated = 0;
         for r in 0..limit {
-            let w = match rules.ve_of(r) {
+            let w = match rules.ve_toward(r, &here.ve) {
                 Some(ve) => space.weight(distance(&ve, &here.ve)) / den,
                 None => break,
             };

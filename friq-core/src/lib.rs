@@ -115,7 +115,7 @@ pub mod prelude {
     pub use crate::five::{self, Five};
     pub use crate::learner::{Grid, Learner, LearnerConfig, UpdateMode};
     pub use crate::policy::Policy;
-    pub use crate::rule::{Provenance, Rule};
+    pub use crate::rule::{DontCare, Provenance, Rule};
     pub use crate::rulebase::RuleBase;
     pub use crate::run::{Agent, ConstructConfig, StopCriterion};
     pub use crate::scalar::Scalar;

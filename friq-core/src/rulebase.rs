@@ -1,8 +1,13 @@
 //! The fixed-capacity rule base: rules in insertion order, their cached universe indices and VE
 //! values, and an O(1) exact-hit index keyed by the universe indices.
+//!
+//! A rule may have "don't care" antecedents ([`DontCare`]): its universe index there is
+//! [`DONT_CARE`] (no universe has that many points) and its cached VE value 0. The hit table keeps
+//! such rules too, under a key no query has, so exact hits on them are found by a scan over the
+//! rules, which only a rule base holding one pays for (see [`RuleBase::exact`]).
 
 use crate::error::{Error, Result};
-use crate::rule::{Provenance, Rule};
+use crate::rule::{DontCare, Provenance, Rule};
 use crate::scalar::Scalar;
 use crate::space::{Located, Space};
 use core::hash::Hasher;
@@ -30,6 +35,19 @@ impl Hasher for CellHasher {
         // std's hash maps take their bucket from the low bits: swap the well-mixed high half in.
         self.0 = folded.wrapping_mul(0x9e37_79b9_7f4a_7c15).rotate_left(32);
     }
+}
+
+/// The universe index of a don't-care antecedent in [`RuleBase::indices`]: above every index of
+/// a universe (at most 65,535 points).
+pub const DONT_CARE: u16 = u16::MAX;
+
+/// Whether a rule on `cell` (with [`DONT_CARE`] where it does not care) covers the query cell
+/// `query`: every cared-for antecedent on the query's universe point.
+#[inline]
+fn covers<const D: usize>(cell: &[u16; D], query: &[u16; D]) -> bool {
+    cell.iter()
+        .zip(query)
+        .all(|(&c, &q)| c == q || c == DONT_CARE)
 }
 
 /// Packs universe indices into one key (16 bits per antecedent, at most 8 antecedents).
@@ -162,8 +180,25 @@ pub struct RuleBase<S, const D: usize, const N: usize> {
     // loops read contiguous memory and vectorize.
     ve: [Vec<S, N>; D],
     cells: CellTable<N>,
+    /// How many rules have a don't-care antecedent: while 0, FIVE runs exactly as it did before
+    /// don't cares existed (one test of this count per evaluation).
+    partial: u32,
     epoch: u64,
     q_writes: u64,
+}
+
+/// [`Error::InvalidDontCare`] unless every antecedent of `dont_care` is a state antecedent of a
+/// rule with `D` antecedents.
+fn check_dont_care<const D: usize>(dont_care: DontCare) -> Result<()> {
+    let allowed = (1u16 << (D - 1)) - 1;
+    let extra = u16::from(dont_care.bits()) & !allowed;
+    if extra == 0 {
+        Ok(())
+    } else {
+        Err(Error::InvalidDontCare {
+            dim: extra.trailing_zeros() as u8,
+        })
+    }
 }
 
 /// Kept here for the callers that name it so; it lives in a module of its own, below the
@@ -183,6 +218,7 @@ impl<S: Scalar, const D: usize, const N: usize> Default for RuleBase<S, D, N> {
             index: empty(),
             ve: core::array::from_fn(|_| empty()),
             cells: CellTable { slots: empty() },
+            partial: 0,
             epoch: 0,
             // A 0 the optimiser cannot see: a plain one here (or one from `array::from_fn`, as
             // in `empty`) made it build the host's whole agent on the stack and copy it into
@@ -214,6 +250,7 @@ impl<S: Scalar, const D: usize, const N: usize> RuleBase<S, D, N> {
             index: Vec::new(),
             ve: [const { Vec::new() }; D],
             cells: CellTable::new(),
+            partial: 0,
             epoch: 0,
             q_writes: 0,
         }
@@ -246,6 +283,7 @@ impl<S: Scalar, const D: usize, const N: usize> RuleBase<S, D, N> {
             column.clear();
         }
         self.cells.clear();
+        self.partial = 0;
         self.epoch += 1;
     }
 
@@ -283,11 +321,71 @@ impl<S: Scalar, const D: usize, const N: usize> RuleBase<S, D, N> {
         self.push_located(rule, &located)
     }
 
-    /// [`RuleBase::push`] of a rule already located (its universe indices and VE values), for a
-    /// controller that keeps no universes.
+    /// [`RuleBase::push`] of a rule whose antecedents in `dont_care` are "don't care": located
+    /// in the other dimensions only (the values given there are kept, as [`RuleBase::rule`]
+    /// returns them, but never read). With [`DontCare::NONE`] it is [`RuleBase::push`].
+    ///
+    /// ```
+    /// use friq_core::prelude::*;
+    /// use friq_core::space::{PowerMode, Shepard};
+    /// use friq_core::universe::Universe;
+    /// let u = |seed| Universe::<f64, 16>::generate(5, 0.5, &[], seed).unwrap();
+    /// let shepard = Shepard { power: 2, mode: PowerMode::Multiplied };
+    /// let space = Space::new([u(0), u(1), u(2)], &[-1.0, 1.0], shepard).unwrap();
+    /// let mut rules: RuleBase<f64, 3, 8> = RuleBase::new();
+    /// let rule = Rule { antecedents: [0.0, 0.5, 1.0], q: 2.0, provenance: Provenance::Learned };
+    /// rules.push_dont_care(&space, rule, DontCare::NONE.with(1)).unwrap();
+    /// assert_eq!(rules.dont_care(0), DontCare::NONE.with(1));
+    /// // Any value of the second state dimension hits the rule.
+    /// let at = space.locate(&[0.0, -1.0, 1.0]).unwrap();
+    /// assert_eq!(rules.exact(&at.index), Some(0));
+    /// ```
     ///
     /// # Errors
-    /// As [`RuleBase::push`], but for the location.
+    /// [`Error::InvalidDontCare`] for a don't care in the action or past the last antecedent,
+    /// otherwise as [`RuleBase::push`].
+    pub fn push_dont_care<const P: usize>(
+        &mut self,
+        space: &Space<S, D, P>,
+        rule: Rule<S, D>,
+        dont_care: DontCare,
+    ) -> Result<usize> {
+        if dont_care.is_empty() {
+            return self.push(space, rule);
+        }
+        check_dont_care::<D>(dont_care)?;
+        if self.len() >= N {
+            return Err(Error::CapacityExceeded { capacity: N as u32 });
+        }
+        let mut located = Located {
+            index: [DONT_CARE; D],
+            ve: [S::ZERO; D],
+        };
+        for (k, ((&x, i), v)) in rule
+            .antecedents
+            .iter()
+            .zip(located.index.iter_mut())
+            .zip(located.ve.iter_mut())
+            .enumerate()
+        {
+            if !dont_care.contains(k) {
+                let universe = space.universe(k).ok_or(Error::WrongDimensionCount {
+                    expected: D as u8,
+                    found: k as u8,
+                })?;
+                (*i, *v) = universe.locate(x, k as u8)?;
+            }
+        }
+        self.push_located(rule, &located)
+    }
+
+    /// [`RuleBase::push`] of a rule already located (its universe indices and VE values), for a
+    /// controller that keeps no universes. A [`DONT_CARE`] index makes that antecedent a don't
+    /// care (its VE value is then stored as 0).
+    ///
+    /// # Errors
+    /// As [`RuleBase::push`], but for the location; [`Error::InvalidDontCare`] for a don't care
+    /// in the action.
     pub(crate) fn push_located(
         &mut self,
         rule: Rule<S, D>,
@@ -303,8 +401,14 @@ impl<S: Scalar, const D: usize, const N: usize> RuleBase<S, D, N> {
                 value: rule.q.to_f64(),
             });
         }
+        if located.index.last() == Some(&DONT_CARE) {
+            return Err(Error::InvalidDontCare { dim: (D - 1) as u8 });
+        }
+        let partial = located.index.contains(&DONT_CARE);
         let id = self.len();
-        if self.exact(&located.index).is_none()
+        // The table keeps the first rule of each index pattern, a don't care's too (no query
+        // has its key, so it is never found there).
+        if self.cells.find(&self.index, &located.index).is_none()
             && !self.cells.insert(&self.index, id, &located.index)
         {
             return Err(full);
@@ -315,23 +419,86 @@ impl<S: Scalar, const D: usize, const N: usize> RuleBase<S, D, N> {
         self.q.push(rule.q).map_err(|_| full)?;
         self.provenance.push(rule.provenance).map_err(|_| full)?;
         self.index.push(located.index).map_err(|_| full)?;
-        for (column, &v) in self.ve.iter_mut().zip(located.ve.iter()) {
-            column.push(v).map_err(|_| full)?;
+        for ((column, &v), &i) in self
+            .ve
+            .iter_mut()
+            .zip(located.ve.iter())
+            .zip(&located.index)
+        {
+            column
+                .push(if i == DONT_CARE { S::ZERO } else { v })
+                .map_err(|_| full)?;
         }
+        self.partial += u32::from(partial);
         Ok(id)
     }
 
-    /// The first rule (in rule order) on exactly these universe indices, if any.
+    /// The exact hit of the query cell `index`: the first rule (in rule order) whose every
+    /// cared-for antecedent is on the query's universe point (all of them, for a rule without a
+    /// don't care), if any. While the rule base holds no don't care this is one look-up in the
+    /// hit table; otherwise the rules before the table's hit are scanned as well.
     #[inline]
     pub fn exact(&self, index: &[u16; D]) -> Option<usize> {
-        self.cells.find(&self.index, index)
+        let full = self.cells.find(&self.index, index);
+        if self.partial == 0 {
+            return full;
+        }
+        self.first_covering(index, full)
     }
 
-    /// `rule`, if it is a rule on exactly these universe indices: a hit found earlier, checked
+    /// The first rule before `full` (or anywhere, without one) that covers `index`, else `full`.
+    #[inline(never)]
+    fn first_covering(&self, index: &[u16; D], full: Option<usize>) -> Option<usize> {
+        let end = full.unwrap_or(self.len());
+        self.index
+            .get(..end)
+            .and_then(|before| before.iter().position(|cell| covers(cell, index)))
+            .or(full)
+    }
+
+    /// `rule`, if it is an exact hit of these universe indices: a hit found earlier, checked
     /// against its cell before it is trusted.
     #[inline]
     pub(crate) fn on_cell(&self, rule: Option<usize>, index: &[u16; D]) -> Option<usize> {
-        rule.filter(|&r| self.index.get(r) == Some(index))
+        rule.filter(|&r| {
+            self.index
+                .get(r)
+                .is_some_and(|c| c == index || (self.partial != 0 && covers(c, index)))
+        })
+    }
+
+    /// Whether some rule has a don't-care antecedent.
+    #[inline]
+    pub fn has_dont_care(&self) -> bool {
+        self.partial != 0
+    }
+
+    /// The don't-care antecedents of rule `i` ([`DontCare::NONE`] past the last rule).
+    pub fn dont_care(&self, i: usize) -> DontCare {
+        let mut out = DontCare::NONE;
+        if let Some(cell) = self.index.get(i) {
+            for (k, &c) in cell.iter().enumerate() {
+                if c == DONT_CARE {
+                    out = out.with(k);
+                }
+            }
+        }
+        out
+    }
+
+    /// The cached VE values of rule `i` as seen from a query with VE values `query`: a don't-care
+    /// antecedent takes the query's value, so that it adds exactly zero to the distance.
+    #[inline]
+    pub fn ve_toward(&self, i: usize, query: &[S; D]) -> Option<[S; D]> {
+        let mut ve = self.ve_of(i)?;
+        if self.partial != 0 {
+            for ((v, &c), &x) in ve.iter_mut().zip(self.index.get(i)?).zip(query) {
+                if c == DONT_CARE {
+                    *v = x;
+                }
+            }
+        }
+        Some(ve)
     }
 
     /// Rule `i`, if it exists.

@@ -209,6 +209,10 @@ pub(super) fn prepare_state<
     located: &Located<S, D>,
     cache: &mut C,
 ) -> Option<usize> {
+    if rules.has_dont_care() {
+        // The direct paths mask the don't cares; the cache keeps weights of full rules only.
+        return None;
+    }
     let action_slot = D - 1;
     let mut state = located.index;
     if let Some(i) = state.get_mut(action_slot) {

@@ -22,6 +22,7 @@
 //! | `relative.rs` | relative weights for fixed point |
 //! | `fixed_kernel.rs` | their integer arithmetic: squares, reciprocal square root, sums |
 //! | `values.rs` | exact hits, then cache, then loops, at a located query |
+//! | `masked.rs` | the loops of a rule base with "don't care" antecedents (floats) |
 //! | `cache.rs` | [`WeightCache`], [`WeightMemo`], [`NoCache`] |
 //! | `greedy_memo.rs` | the training run's memo of the last greedy step (crate-private) |
 //! | `bounds.rs` | that memo's bounds on values it need not compute |
@@ -32,6 +33,7 @@ mod fixed_kernel;
 pub(crate) mod greedy_memo;
 mod kernel;
 mod lanes;
+mod masked;
 mod outcome;
 mod relative;
 mod shepard;

@@ -112,6 +112,25 @@ fn state_part<S: Scalar, T: SquareSum, const D: usize>(
     }
 }
 
+/// [`state_part`] for a rule base with don't cares: a don't-care antecedent adds a zero square
+/// (the rule's value there is taken to be the state's, see [`RuleBase::ve_toward`]).
+#[inline(never)]
+fn state_part_masked<S: Scalar, T: SquareSum, const D: usize, const N: usize>(
+    rules: &RuleBase<S, D, N>,
+    state: &[S; D],
+    start: usize,
+    ss: &mut [T],
+) {
+    for (i, s) in ss.iter_mut().enumerate() {
+        *s = T::ZERO;
+        if let Some(ve) = rules.ve_toward(start + i, state) {
+            for (&v, &x) in ve.iter().zip(state.iter()).take(D - 1) {
+                *s = s.plus(T::of_difference(v.raw_bits(), x.raw_bits()));
+            }
+        }
+    }
+}
+
 /// One action's sums, with weights relative to `unit`, the nearest rule met so far (within
 /// [`ratio_limit`]): rescaled when a nearer one comes.
 #[derive(Clone, Copy)]
@@ -217,7 +236,11 @@ fn group_in<S: Scalar, T: SquareSum, const D: usize, const N: usize, const P: us
         ) else {
             break;
         };
-        state_part(&columns, state_ve, start, ss);
+        if rules.has_dont_care() {
+            state_part_masked(rules, state_ve, start, ss);
+        } else {
+            state_part(&columns, state_ve, start, ss);
+        }
         for (b, &x) in qb.iter_mut().zip(qs) {
             *b = shifted::<S>(x.raw_bits(), q_shift);
         }

@@ -37,6 +37,9 @@ pub(super) fn shepard<S: Scalar, const D: usize, const N: usize, const P: usize>
     if S::RELATIVE_WEIGHTS {
         return super::relative::shepard(space, rules, query_ve);
     }
+    if rules.has_dont_care() {
+        return super::masked::shepard(space, rules, query_ve);
+    }
     if FUSED_CHUNKS && S::SUM_LANES > 1 {
         shepard_fused::<S, D, N, P, WIDE, false>(space, rules, query_ve)
     } else if FUSED_CHUNKS {
@@ -161,6 +164,10 @@ pub(super) fn uncached_pending<S: Scalar, const D: usize, const N: usize, const 
     pending: &[u16],
     out: &mut [S],
 ) {
+    if rules.has_dont_care() {
+        super::masked::pending(space, rules, state_ve, pending, out);
+        return;
+    }
     let zero = if FUSED_CHUNKS {
         pending_fused(space, rules, state_ve, pending, out)
     } else {

@@ -241,6 +241,9 @@ pub(super) fn weights<S: Scalar, const D: usize, const N: usize, const P: usize>
     }
     let n = rules.len();
     let out = out.get_mut(..n).unwrap_or(&mut []);
+    if rules.has_dont_care() {
+        return Ok(super::masked::weights(space, rules, &located.ve, out));
+    }
     let columns = rules.ve_columns();
     let mut sum = LaneSum::default();
     let mut start = 0;
