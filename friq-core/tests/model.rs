@@ -167,12 +167,12 @@ fn typed_errors() {
     );
 
     let mut b = bytes.clone();
-    b[4] = 3;
+    b[4] = 4;
     assert_eq!(
         c32.load(&b),
         Err(Error::Model(ModelError::VersionTooNew {
-            found: 3,
-            supported: 2
+            found: 4,
+            supported: 3
         }))
     );
     b[4] = 0;

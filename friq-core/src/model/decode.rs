@@ -9,11 +9,11 @@ use super::quantize::{LevelError, Levels};
 use super::reader::{too_many, Reader};
 use super::record::{QuantizerSpec, Recorded};
 use super::stream::Streamed;
-use super::wire::{frame, ModelScalar, WireProvenance, FIXED_HEADER, TRAILER};
+use super::wire::{frame, ModelScalar, WireProvenance, DONT_CARE_VERSION, FIXED_HEADER, TRAILER};
 use crate::env::ObservationGrid;
 use crate::error::Error;
-use crate::rule::Rule;
-use crate::rulebase::RuleBase;
+use crate::rule::{DontCare, Rule};
+use crate::rulebase::{RuleBase, DONT_CARE};
 use crate::scalar::ScalarKind;
 use crate::space::{Located, Shepard, Space};
 use crate::universe::ScalingPoint;
@@ -205,7 +205,8 @@ pub(super) fn decode<'a, S: ModelScalar, const D: usize, const N: usize, const P
     checks::names(&names)?;
     let actions = actions_section(&mut r, header.actions, header.shepard, &universes, space)?;
     let header_bytes = r.offset();
-    let count = rules_section(&mut r, actions, &universes, levels, rules)?;
+    let masks = frame.version >= DONT_CARE_VERSION;
+    let count = rules_section(&mut r, actions, &universes, levels, rules, masks)?;
     if !r.rest.is_empty() {
         return Err(ModelError::Malformed {
             offset: r.offset(),
@@ -354,13 +355,15 @@ fn actions_section<'s, S: ModelScalar, const D: usize, const P: usize>(
 }
 
 /// The rule section, located through the levels and actions (a walk of the universe for a
-/// value on neither), into `rules`; returns the number of rules.
+/// value on neither), into `rules`; returns the number of rules. With `masks` (version 3) each
+/// rule ends in its don't-care set.
 fn rules_section<S: ModelScalar, const D: usize, const N: usize, const P: usize>(
     r: &mut Reader<'_>,
     space: &Space<S, D, P>,
     universes: &[Streamed<S, P>; D],
     levels: &[Levels<S, P>; D],
     rules: &mut RuleBase<S, D, N>,
+    masks: bool,
 ) -> Result<u32, Error> {
     let count: u32 = r.take("the number of rules")?;
     if count as usize > N {
@@ -383,6 +386,11 @@ fn rules_section<S: ModelScalar, const D: usize, const N: usize, const P: usize>
         }
         let q = r.scalar("a rule consequent")?;
         let provenance: WireProvenance = r.take("a rule provenance")?;
+        let dont_care = if masks {
+            dont_care_set(r, &antecedents)?
+        } else {
+            DontCare::NONE
+        };
         let rule = Rule {
             antecedents,
             q,
@@ -397,15 +405,43 @@ fn rules_section<S: ModelScalar, const D: usize, const N: usize, const P: usize>
                 value: q.to_f64(),
             });
         }
-        let located = locate_rule(&rule.antecedents, space, universes, levels)?;
+        let located = locate_rule(&rule.antecedents, dont_care, space, universes, levels)?;
         rules.push_located(rule, &located)?;
     }
     Ok(count)
 }
 
+/// A rule's don't-care set (version 3): state antecedents only, each written as 0.
+fn dont_care_set<S: ModelScalar, const D: usize>(
+    r: &mut Reader<'_>,
+    antecedents: &[S; D],
+) -> Result<DontCare, Error> {
+    let bits: u8 = r.take("a rule's don't-care set")?;
+    let state_bits = ((1u16 << (D - 1).min(8)) - 1) as u8;
+    if bits & !state_bits != 0 {
+        return Err(Error::InvalidDontCare {
+            dim: (bits & !state_bits).trailing_zeros() as u8,
+        });
+    }
+    let dont_care = DontCare::from_bits(bits);
+    let written = antecedents.iter().enumerate();
+    if written
+        .filter(|&(k, _)| dont_care.contains(k))
+        .any(|(_, &x)| x != S::ZERO)
+    {
+        return Err(ModelError::Malformed {
+            offset: r.offset(),
+            what: "a don't-care antecedent that is not 0",
+        }
+        .into());
+    }
+    Ok(dont_care)
+}
+
 /// A rule's universe indices and VE values, as [`Space::locate`] of the full space gives them.
 fn locate_rule<S: ModelScalar, const D: usize, const P: usize>(
     antecedents: &[S; D],
+    dont_care: DontCare,
     space: &Space<S, D, P>,
     universes: &[Streamed<S, P>; D],
     levels: &[Levels<S, P>; D],
@@ -415,6 +451,12 @@ fn locate_rule<S: ModelScalar, const D: usize, const P: usize>(
         ve: [S::ZERO; D],
     };
     for (k, ((&x, universe), level)) in antecedents.iter().zip(universes).zip(levels).enumerate() {
+        if dont_care.contains(k) {
+            if let Some(slot) = located.index.get_mut(k) {
+                *slot = DONT_CARE;
+            }
+            continue;
+        }
         let i = universe.index(x, k as u8)?;
         let known = if k + 1 == D {
             let at = space.action_indices().iter().position(|&j| j == i);

@@ -2,8 +2,10 @@
 
 use super::error::ModelError;
 use super::record::{PlantSpec, QuantizerSpec, Recorded};
-use super::wire::{crc32, kind_bytes, ModelScalar, WireProvenance, MAGIC, TRAILER, VERSION};
-use crate::rule::Rule;
+use super::wire::{
+    crc32, kind_bytes, ModelScalar, WireProvenance, DONT_CARE_VERSION, MAGIC, TRAILER, VERSION,
+};
+use crate::rule::{DontCare, Rule};
 use crate::space::{PowerMode, Shepard};
 use crate::universe::ScalingPoint;
 use serde::Serialize;
@@ -202,6 +204,37 @@ pub fn encode<S: ModelScalar, const D: usize>(
     rules: &[Rule<f64, D>],
     out: &mut [u8],
 ) -> Result<usize, ModelError> {
+    encode_dont_care::<S, D>(spec, rules, &[], out)
+}
+
+/// [`encode`] of rules with "don't care" antecedents: `dont_care[i]` is rule `i`'s set (an
+/// empty slice: none). A model with a don't care is written in version
+/// [`DONT_CARE_VERSION`], its don't-care antecedents as 0; one without is [`encode`]'s, byte for
+/// byte.
+///
+/// # Errors
+/// As [`encode`]; [`ModelError::InvalidSpec`] for a `dont_care` of another length than `rules`
+/// (and not empty), or a set naming the action or an antecedent past the last.
+pub fn encode_dont_care<S: ModelScalar, const D: usize>(
+    spec: &ModelSpec<'_>,
+    rules: &[Rule<f64, D>],
+    dont_care: &[DontCare],
+    out: &mut [u8],
+) -> Result<usize, ModelError> {
+    if !dont_care.is_empty() && dont_care.len() != rules.len() {
+        return Err(ModelError::InvalidSpec {
+            what: "one don't-care set per rule",
+            dim: 0,
+        });
+    }
+    let state_bits = ((1u16 << (D - 1).min(8)) - 1) as u8;
+    if let Some(bad) = dont_care.iter().find(|d| d.bits() & !state_bits != 0) {
+        return Err(ModelError::InvalidSpec {
+            what: "a don't care in the action or past the last antecedent",
+            dim: (bad.bits() & !state_bits).trailing_zeros() as u8,
+        });
+    }
+    let partial = dont_care.iter().any(|d| !d.is_empty());
     if spec.dims.len() != D || D < 2 || D > 8 {
         return Err(ModelError::InvalidSpec {
             what: "a model needs 1 to 7 state dimensions and the action, as many as the rules have",
@@ -210,7 +243,8 @@ pub fn encode<S: ModelScalar, const D: usize>(
     }
     let mut w = Writer { buf: out, len: 0 };
     w.bytes(&MAGIC)?;
-    w.bytes(&VERSION.to_le_bytes())?;
+    let version = if partial { DONT_CARE_VERSION } else { VERSION };
+    w.bytes(&version.to_le_bytes())?;
     w.bytes(&kind_bytes(S::KIND))?;
     // Total length, patched at the end.
     w.bytes(&[0; 4])?;
@@ -266,11 +300,16 @@ pub fn encode<S: ModelScalar, const D: usize>(
     })?;
     w.put(&count)?;
     for (i, r) in rules.iter().enumerate() {
-        for &x in &r.antecedents {
+        let dc = dont_care.get(i).copied().unwrap_or(DontCare::NONE);
+        for (k, &x) in r.antecedents.iter().enumerate() {
+            let x = if dc.contains(k) { 0.0 } else { x };
             w.scalar::<S>(x, "rule antecedent of rule", i)?;
         }
         w.scalar::<S>(r.q, "consequent of rule", i)?;
         w.put(&WireProvenance::from(r.provenance))?;
+        if partial {
+            w.put(&dc.bits())?;
+        }
     }
     let total = w.len + TRAILER;
     let total32 = u32::try_from(total).map_err(|_| w.too_small())?;

@@ -86,10 +86,10 @@ mod wire;
 
 pub use controller::{Controller, Decision};
 pub use decode::{Item, ModelInfo, Text};
-pub use encode::{encode, DimSpec, ModelSpec};
+pub use encode::{encode, encode_dont_care, DimSpec, ModelSpec};
 pub use error::{KindName, ModelError};
 pub use record::{PlantSpec, QuantizerSpec, Recorded};
 pub use wire::{
-    crc32, frame, kind_bytes, kind_from_bytes, Frame, ModelScalar, FIXED_HEADER, MAGIC,
-    OLDEST_VERSION, TRAILER, VERSION,
+    crc32, frame, kind_bytes, kind_from_bytes, Frame, ModelScalar, DONT_CARE_VERSION, FIXED_HEADER,
+    MAGIC, NEWEST_VERSION, OLDEST_VERSION, TRAILER, VERSION,
 };

@@ -9,8 +9,14 @@ use serde::{Deserialize, Serialize};
 
 /// The four bytes every model file starts with.
 pub const MAGIC: [u8; 4] = *b"FRIQ";
-/// The format version this crate writes (and the newest it reads).
+/// The format version this crate writes for a model whose rules have no "don't care"
+/// antecedent: such a model is written exactly as before don't cares existed.
 pub const VERSION: u16 = 2;
+/// The version it writes when some rule has a don't care: version 2 with a don't-care set after
+/// each rule's provenance.
+pub const DONT_CARE_VERSION: u16 = 3;
+/// The newest format version this crate reads.
+pub const NEWEST_VERSION: u16 = DONT_CARE_VERSION;
 /// The oldest format version this crate reads.
 pub const OLDEST_VERSION: u16 = 1;
 /// Length of the fixed (non-postcard) header: magic, version, kind, total length.
@@ -268,10 +274,10 @@ pub fn frame(bytes: &[u8]) -> Result<Frame, ModelError> {
         });
     }
     let version = le_u16(bytes, 4);
-    if version > VERSION {
+    if version > NEWEST_VERSION {
         return Err(ModelError::VersionTooNew {
             found: version,
-            supported: VERSION,
+            supported: NEWEST_VERSION,
         });
     }
     if version < OLDEST_VERSION {
