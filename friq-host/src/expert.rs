@@ -427,6 +427,7 @@ impl ExpertFile {
             |r| {
                 rows.push(RuleRow {
                     antecedents: r.antecedents.to_vec(),
+                    dont_care: friq_core::rule::DontCare::NONE,
                     q: r.q,
                     provenance: r.provenance,
                 });

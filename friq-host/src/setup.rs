@@ -14,7 +14,7 @@ use friq_core::env::{
 };
 use friq_core::learner::{Grid, Learner, LearnerConfig, UpdateMode};
 use friq_core::policy::Policy;
-use friq_core::rule::{Provenance, Rule};
+use friq_core::rule::{DontCare, Provenance, Rule};
 use friq_core::space::{PowerMode, Shepard, Space};
 use friq_core::universe::{frirl_action_scaling_points, ScalingPoint, Universe};
 
@@ -274,6 +274,19 @@ pub fn agent<const D: usize>(
     p: &Profile,
     initial: &[Rule<f64, D>],
 ) -> Result<Box<HostAgent<D>>, HostError> {
+    agent_dont_care(p, initial, &[])
+}
+
+/// [`agent`] with `dont_care[i]` the don't-care antecedents of `initial[i]` (none past the end
+/// of `dont_care`).
+///
+/// # Errors
+/// As [`agent`].
+pub fn agent_dont_care<const D: usize>(
+    p: &Profile,
+    initial: &[Rule<f64, D>],
+    dont_care: &[DontCare],
+) -> Result<Box<HostAgent<D>>, HostError> {
     if p.run.capacity > crate::RULE_CAPACITY {
         return Err(p.invalid(
             "run.capacity",
@@ -297,10 +310,11 @@ pub fn agent<const D: usize>(
     );
     build_learner(p, &mut agent.learner)?;
     build_space(p, &mut agent.space)?;
-    for r in initial {
+    for (i, r) in initial.iter().enumerate() {
+        let dc = dont_care.get(i).copied().unwrap_or(DontCare::NONE);
         agent
             .rules
-            .push(&agent.space, *r)
+            .push_dont_care(&agent.space, *r, dc)
             .map_err(|e| p.invalid("state", format!("initial rule {:?}: {e}", r.antecedents)))?;
     }
     Ok(agent)

@@ -7,7 +7,8 @@ use crate::setup;
 use crate::HostAgent;
 use friq_core::env::{Environment, Quantizer};
 use friq_core::learner::Update;
-use friq_core::rule::{Provenance, Rule};
+use friq_core::rule::{DontCare, Provenance, Rule};
+use friq_core::rulebase::RuleBase;
 use friq_core::run::{
     construct, ConstructConfig, ConstructOutcome, EpisodeReport, Observer, Plant, StepRecord,
     StopCriterion,
@@ -49,8 +50,10 @@ pub struct EpisodeRow {
 /// A rule, independent of the antecedent count.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RuleRow {
-    /// States then action.
+    /// States then action (a don't-care antecedent's value is not used; files show it as `*`).
     pub antecedents: Vec<f64>,
+    /// The state antecedents the rule does not care about.
+    pub dont_care: DontCare,
     /// Consequent.
     pub q: f64,
     /// Origin.
@@ -113,10 +116,14 @@ impl TrainOutcome {
     }
 }
 
-fn rows<const D: usize>(rules: impl Iterator<Item = Rule<f64, D>>) -> Vec<RuleRow> {
+/// The rows of a rule base, in rule order, with their don't cares.
+pub fn rows<const D: usize, const N: usize>(rules: &RuleBase<f64, D, N>) -> Vec<RuleRow> {
     rules
-        .map(|r| RuleRow {
+        .iter()
+        .enumerate()
+        .map(|(i, r)| RuleRow {
             antecedents: r.antecedents.to_vec(),
+            dont_care: rules.dont_care(i),
             q: r.q,
             provenance: r.provenance,
         })
@@ -214,6 +221,12 @@ pub fn initial_agent<const D: usize>(
     profile: &Profile,
     options: &TrainOptions,
 ) -> Result<Box<HostAgent<D>>, HostError> {
+    let dont_care: Vec<DontCare> = options
+        .initial
+        .iter()
+        .flatten()
+        .map(|r| r.dont_care)
+        .collect();
     let initial: Vec<Rule<f64, D>> = match &options.initial {
         Some(rows) => rows
             .iter()
@@ -236,7 +249,7 @@ pub fn initial_agent<const D: usize>(
             .collect::<Result<_, HostError>>()?,
         None => setup::corner_rules::<D>(profile),
     };
-    setup::agent::<D>(profile, &initial)
+    setup::agent_dont_care::<D>(profile, &initial, &dont_care)
 }
 
 fn train_d<const D: usize>(
@@ -341,7 +354,7 @@ pub fn drive<E: Environment, Q: Quantizer, const D: usize>(
     }
     .map_err(|e| HostError::core(format!("training profile `{}`", profile.name), e))?;
     let wall = began.elapsed();
-    let rules = rows(agent.rules.iter());
+    let rules = rows(&agent.rules);
     Ok(TrainOutcome {
         episodes,
         rules,
@@ -382,7 +395,7 @@ fn run_loop<E: Environment, Q: Quantizer, O: Observer<f64, D>, const D: usize>(
                 b: &Best| {
         best = Some(BestRules {
             best: *b,
-            rules: rows(rules.iter()),
+            rules: rows(rules),
         });
     };
     let plan = parts.plan();

@@ -28,14 +28,22 @@ pub fn provenance_name(p: Provenance) -> String {
     }
 }
 
+/// What a rules file shows for a don't-care antecedent (and reads back as one).
+pub const DONT_CARE: &str = "*";
+
 /// The rule base in rule order: one column per antecedent (named after the profile's
-/// dimensions), `q`, and `origin`; floats in their shortest round-trip form.
+/// dimensions; [`DONT_CARE`] where the rule does not care), `q`, and `origin`; floats in their
+/// shortest round-trip form.
 pub fn rules(names: &[String], rows: &[RuleRow]) -> String {
     let mut out = names.join("\t");
     out.push_str("\tq\torigin\n");
     for r in rows {
-        for a in &r.antecedents {
-            let _ = write!(out, "{a:?}\t");
+        for (k, a) in r.antecedents.iter().enumerate() {
+            if r.dont_care.contains(k) {
+                let _ = write!(out, "{DONT_CARE}\t");
+            } else {
+                let _ = write!(out, "{a:?}\t");
+            }
         }
         let _ = writeln!(out, "{:?}\t{}", r.q, provenance_name(r.provenance));
     }

@@ -215,3 +215,60 @@ fn an_external_plant_is_inspected_but_not_run() {
         "error: the model's plant is external: friq cannot simulate it"
     );
 }
+
+/// A rules TSV with a don't care (`*`) exports to a version-3 model, which `inspect` shows with
+/// the `*` and `run` drives; a `*` for the action is refused with its line and column.
+#[test]
+fn a_dont_care_in_a_rules_tsv_exports_inspects_and_runs() {
+    let dir = scratch();
+    let rules = dir.path().join("rules.tsv");
+    let (ok, _, err) = friq(&["train", "--quiet", "--rules-out", rules.to_str().unwrap()]);
+    assert!(ok, "{err}");
+    let text = std::fs::read_to_string(&rules).unwrap();
+    // Rule 1 (the first corner) cares no more about the velocity.
+    let mut lines: Vec<String> = text.lines().map(String::from).collect();
+    let mut fields: Vec<&str> = lines[1].split('\t').collect();
+    fields[1] = "*";
+    lines[1] = fields.join("\t");
+    let edited = dir.path().join("dont-care.tsv");
+    std::fs::write(&edited, lines.join("\n") + "\n").unwrap();
+    let model = dir.path().join("dont-care.friq");
+    let (ok, out, err) = friq(&[
+        "export",
+        edited.to_str().unwrap(),
+        "--out",
+        model.to_str().unwrap(),
+    ]);
+    assert!(ok, "{err}");
+    assert!(out.contains("110 rules"), "{out}");
+    let bytes = std::fs::read(&model).unwrap();
+    assert_eq!(u16::from_le_bytes([bytes[4], bytes[5]]), 3);
+
+    let (ok, out, err) = friq(&["inspect", model.to_str().unwrap()]);
+    assert!(ok, "{err}");
+    let row = out
+        .lines()
+        .find(|l| l.trim_start().starts_with("0 "))
+        .expect("rule 0's row");
+    assert!(row.split_whitespace().nth(2) == Some("*"), "{row}");
+
+    let (ok, out, err) = friq(&["run", "--model", model.to_str().unwrap()]);
+    assert!(ok, "{err}");
+    assert!(out.contains("steps: "), "{out}");
+
+    let mut fields: Vec<&str> = lines[2].split('\t').collect();
+    fields[2] = "*";
+    lines[2] = fields.join("\t");
+    std::fs::write(&edited, lines.join("\n") + "\n").unwrap();
+    let (ok, _, err) = friq(&[
+        "export",
+        edited.to_str().unwrap(),
+        "--out",
+        model.to_str().unwrap(),
+    ]);
+    assert!(!ok);
+    assert!(
+        err.contains("dont-care.tsv:3:") && err.contains("`*`"),
+        "{err}"
+    );
+}

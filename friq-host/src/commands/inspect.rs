@@ -158,6 +158,10 @@ pub fn report(
     for (n, r) in rules.iter().enumerate() {
         let mut row = vec![n.to_string()];
         for (k, &a) in r.antecedents.iter().enumerate() {
+            if r.dont_care.contains(k) {
+                row.push(friq_host::tsv::DONT_CARE.into());
+                continue;
+            }
             let empty = Vec::new();
             let t = terms.get(k).unwrap_or(&empty);
             let grid = grids

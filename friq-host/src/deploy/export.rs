@@ -9,9 +9,10 @@ use crate::setup::{action_scaling, state_scaling};
 use crate::train::RuleRow;
 use friq_core::fixed_point::{Fx16, Fx32};
 use friq_core::model::{
-    encode, DimSpec, ModelError, ModelScalar, ModelSpec, PlantSpec, QuantizerSpec, Recorded,
+    encode_dont_care, DimSpec, ModelError, ModelScalar, ModelSpec, PlantSpec, QuantizerSpec,
+    Recorded,
 };
-use friq_core::rule::Rule;
+use friq_core::rule::{DontCare, Rule};
 use friq_core::space::{PowerMode, Shepard};
 use friq_core::universe::ScalingPoint;
 
@@ -185,24 +186,27 @@ fn encode_dims<const D: usize>(
             provenance: r.provenance,
         });
     }
+    let dont_care: Vec<DontCare> = rules.iter().map(|r| r.dont_care).collect();
+    let rules = (core_rules.as_slice(), dont_care.as_slice());
     match scalar {
-        ScalarType::F64 => encode_in::<f64, D>(spec, &core_rules, origin),
-        ScalarType::F32 => encode_in::<f32, D>(spec, &core_rules, origin),
-        ScalarType::I16f16 => encode_in::<Fx16, D>(spec, &core_rules, origin),
-        ScalarType::I32f32 => encode_in::<Fx32, D>(spec, &core_rules, origin),
+        ScalarType::F64 => encode_in::<f64, D>(spec, rules, origin),
+        ScalarType::F32 => encode_in::<f32, D>(spec, rules, origin),
+        ScalarType::I16f16 => encode_in::<Fx16, D>(spec, rules, origin),
+        ScalarType::I32f32 => encode_in::<Fx32, D>(spec, rules, origin),
     }
 }
 
-/// [`encode`] into a buffer grown until the model fits.
+/// [`encode_dont_care`] of the rules and their don't-care sets into a buffer grown until the
+/// model fits (version 2 unless a rule has a don't care).
 fn encode_in<S: ModelScalar, const D: usize>(
     spec: &ModelSpec<'_>,
-    rules: &[Rule<f64, D>],
+    (rules, dont_care): (&[Rule<f64, D>], &[DontCare]),
     origin: &str,
 ) -> Result<Vec<u8>, HostError> {
     let mut size = 4096 + 64 * D * rules.len();
     loop {
         let mut buf = vec![0u8; size];
-        match encode::<S, D>(spec, rules, &mut buf) {
+        match encode_dont_care::<S, D>(spec, rules, dont_care, &mut buf) {
             Ok(n) => {
                 buf.truncate(n);
                 return Ok(buf);

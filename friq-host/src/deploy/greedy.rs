@@ -136,7 +136,8 @@ fn nearest<S: ModelScalar, const D: usize>(
     query: &[S; D],
 ) -> Option<usize> {
     let mut best: Option<(f64, usize)> = None;
-    for (r, ve) in c.rules().ve_rows().enumerate() {
+    let rules = c.rules();
+    for (r, ve) in (0..rules.len()).filter_map(|r| Some((r, rules.ve_toward(r, query)?))) {
         let d: f64 = ve
             .iter()
             .zip(query)

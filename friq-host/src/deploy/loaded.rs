@@ -308,8 +308,10 @@ impl LoadedModel {
         with_controller!(&self.controller, c => c
             .rules()
             .iter()
-            .map(|r| RuleRow {
+            .enumerate()
+            .map(|(i, r)| RuleRow {
                 antecedents: r.antecedents.iter().map(|a| a.to_f64()).collect(),
+                dont_care: c.rules().dont_care(i),
                 q: r.q.to_f64(),
                 provenance: r.provenance,
             })

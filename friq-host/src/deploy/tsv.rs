@@ -3,7 +3,7 @@
 use crate::config::Profile;
 use crate::error::HostError;
 use crate::train::RuleRow;
-use friq_core::rule::Provenance;
+use friq_core::rule::{DontCare, Provenance};
 
 fn parse_provenance(s: &str) -> Option<Provenance> {
     match s {
@@ -90,7 +90,15 @@ pub fn parse_rules(text: &str, origin: &str, profile: &Profile) -> Result<Vec<Ru
         }
         let mut col = 1;
         let mut values = Vec::with_capacity(dims + 1);
+        let mut dont_care = DontCare::NONE;
         for (i, f) in fields.iter().take(dims + 1).enumerate() {
+            // State antecedents only: the action and q always have a value.
+            if *f == crate::tsv::DONT_CARE && i + 1 < dims {
+                dont_care = dont_care.with(i);
+                values.push(0.0);
+                col += f.chars().count() + 1;
+                continue;
+            }
             let v: f64 = f
                 .parse()
                 .ok()
@@ -99,7 +107,15 @@ pub fn parse_rules(text: &str, origin: &str, profile: &Profile) -> Result<Vec<Ru
                     bad(
                         line_no,
                         col,
-                        format!("`{}`: `{f}` is not a finite number", expected[i]),
+                        if i + 1 < dims {
+                            format!(
+                                "`{}`: `{f}` is not a finite number or `{}`",
+                                expected[i],
+                                crate::tsv::DONT_CARE
+                            )
+                        } else {
+                            format!("`{}`: `{f}` is not a finite number", expected[i])
+                        },
                     )
                 })?;
             values.push(v);
@@ -116,6 +132,7 @@ pub fn parse_rules(text: &str, origin: &str, profile: &Profile) -> Result<Vec<Ru
         let q = values.pop().unwrap_or(0.0);
         rows.push(RuleRow {
             antecedents: values,
+            dont_care,
             q,
             provenance,
         });
