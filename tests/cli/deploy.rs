@@ -252,9 +252,29 @@ fn a_dont_care_in_a_rules_tsv_exports_inspects_and_runs() {
         .expect("rule 0's row");
     assert!(row.split_whitespace().nth(2) == Some("*"), "{row}");
 
+    // As a sentence, the don't care is no condition.
+    let (ok, out, err) = friq(&["inspect", model.to_str().unwrap(), "--rules"]);
+    assert!(ok, "{err}");
+    let first = out
+        .lines()
+        .find(|l| l.trim_start().starts_with("#0:"))
+        .expect("rule 0's sentence");
+    assert!(
+        first.contains("IF position is") && !first.contains("velocity is"),
+        "{first}"
+    );
+
     let (ok, out, err) = friq(&["run", "--model", model.to_str().unwrap()]);
     assert!(ok, "{err}");
     assert!(out.contains("steps: "), "{out}");
+    let expert = dir.path().join("expert.toml");
+    let (ok, _, err) = friq(&[
+        "distill",
+        model.to_str().unwrap(),
+        "--out",
+        expert.to_str().unwrap(),
+    ]);
+    assert!(!ok && err.contains("don't care"), "{err}");
 
     let mut fields: Vec<&str> = lines[2].split('\t').collect();
     fields[2] = "*";

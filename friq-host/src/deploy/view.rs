@@ -75,9 +75,9 @@ pub fn training_view<S: ModelScalar, const D: usize>(
         )
         .map_err(|e| model_error(origin, e))?;
     let mut rules: Box<RuleBase<S, D, MODEL_RULE_CAPACITY>> = Box::default();
-    for rule in controller.rules().iter() {
+    for (i, rule) in controller.rules().iter().enumerate() {
         rules
-            .push(&space, rule)
+            .push_dont_care(&space, rule, controller.rules().dont_care(i))
             .map_err(|e| model_error(origin, e))?;
     }
     Ok(TrainingView {
