@@ -10,6 +10,7 @@
 //! # Ok::<(), friq_host::error::HostError>(())
 //! ```
 
+pub mod antecedent_redundancy;
 pub mod bench;
 pub mod cache;
 pub mod config;
