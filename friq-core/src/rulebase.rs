@@ -468,12 +468,42 @@ impl<S: Scalar, const D: usize, const N: usize> RuleBase<S, D, N> {
     }
 
     /// Whether some rule has a don't-care antecedent.
+    ///
+    /// ```
+    /// use friq_core::prelude::*;
+    /// use friq_core::space::{PowerMode, Shepard};
+    /// use friq_core::universe::Universe;
+    /// let u = |seed| Universe::<f64, 16>::generate(5, 0.5, &[], seed).unwrap();
+    /// let shepard = Shepard { power: 2, mode: PowerMode::Multiplied };
+    /// let space = Space::new([u(0), u(1), u(2)], &[-1.0, 1.0], shepard).unwrap();
+    /// let mut rules: RuleBase<f64, 3, 8> = RuleBase::new();
+    /// let rule = Rule { antecedents: [0.0, 0.5, 1.0], q: 2.0, provenance: Provenance::Learned };
+    /// rules.push(&space, rule).unwrap();
+    /// assert!(!rules.has_dont_care());
+    /// rules.push_dont_care(&space, rule, DontCare::NONE.with(0)).unwrap();
+    /// assert!(rules.has_dont_care());
+    /// ```
     #[inline]
     pub fn has_dont_care(&self) -> bool {
         self.partial != 0
     }
 
     /// The don't-care antecedents of rule `i` ([`DontCare::NONE`] past the last rule).
+    ///
+    /// ```
+    /// use friq_core::prelude::*;
+    /// use friq_core::space::{PowerMode, Shepard};
+    /// use friq_core::universe::Universe;
+    /// let u = |seed| Universe::<f64, 16>::generate(5, 0.5, &[], seed).unwrap();
+    /// let shepard = Shepard { power: 2, mode: PowerMode::Multiplied };
+    /// let space = Space::new([u(0), u(1), u(2)], &[-1.0, 1.0], shepard).unwrap();
+    /// let mut rules: RuleBase<f64, 3, 8> = RuleBase::new();
+    /// let rule = Rule { antecedents: [0.0, 0.5, 1.0], q: 2.0, provenance: Provenance::Learned };
+    /// rules.push_dont_care(&space, rule, DontCare::NONE.with(1)).unwrap();
+    /// assert_eq!(rules.dont_care(0), DontCare::NONE.with(1));
+    /// assert_eq!(rules.indices()[0][1], friq_core::rulebase::DONT_CARE);
+    /// assert_eq!(rules.dont_care(1), DontCare::NONE);
+    /// ```
     pub fn dont_care(&self, i: usize) -> DontCare {
         let mut out = DontCare::NONE;
         if let Some(cell) = self.index.get(i) {
@@ -488,6 +518,21 @@ impl<S: Scalar, const D: usize, const N: usize> RuleBase<S, D, N> {
 
     /// The cached VE values of rule `i` as seen from a query with VE values `query`: a don't-care
     /// antecedent takes the query's value, so that it adds exactly zero to the distance.
+    ///
+    /// ```
+    /// use friq_core::prelude::*;
+    /// use friq_core::space::{PowerMode, Shepard};
+    /// use friq_core::universe::Universe;
+    /// let u = |seed| Universe::<f64, 16>::generate(5, 0.5, &[], seed).unwrap();
+    /// let shepard = Shepard { power: 2, mode: PowerMode::Multiplied };
+    /// let space = Space::new([u(0), u(1), u(2)], &[-1.0, 1.0], shepard).unwrap();
+    /// let mut rules: RuleBase<f64, 3, 8> = RuleBase::new();
+    /// let rule = Rule { antecedents: [0.0, 0.5, 1.0], q: 2.0, provenance: Provenance::Learned };
+    /// rules.push_dont_care(&space, rule, DontCare::NONE.with(0)).unwrap();
+    /// let ve = rules.ve_of(0).unwrap();
+    /// let query = [0.25, 0.0, 1.0];
+    /// assert_eq!(rules.ve_toward(0, &query), Some([0.25, ve[1], ve[2]]));
+    /// ```
     #[inline]
     pub fn ve_toward(&self, i: usize, query: &[S; D]) -> Option<[S; D]> {
         let mut ve = self.ve_of(i)?;
@@ -544,7 +589,8 @@ impl<S: Scalar, const D: usize, const N: usize> RuleBase<S, D, N> {
         self.q_writes
     }
 
-    /// Cached VE values of antecedent `k` of every rule, in rule order (empty for `k ≥ D`).
+    /// Cached VE values of antecedent `k` of every rule, in rule order (empty for `k ≥ D`; 0 for
+    /// a don't care, see [`RuleBase::ve_toward`]).
     #[inline]
     pub fn ve_column(&self, k: usize) -> &[S] {
         self.ve.get(k).map_or(&[], |c| c.as_slice())
@@ -570,7 +616,7 @@ impl<S: Scalar, const D: usize, const N: usize> RuleBase<S, D, N> {
         Some(out)
     }
 
-    /// Cached universe indices of every rule's antecedents.
+    /// Cached universe indices of every rule's antecedents ([`DONT_CARE`] for a don't care).
     #[inline]
     pub fn indices(&self) -> &[[u16; D]] {
         &self.index
