@@ -17,7 +17,7 @@ use friq_core::env::{Environment, Quantizer, Transition};
 use friq_core::five::{self, Five, Weighting};
 use friq_core::learner::{Experience, Grid, Known, Learner, LearnerConfig, UpdateMode};
 use friq_core::policy::Policy;
-use friq_core::rule::{Provenance, Rule};
+use friq_core::rule::{DontCare, Provenance, Rule};
 use friq_core::rulebase::RuleBase;
 use friq_core::run::{construct, run_episode, Agent, ConstructConfig, Plant, StopCriterion};
 use friq_core::space::{PowerMode, Shepard, Space};
@@ -257,7 +257,7 @@ fn same_bits(a: f64, b: f64) -> bool {
     a.to_bits() == b.to_bits()
 }
 
-/// `five_eval`: a rule base on a fuzzed space, then queries through every FIVE entry point,
+/// `five_eval`: a rule base on a fuzzed space (some rules with don't-care antecedents), then queries through every FIVE entry point,
 /// checking that cached and uncached results agree bit for bit, that exact hits return the rule's
 /// q, that the greedy action is the argmax of the action values and — for tame inputs — that the
 /// results are finite, the conclusion lies within [min q, max q] and the weights sum to one.
@@ -286,14 +286,23 @@ pub fn five_eval(data: &[u8]) {
             } else {
                 Provenance::Learned
             };
+            // One rule in sixteen with a don't-care set, the action's bit and one past the last
+            // antecedent included (refused).
+            let bits = input.u8();
+            let dont_care = if bits & 0xf0 == 0xf0 {
+                DontCare::from_bits(bits & 0x0f)
+            } else {
+                DontCare::NONE
+            };
             let before = rules.len();
-            match rules.push(
+            match rules.push_dont_care(
                 &space,
                 Rule {
                     antecedents,
                     q,
                     provenance,
                 },
+                dont_care,
             ) {
                 Ok(id) => assert_eq!(id, before, "push returned a wrong index"),
                 Err(_) => assert_eq!(rules.len(), before, "a refused push changed the rules"),
