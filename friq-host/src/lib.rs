@@ -10,7 +10,6 @@
 //! # Ok::<(), friq_host::error::HostError>(())
 //! ```
 
-pub mod antecedent_redundancy;
 pub mod bench;
 pub mod cache;
 pub mod config;
@@ -24,6 +23,7 @@ pub mod heuristic;
 pub mod input;
 pub mod output;
 pub mod plots;
+pub mod reduce;
 pub mod setup;
 pub mod starts;
 pub mod study;

@@ -36,6 +36,8 @@ enum Command {
     Eval(commands::eval::EvalArgs),
     /// Turn a model's rule base into expert production rules (an expert TOML file).
     Distill(commands::distill::DistillArgs),
+    /// Reduce a model's rule base: fewer rules that still solve its task.
+    Reduce(commands::reduce::ReduceArgs),
 }
 
 fn main() -> ExitCode {
@@ -53,6 +55,7 @@ fn main() -> ExitCode {
         Some(Command::Run(args)) => commands::run::run(&args),
         Some(Command::Eval(args)) => commands::eval::run(&args),
         Some(Command::Distill(args)) => commands::distill::run(&args),
+        Some(Command::Reduce(args)) => commands::reduce::run(&args),
         Some(Command::Profiles) => {
             for (name, _) in friq_host::config::BUILTIN_PROFILES {
                 commands::out(format_args!("{name}\n"));

@@ -10,8 +10,9 @@ use friq_core::env::acrobot::Acrobot;
 use friq_core::env::cartpole::CartPole;
 use friq_core::env::mountain_car::MountainCar;
 use friq_core::env::{Environment, LibmTrig};
-use friq_core::model::{ModelScalar, PlantSpec};
+use friq_core::model::{Decision, ModelScalar, PlantSpec};
 use friq_core::Error;
+use std::collections::HashMap;
 
 /// A greedy closed-loop episode of a model.
 #[derive(Clone, Debug, PartialEq)]
@@ -89,10 +90,20 @@ fn run_with<S: ModelScalar, const D: usize>(
         total_reward: 0.0,
         actions: Vec::new(),
     };
+    // A decision depends on the quantized state alone, and an episode visits few of them.
+    let mut decided: HashMap<[u16; D], Decision<S>> = HashMap::new();
     while run.steps < max_steps {
         // The observation as a device's sensor gives it, in the controller's scalar type.
         let observation: Vec<S> = env.state().iter().map(|&x| S::from_f64(x)).collect();
-        let decision = c.decide(&observation)?;
+        let cell = c.locate(&observation)?.index;
+        let decision = match decided.get(&cell) {
+            Some(&known) => known,
+            None => {
+                let decision = c.decide(&observation)?;
+                decided.insert(cell, decision);
+                decision
+            }
+        };
         run.actions.push(decision.action as u16);
         if let Some(u) = usage.as_deref_mut() {
             u.tally(c, &observation, decision.action)?;

@@ -5,12 +5,13 @@
 //! a group of near rules that no longer care about a dimension answers for all of it. The rules
 //! stay; a secondary strategy (dedup or similar merging) then removes the ones that became alike.
 
+use super::{Context, Judge};
 use crate::error::HostError;
 use crate::train::RuleRow;
 
 /// The state distance of two rules in VE units over the state dimensions both care about (a
 /// don't care adds nothing, as in FIVE); `ve_a`, `ve_b` are their VE positions.
-pub fn state_distance(a: &RuleRow, ve_a: &[f64], b: &RuleRow, ve_b: &[f64]) -> f64 {
+pub(crate) fn state_distance(a: &RuleRow, ve_a: &[f64], b: &RuleRow, ve_b: &[f64]) -> f64 {
     let states = a.antecedents.len().saturating_sub(1);
     ve_a.iter()
         .zip(ve_b)
@@ -22,19 +23,17 @@ pub fn state_distance(a: &RuleRow, ve_a: &[f64], b: &RuleRow, ve_b: &[f64]) -> f
         .sqrt()
 }
 
-/// Strategy 5 over `rules`: `ve(rule)` gives a rule's VE position (states, then the action),
-/// `accept(candidate)` judges a candidate. Rules within `rule_distance` (strictly) of the tested
+/// Strategy 5 over `rules`: rules within the context's rule distance (strictly) of the tested
 /// rule in state distance, whatever their action, that still care about the tested antecedent
 /// lose it with the tested rule. Rules are tested in order, antecedents in dimension order; a
 /// don't care has the value 0 in the rows, as a rules file or a model reads it back.
 ///
 /// # Errors
-/// What `accept` returns.
-pub fn antecedent_redundancy(
+/// The judge's.
+pub(crate) fn antecedent_redundancy(
     rules: &[RuleRow],
-    rule_distance: f64,
-    ve: &dyn Fn(&RuleRow) -> Vec<f64>,
-    accept: &mut dyn FnMut(&[RuleRow]) -> Result<bool, HostError>,
+    ctx: &Context,
+    judge: &mut dyn Judge,
 ) -> Result<Vec<RuleRow>, HostError> {
     let mut current = rules.to_vec();
     let states = rules
@@ -45,8 +44,9 @@ pub fn antecedent_redundancy(
             if current.get(tested).is_none_or(|r| r.dont_care.contains(k)) {
                 continue;
             }
-            let candidate = without_antecedent(&current, tested, k, rule_distance, ve);
-            if accept(&candidate)? {
+            let ves: Vec<Vec<f64>> = current.iter().map(|r| judge.ve(r)).collect();
+            let candidate = without_antecedent(&current, &ves, tested, k, ctx.rule_distance);
+            if judge.accept(&candidate)? {
                 current = candidate;
             }
         }
@@ -58,22 +58,22 @@ pub fn antecedent_redundancy(
 /// `rule_distance` of it that still cares about `k`.
 fn without_antecedent(
     rules: &[RuleRow],
+    ves: &[Vec<f64>],
     tested: usize,
     k: usize,
     rule_distance: f64,
-    ve: &dyn Fn(&RuleRow) -> Vec<f64>,
 ) -> Vec<RuleRow> {
-    let Some(center) = rules.get(tested) else {
+    let (Some(center), Some(center_ve)) = (rules.get(tested), ves.get(tested)) else {
         return rules.to_vec();
     };
-    let center_ve = ve(center);
     rules
         .iter()
+        .zip(ves)
         .enumerate()
-        .map(|(i, r)| {
+        .map(|(i, (r, ve))| {
             let near = i == tested
                 || (!r.dont_care.contains(k)
-                    && state_distance(center, &center_ve, r, &ve(r)) < rule_distance);
+                    && state_distance(center, center_ve, r, ve) < rule_distance);
             let mut r = r.clone();
             if near {
                 r.dont_care = r.dont_care.with(k);
@@ -89,16 +89,8 @@ fn without_antecedent(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use friq_core::rule::{DontCare, Provenance};
-
-    fn rule(antecedents: &[f64], q: f64) -> RuleRow {
-        RuleRow {
-            antecedents: antecedents.to_vec(),
-            dont_care: DontCare::NONE,
-            q,
-            provenance: Provenance::Learned,
-        }
-    }
+    use crate::reduce::test_judge::{judge, rule};
+    use friq_core::rule::DontCare;
 
     fn masks(rules: &[RuleRow]) -> Vec<u8> {
         rules.iter().map(|r| r.dont_care.bits()).collect()
@@ -114,13 +106,8 @@ mod tests {
             rule(&[1.0, 0.5, -1.0], 3.0),
             rule(&[1.0, -0.5, 1.0], 4.0),
         ];
-        let ve = |r: &RuleRow| r.antecedents.clone();
-        let mut calls = 0;
-        let mut accept = |c: &[RuleRow]| {
-            calls += 1;
-            Ok(c.iter().all(|r| !r.dont_care.contains(0)))
-        };
-        let out = antecedent_redundancy(&rules, 0.1, &ve, &mut accept).unwrap();
+        let mut j = judge(|c: &[RuleRow]| c.iter().all(|r| !r.dont_care.contains(0)));
+        let out = antecedent_redundancy(&rules, &Context::default(), &mut j).unwrap();
         // Rule 0's y takes rule 1's along (0.05 apart in y, same x); rule 2's y goes alone,
         // rule 3's too; every x stays.
         assert_eq!(masks(&out), vec![0b10, 0b10, 0b10, 0b10]);
@@ -130,19 +117,19 @@ mod tests {
             [-1.0, -1.0, 1.0, 1.0]
         );
         // x of each of 4 rules, y of rules 0, 2, 3 (rule 1's went with rule 0's).
-        assert_eq!(calls, 7);
+        assert_eq!(j.calls, 7);
     }
 
     #[test]
     fn a_refused_candidate_changes_nothing() {
         let rules = vec![rule(&[0.0, 0.0, 1.0], 1.0), rule(&[0.05, 0.0, -1.0], 2.0)];
-        let ve = |r: &RuleRow| r.antecedents.clone();
         let mut seen = Vec::new();
-        let mut accept = |c: &[RuleRow]| {
+        let mut j = judge(|c: &[RuleRow]| {
             seen.push(masks(c));
-            Ok(false)
-        };
-        let out = antecedent_redundancy(&rules, 0.1, &ve, &mut accept).unwrap();
+            false
+        });
+        let out = antecedent_redundancy(&rules, &Context::default(), &mut j).unwrap();
+        drop(j);
         assert_eq!(out, rules);
         // Each candidate takes both rules (0.05 apart, whatever their actions); rule 1's
         // antecedents are then tried again on their own group, which is the same.
