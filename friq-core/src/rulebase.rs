@@ -446,6 +446,12 @@ impl<S: Scalar, const D: usize, const N: usize> RuleBase<S, D, N> {
         self.first_covering(index, full)
     }
 
+    /// [`RuleBase::exact`] of a rule base without a don't care: the hit table alone.
+    #[inline(always)]
+    pub(crate) fn exact_in_table(&self, index: &[u16; D]) -> Option<usize> {
+        self.cells.find(&self.index, index)
+    }
+
     /// The first rule before `full` (or anywhere, without one) that covers `index`, else `full`.
     #[inline(never)]
     fn first_covering(&self, index: &[u16; D], full: Option<usize>) -> Option<usize> {

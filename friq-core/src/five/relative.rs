@@ -84,9 +84,15 @@ fn group<S: Scalar, const D: usize, const N: usize, const P: usize>(
     out: &mut [Conclusion<S>],
 ) {
     if S::RAW_WIDTH <= 32 {
-        group_in::<S, Exact32, D, N, P>(space, rules, state_ve, actions, out);
+        if rules.has_dont_care() {
+            group_in::<S, Exact32, D, N, P, true>(space, rules, state_ve, actions, out);
+        } else {
+            group_in::<S, Exact32, D, N, P, false>(space, rules, state_ve, actions, out);
+        }
+    } else if rules.has_dont_care() {
+        group_in::<S, Sq, D, N, P, true>(space, rules, state_ve, actions, out);
     } else {
-        group_in::<S, Sq, D, N, P>(space, rules, state_ve, actions, out);
+        group_in::<S, Sq, D, N, P, false>(space, rules, state_ve, actions, out);
     }
 }
 
@@ -206,9 +212,17 @@ fn shifted<S: Scalar>(q: i64, shift: u32) -> i32 {
     }
 }
 
-/// [`group`] with squared distances summed as `T`: one pass over the rules.
+/// [`group`] with squared distances summed as `T`: one pass over the rules; `MASKED` for a rule
+/// base with a don't care.
 #[inline(never)]
-fn group_in<S: Scalar, T: SquareSum, const D: usize, const N: usize, const P: usize>(
+fn group_in<
+    S: Scalar,
+    T: SquareSum,
+    const D: usize,
+    const N: usize,
+    const P: usize,
+    const MASKED: bool,
+>(
     space: &Space<S, D, P>,
     rules: &RuleBase<S, D, N>,
     state_ve: &[S; D],
@@ -236,7 +250,9 @@ fn group_in<S: Scalar, T: SquareSum, const D: usize, const N: usize, const P: us
         ) else {
             break;
         };
-        if rules.has_dont_care() {
+        // A copy of the loop per case (`MASKED`), so that a rule base without a don't care
+        // runs the loop it ran before they existed.
+        if MASKED {
             state_part_masked(rules, state_ve, start, ss);
         } else {
             state_part(&columns, state_ve, start, ss);

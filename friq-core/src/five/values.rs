@@ -78,6 +78,8 @@ fn exact_actions<
         return Err(Error::EmptyRuleBase);
     }
     let action_slot = D - 1;
+    // Tested once, not once per action: a base without a don't care looks up the table alone.
+    let partial = rules.has_dont_care();
     for (a, (&ai, slot)) in space
         .action_indices()
         .iter()
@@ -87,7 +89,11 @@ fn exact_actions<
         if let Some(i) = located.index.get_mut(action_slot) {
             *i = ai;
         }
-        let hit = rules.exact(&located.index);
+        let hit = if partial {
+            rules.exact(&located.index)
+        } else {
+            rules.exact_in_table(&located.index)
+        };
         match hit {
             Some(h) => *slot = rules.q().get(h).copied().unwrap_or(S::ZERO),
             None => {
