@@ -11,6 +11,7 @@ mod validate;
 use crate::error::{locate_key, HostError};
 use friq_core::env::acrobot::AcrobotParams;
 use friq_core::env::cartpole::{CartPoleParams, CartPoleQuantizer};
+use friq_core::env::gym_mountain_car::GymMountainCarParams;
 use friq_core::env::mountain_car::MountainCarParams;
 use serde::Deserialize;
 use std::path::Path;
@@ -35,6 +36,10 @@ pub const BUILTIN_PROFILES: &[(&str, &str)] = &[
         include_str!("../../fixtures/profiles/acrobot.toml"),
     ),
     ("tuned", include_str!("../../fixtures/profiles/tuned.toml")),
+    (
+        "gym_mountain_car",
+        include_str!("../../fixtures/profiles/gym_mountain_car.toml"),
+    ),
 ];
 
 /// Which plant a profile drives.
@@ -48,6 +53,11 @@ pub enum EnvironmentKind {
     CartPole,
     /// FRIRL's acrobot (`[acrobot]`, 4 state dimensions).
     Acrobot,
+    /// Gymnasium's MountainCar-v0 (`[gym_mountain_car]`, 2 state dimensions).
+    GymMountainCar,
+    /// A plant of the program's own (no table, any number of state dimensions): trained with
+    /// [`crate::train::train_plant`], recorded in a model as [`friq_core::model::PlantSpec::External`].
+    External,
 }
 
 impl EnvironmentKind {
@@ -57,14 +67,17 @@ impl EnvironmentKind {
             Self::MountainCar => "mountain_car",
             Self::CartPole => "cartpole",
             Self::Acrobot => "acrobot",
+            Self::GymMountainCar => "gym_mountain_car",
+            Self::External => "external",
         }
     }
 
-    /// Number of state dimensions of the plant.
-    pub fn state_dims(self) -> usize {
+    /// Number of state dimensions of the plant (`None` for an external one: any).
+    pub fn state_dims(self) -> Option<usize> {
         match self {
-            Self::MountainCar => 2,
-            Self::CartPole | Self::Acrobot => 4,
+            Self::MountainCar | Self::GymMountainCar => Some(2),
+            Self::CartPole | Self::Acrobot => Some(4),
+            Self::External => None,
         }
     }
 }
@@ -341,6 +354,8 @@ pub struct Profile {
     pub cartpole: Option<CartPoleParams>,
     /// Acrobot constants (required for `environment = "acrobot"`).
     pub acrobot: Option<AcrobotParams>,
+    /// Gymnasium's MountainCar-v0 constants (required for `environment = "gym_mountain_car"`).
+    pub gym_mountain_car: Option<GymMountainCarParams>,
     /// Cart-pole quantizer constants (required for `quantizer = "cartpole"`).
     pub cartpole_quantizer: Option<CartPoleQuantizer>,
     /// Where the profile came from (file name or `builtin:NAME`), for error messages.
