@@ -28,7 +28,8 @@ pub struct Distilled {
 ///
 /// # Errors
 /// [`HostError::Model`] naming `origin` if the model's space cannot be rebuilt,
-/// [`HostError::Core`] if FIVE fails at a rule state.
+/// [`HostError::Core`] if FIVE fails at a rule state, [`HostError::Usage`] for a rule with a
+/// don't care (an expert rule names every state).
 pub fn distill(
     model: &LoadedModel,
     bytes: &[u8],
@@ -50,7 +51,12 @@ fn typed<S: ModelScalar, const D: usize>(
     let mut out: Vec<Distilled> = Vec::new();
     // The universe points of the states taken: two states on one point are one expert state.
     let mut seen: Vec<[u16; D]> = Vec::new();
-    for rule in &rules {
+    for (i, rule) in rules.iter().enumerate() {
+        if !rule.dont_care.is_empty() {
+            return Err(HostError::Usage(format!(
+                "{origin}: rule {i} has a don't care (`*`), which an expert rule cannot express"
+            )));
+        }
         let state = rule.antecedents.get(..D - 1).unwrap_or_default();
         let typed: Vec<S> = state.iter().map(|&x| S::from_f64(x)).collect();
         let at_rule = |e| HostError::core(format!("{origin}: FIVE at the rule state {state:?}"), e);

@@ -105,8 +105,8 @@ fn all_writes_every_strategy_and_the_table_the_same_on_one_thread_and_on_two() {
     let md = std::fs::read_to_string(dirs[0].join("comparison.md")).unwrap();
     let csv = std::fs::read_to_string(dirs[0].join("comparison.csv")).unwrap();
     // Header, rule, the constructed base and 21 strategies.
-    assert_eq!(md.lines().count(), 24, "{md}");
-    assert_eq!(csv.lines().count(), 23, "{csv}");
+    assert_eq!(md.lines().count(), 25, "{md}");
+    assert_eq!(csv.lines().count(), 24, "{csv}");
     for row in csv.lines().skip(2) {
         let name = row.split(',').next().unwrap();
         let file = format!("{name}.friq");
@@ -145,4 +145,71 @@ fn bad_options_and_a_model_that_does_not_pass_are_one_line_errors() {
     );
     assert_eq!(err.lines().count(), 1, "{err}");
     assert!(!out.exists());
+}
+
+/// Strategy 5 on the reference base: antecedents become don't cares (a version-3 model) and the
+/// base still reaches the goal; `--secondary dedup-first` then merges rules that became alike;
+/// `--secondary` is refused without strategy 5 or with a strategy outside 6–13.
+#[test]
+fn antecedent_redundancy_leaves_dont_cares_and_a_secondary_strategy_fewer_rules() {
+    let dir = scratch();
+    let input = model("reference-f64");
+    let (plain, merged) = (dir.path().join("ar.friq"), dir.path().join("ar-dedup.friq"));
+    let (ok, text, err) = friq(&[
+        "reduce",
+        &input,
+        "--strategy",
+        "antecedent-redundancy",
+        "--out",
+        s(&plain),
+    ]);
+    assert!(ok, "{err}");
+    assert_eq!(line(&text, "solved: "), "1/1");
+    let bytes = std::fs::read(&plain).unwrap();
+    assert_eq!(
+        u16::from_le_bytes([bytes[4], bytes[5]]),
+        3,
+        "no don't care made"
+    );
+    let (ok, out, err) = friq(&["inspect", s(&plain)]);
+    assert!(ok, "{err}");
+    assert!(out.lines().any(|l| l.contains(" * ")), "{out}");
+    let (ok, out, err) = friq(&["run", s(&plain)]);
+    assert!(ok, "{err}");
+    assert_eq!(line(&out, "outcome: "), "goal");
+
+    let (ok, text, err) = friq(&[
+        "reduce",
+        &input,
+        "--strategy",
+        "antecedent-redundancy",
+        "--secondary",
+        "dedup-first",
+        "--out",
+        s(&merged),
+    ]);
+    assert!(ok, "{err}");
+    assert_eq!(line(&text, "solved: "), "1/1");
+    assert!(rules(s(&merged)) <= rules(s(&plain)));
+
+    for (strategy, secondary, says) in [
+        (
+            "min-q",
+            "dedup-first",
+            "only with --strategy antecedent-redundancy",
+        ),
+        ("antecedent-redundancy", "min-q", "dedup-* or similar-*"),
+    ] {
+        let (ok, _, err) = friq(&[
+            "reduce",
+            &input,
+            "--strategy",
+            strategy,
+            "--secondary",
+            secondary,
+            "--out",
+            s(&merged),
+        ]);
+        assert!(!ok && err.contains(says), "{err}");
+    }
 }

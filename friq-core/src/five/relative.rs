@@ -84,9 +84,15 @@ fn group<S: Scalar, const D: usize, const N: usize, const P: usize>(
     out: &mut [Conclusion<S>],
 ) {
     if S::RAW_WIDTH <= 32 {
-        group_in::<S, Exact32, D, N, P>(space, rules, state_ve, actions, out);
+        if rules.has_dont_care() {
+            group_in::<S, Exact32, D, N, P, true>(space, rules, state_ve, actions, out);
+        } else {
+            group_in::<S, Exact32, D, N, P, false>(space, rules, state_ve, actions, out);
+        }
+    } else if rules.has_dont_care() {
+        group_in::<S, Sq, D, N, P, true>(space, rules, state_ve, actions, out);
     } else {
-        group_in::<S, Sq, D, N, P>(space, rules, state_ve, actions, out);
+        group_in::<S, Sq, D, N, P, false>(space, rules, state_ve, actions, out);
     }
 }
 
@@ -108,6 +114,25 @@ fn state_part<S: Scalar, T: SquareSum, const D: usize>(
         let column = column.get(start..start + len).unwrap_or(&[]);
         for (s, &v) in ss.iter_mut().zip(column) {
             *s = s.plus(T::of_difference(v.raw_bits(), x));
+        }
+    }
+}
+
+/// [`state_part`] for a rule base with don't cares: a don't-care antecedent adds a zero square
+/// (the rule's value there is taken to be the state's, see [`RuleBase::ve_toward`]).
+#[inline(never)]
+fn state_part_masked<S: Scalar, T: SquareSum, const D: usize, const N: usize>(
+    rules: &RuleBase<S, D, N>,
+    state: &[S; D],
+    start: usize,
+    ss: &mut [T],
+) {
+    for (i, s) in ss.iter_mut().enumerate() {
+        *s = T::ZERO;
+        if let Some(ve) = rules.ve_toward(start + i, state) {
+            for (&v, &x) in ve.iter().zip(state.iter()).take(D - 1) {
+                *s = s.plus(T::of_difference(v.raw_bits(), x.raw_bits()));
+            }
         }
     }
 }
@@ -187,9 +212,17 @@ fn shifted<S: Scalar>(q: i64, shift: u32) -> i32 {
     }
 }
 
-/// [`group`] with squared distances summed as `T`: one pass over the rules.
+/// [`group`] with squared distances summed as `T`: one pass over the rules; `MASKED` for a rule
+/// base with a don't care.
 #[inline(never)]
-fn group_in<S: Scalar, T: SquareSum, const D: usize, const N: usize, const P: usize>(
+fn group_in<
+    S: Scalar,
+    T: SquareSum,
+    const D: usize,
+    const N: usize,
+    const P: usize,
+    const MASKED: bool,
+>(
     space: &Space<S, D, P>,
     rules: &RuleBase<S, D, N>,
     state_ve: &[S; D],
@@ -217,7 +250,13 @@ fn group_in<S: Scalar, T: SquareSum, const D: usize, const N: usize, const P: us
         ) else {
             break;
         };
-        state_part(&columns, state_ve, start, ss);
+        // A copy of the loop per case (`MASKED`), so that a rule base without a don't care
+        // runs the loop it ran before they existed.
+        if MASKED {
+            state_part_masked(rules, state_ve, start, ss);
+        } else {
+            state_part(&columns, state_ve, start, ss);
+        }
         for (b, &x) in qb.iter_mut().zip(qs) {
             *b = shifted::<S>(x.raw_bits(), q_shift);
         }

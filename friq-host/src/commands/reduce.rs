@@ -47,9 +47,14 @@ pub struct ReduceArgs {
     /// Accept a better reward beyond the tolerance too.
     #[arg(long)]
     allow_better: bool,
-    /// Rules nearer than this (state VE distance, same action) are similar (`similar-*`).
+    /// Rules nearer than this (state VE distance, same action) are similar (`similar-*`);
+    /// `antecedent-redundancy` takes a rule's neighbours within it (any action) along.
     #[arg(long, value_name = "D", default_value_t = 0.1)]
     rule_distance: f64,
+    /// With `--strategy antecedent-redundancy`: a `dedup-*` or `similar-*` strategy (6–13) run
+    /// on its result with the same judge, to remove the rules that became alike.
+    #[arg(long, value_name = "NAME")]
+    secondary: Option<String>,
     /// Candidates evaluated at most per strategy; then every further candidate fails.
     #[arg(long, value_name = "N", default_value_t = 10_000)]
     most_evaluations: u32,
@@ -63,6 +68,10 @@ pub fn run(args: &ReduceArgs) -> Result<(), HostError> {
     let chosen = match args.strategy.as_str() {
         "all" => None,
         name => Some(reduce::strategy(name)?),
+    };
+    let secondary = match &args.secondary {
+        None => None,
+        Some(name) => Some(reduce::secondary(name, chosen)?),
     };
     if chosen.is_some() {
         output::check(&args.out)?;
@@ -119,7 +128,7 @@ pub fn run(args: &ReduceArgs) -> Result<(), HostError> {
     };
     match chosen {
         Some(strategy) => {
-            let o = all::reduce_one(&episodes, criteria, &ctx, strategy)?;
+            let o = all::reduce_one(&episodes, criteria, &ctx, strategy, secondary)?;
             output::write(&args.out, &o.bytes)?;
             print_outcome(model.info.rules, &o);
         }

@@ -24,21 +24,26 @@ pub struct Outcome {
     pub cpu_seconds: f64,
 }
 
-/// Runs `strategy` on the model of `episodes`.
+/// Runs `strategy` on the model of `episodes`, then `secondary` (if any) on its result with the
+/// same judge.
 ///
 /// # Errors
-/// As [`ModelJudge::new`] and the strategy's judge.
+/// As [`ModelJudge::new`] and the strategies' judge.
 pub fn reduce_one(
     episodes: &Episodes<'_>,
     criteria: Criteria,
     ctx: &Context,
     strategy: &Strategy,
+    secondary: Option<&Strategy>,
 ) -> Result<Outcome, HostError> {
     // Starts run in parallel would escape the thread's clock.
     let process = cpu_time::ProcessTime::now();
     let thread = cpu_time::ThreadTime::now();
     let mut judge = ModelJudge::new(episodes, criteria)?;
-    let rules = (strategy.run)(&episodes.model.rules(), ctx, &mut judge)?;
+    let mut rules = (strategy.run)(&episodes.model.rules(), ctx, &mut judge)?;
+    if let Some(s) = secondary {
+        rules = (s.run)(&rules, ctx, &mut judge)?;
+    }
     let mut outcome = finish(episodes, strategy.name, rules)?;
     outcome.evaluations = judge.evaluations;
     let cpu = if episodes.parallel {
@@ -85,7 +90,7 @@ pub fn reduce_all(
 ) -> Result<Vec<Outcome>, HostError> {
     strategies
         .par_iter()
-        .map(|s| reduce_one(episodes, criteria, ctx, s))
+        .map(|s| reduce_one(episodes, criteria, ctx, s, None))
         .collect()
 }
 

@@ -7,9 +7,10 @@
 //! The framework's `similar` compares the states alone, so a rule's neighbours of other
 //! actions would go too; here they must share the action, so that a merged rule has one.
 
-use super::{distance, Context, Judge};
+use super::{caring_mean, distance, merged_dont_care, Context, Judge};
 use crate::error::HostError;
 use crate::train::RuleRow;
+use friq_core::rule::DontCare;
 
 /// Which rule of a group stays.
 #[derive(Clone, Copy, PartialEq)]
@@ -79,7 +80,9 @@ fn groups(
         let like = |j: usize, r: &RuleRow| {
             j != pos
                 && match alike {
-                    Alike::Identical => r.antecedents == me.antecedents,
+                    Alike::Identical => {
+                        r.antecedents == me.antecedents && r.dont_care == me.dont_care
+                    }
                     Alike::Similar => {
                         r.antecedents.last() == me.antecedents.last()
                             && ves
@@ -121,14 +124,16 @@ fn groups(
 }
 
 /// One rule of the members' mean antecedents and q, with the first member's provenance; an
-/// antecedent the members share is kept exactly.
+/// antecedent the members share is kept exactly; a don't care only where none cares.
 fn mean_rule(members: &[&RuleRow]) -> RuleRow {
     let n = members.len().max(1) as f64;
     let first = members.first().map(|r| (*r).clone()).unwrap_or(RuleRow {
         antecedents: Vec::new(),
+        dont_care: DontCare::NONE,
         q: 0.0,
         provenance: friq_core::rule::Provenance::Learned,
     });
+    let dont_care = merged_dont_care(members);
     let mean = |f: &dyn Fn(&RuleRow) -> f64, own: f64| {
         if members.iter().all(|r| f(r) == own) {
             own
@@ -140,10 +145,17 @@ fn mean_rule(members: &[&RuleRow]) -> RuleRow {
         .antecedents
         .iter()
         .enumerate()
-        .map(|(k, &a)| mean(&|r: &RuleRow| r.antecedents.get(k).copied().unwrap_or(a), a))
+        .map(|(k, &a)| {
+            if dont_care.contains(k) {
+                0.0
+            } else {
+                caring_mean(members, k).unwrap_or(a)
+            }
+        })
         .collect();
     RuleRow {
         antecedents,
+        dont_care,
         q: mean(&|r: &RuleRow| r.q, first.q),
         provenance: first.provenance,
     }

@@ -176,7 +176,13 @@ impl Judge for ModelJudge<'_> {
             .iter()
             .zip(&self.universes)
             .enumerate()
-            .map(|(k, (&x, u))| u.index(x, k as u8).map_or(x, |i| u.ve_at(i)))
+            .map(|(k, (&x, u))| {
+                if rule.dont_care.contains(k) {
+                    f64::NAN
+                } else {
+                    u.index(x, k as u8).map_or(x, |i| u.ve_at(i))
+                }
+            })
             .collect()
     }
 }

@@ -23,14 +23,24 @@ pub(crate) fn points(rules: &[RuleRow], judge: &dyn Judge) -> Vec<Vec<f64>> {
         .collect();
     let dims = points.first().map_or(0, Vec::len);
     for k in 0..dims {
-        let column = points.iter().filter_map(|p| p.get(k).copied());
+        // A don't care (NaN) has no position: it sits at the middle of the normalised range.
+        let column = points
+            .iter()
+            .filter_map(|p| p.get(k).copied())
+            .filter(|x| !x.is_nan());
         let (lo, hi) = column.fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), x| {
             (lo.min(x), hi.max(x))
         });
         let width = hi - lo;
         for p in &mut points {
             if let Some(x) = p.get_mut(k) {
-                *x = if width > 0.0 { (*x - lo) / width } else { 0.0 };
+                *x = if x.is_nan() {
+                    0.5
+                } else if width > 0.0 {
+                    (*x - lo) / width
+                } else {
+                    0.0
+                };
             }
         }
     }
@@ -134,15 +144,20 @@ pub(crate) fn clusters(points: &[Vec<f64>], k: usize, seed: u64) -> Vec<Vec<usiz
 pub(crate) fn centroid(members: &[&RuleRow], ctx: &Context) -> RuleRow {
     let n = members.len().max(1) as f64;
     let d = members.first().map_or(0, |r| r.antecedents.len());
-    let mut antecedents: Vec<f64> = (0..d)
-        .map(|k| {
-            members
-                .iter()
-                .filter_map(|r| r.antecedents.get(k))
-                .sum::<f64>()
-                / n
-        })
-        .collect();
+    // A don't care only where no member cares; elsewhere the mean of those that do.
+    let dont_care = super::merged_dont_care(members);
+    let mean = |k: usize| {
+        let caring = members.iter().filter(|r| !r.dont_care.contains(k));
+        let (sum, count) = caring
+            .filter_map(|r| r.antecedents.get(k))
+            .fold((0.0, 0usize), |(s, c), &x| (s + x, c + 1));
+        if count == 0 {
+            0.0
+        } else {
+            sum / count as f64
+        }
+    };
+    let mut antecedents: Vec<f64> = (0..d).map(mean).collect();
     if let Some(a) = antecedents.last_mut() {
         let snapped = ctx
             .actions
@@ -153,6 +168,7 @@ pub(crate) fn centroid(members: &[&RuleRow], ctx: &Context) -> RuleRow {
     }
     RuleRow {
         antecedents,
+        dont_care,
         q: members.iter().map(|r| r.q).sum::<f64>() / n,
         provenance: Provenance::Learned,
     }

@@ -9,6 +9,7 @@
 //! family judge with hand-made rules of a known answer (`test_judge.rs`).
 
 pub mod all;
+mod antecedent;
 mod build;
 mod dedup;
 mod half_group;
@@ -23,6 +24,7 @@ pub(crate) mod test_judge;
 
 use crate::error::HostError;
 use crate::train::RuleRow;
+use friq_core::rule::DontCare;
 
 /// What a strategy asks about candidates.
 pub trait Judge {
@@ -34,7 +36,7 @@ pub trait Judge {
     fn accept(&mut self, candidate: &[RuleRow]) -> Result<bool, HostError>;
 
     /// The vague-environment positions of a rule's antecedents (states, then the action): the
-    /// coordinates of FIVE's rule distance.
+    /// coordinates of FIVE's rule distance; NaN for a don't care (it has no position).
     fn ve(&self, rule: &RuleRow) -> Vec<f64>;
 }
 
@@ -74,8 +76,7 @@ pub struct Strategy {
     pub run: StrategyFn,
 }
 
-/// Every strategy, in the issue's order (5, `antecedent-redundancy`, needs "don't care"
-/// antecedents and is not here yet).
+/// Every strategy, in the issue's order.
 pub const STRATEGIES: &[Strategy] = &[
     Strategy {
         name: "min-q",
@@ -96,6 +97,11 @@ pub const STRATEGIES: &[Strategy] = &[
         name: "build-min-max-q",
         number: 4,
         run: build::build_min_max_q,
+    },
+    Strategy {
+        name: "antecedent-redundancy",
+        number: 5,
+        run: antecedent::antecedent_redundancy,
     },
     Strategy {
         name: "dedup-first",
@@ -203,6 +209,34 @@ pub fn strategy(name: &str) -> Result<&'static Strategy, HostError> {
     })
 }
 
+/// The secondary strategy called `name` for the primary `primary`: only after
+/// `antecedent-redundancy`, and one of strategies 6–13 (`dedup-*`, `similar-*`).
+///
+/// # Errors
+/// [`HostError::Usage`] naming what is wrong.
+///
+/// ```
+/// use friq_host::reduce::{secondary, strategy};
+/// let primary = strategy("antecedent-redundancy").ok();
+/// assert_eq!(secondary("dedup-mean", primary).unwrap().number, 9);
+/// assert!(secondary("min-q", primary).is_err());
+/// assert!(secondary("dedup-mean", strategy("min-q").ok()).is_err());
+/// ```
+pub fn secondary(name: &str, primary: Option<&Strategy>) -> Result<&'static Strategy, HostError> {
+    if primary.is_none_or(|p| p.number != 5) {
+        return Err(HostError::Usage(format!(
+            "--secondary `{name}`: only with --strategy antecedent-redundancy"
+        )));
+    }
+    let s = strategy(name)?;
+    if !(6..=13).contains(&s.number) {
+        return Err(HostError::Usage(format!(
+            "--secondary `{name}`: expected a dedup-* or similar-* strategy (6-13)"
+        )));
+    }
+    Ok(s)
+}
+
 /// `rules` without the rules at the positions `drop` (sorted or not).
 pub(crate) fn without(rules: &[RuleRow], drop: &[usize]) -> Vec<RuleRow> {
     rules
@@ -213,11 +247,40 @@ pub(crate) fn without(rules: &[RuleRow], drop: &[usize]) -> Vec<RuleRow> {
         .collect()
 }
 
-/// Euclidean distance of two VE positions over their first `dims` coordinates.
+/// The don't cares of a rule merged from `members`: the antecedents none of them cares about.
+pub(crate) fn merged_dont_care(members: &[&RuleRow]) -> DontCare {
+    if members.is_empty() {
+        return DontCare::NONE;
+    }
+    DontCare::from_bits(
+        members
+            .iter()
+            .fold(u8::MAX, |bits, r| bits & r.dont_care.bits()),
+    )
+}
+
+/// The mean of antecedent `k` over the members that care about it (their value exactly when
+/// they share it); `None` when none does.
+pub(crate) fn caring_mean(members: &[&RuleRow], k: usize) -> Option<f64> {
+    let values: Vec<f64> = members
+        .iter()
+        .filter(|r| !r.dont_care.contains(k))
+        .filter_map(|r| r.antecedents.get(k).copied())
+        .collect();
+    let first = *values.first()?;
+    if values.iter().all(|&v| v == first) {
+        return Some(first);
+    }
+    Some(values.iter().sum::<f64>() / values.len() as f64)
+}
+
+/// Euclidean distance of two VE positions over their first `dims` coordinates; a coordinate that
+/// either leaves out (a don't care, NaN in [`Judge::ve`]) adds nothing, as in FIVE.
 pub(crate) fn distance(a: &[f64], b: &[f64], dims: usize) -> f64 {
     a.iter()
         .zip(b)
         .take(dims)
+        .filter(|(x, y)| !x.is_nan() && !y.is_nan())
         .map(|(x, y)| (x - y) * (x - y))
         .sum::<f64>()
         .sqrt()

@@ -26,7 +26,9 @@ impl<F: FnMut(&[RuleRow]) -> bool> Judge for FnJudge<F> {
     }
 
     fn ve(&self, rule: &RuleRow) -> Vec<f64> {
-        rule.antecedents.clone()
+        let dc = |k| rule.dont_care.contains(k);
+        let at = |(k, &x)| if dc(k) { f64::NAN } else { x };
+        rule.antecedents.iter().enumerate().map(at).collect()
     }
 }
 
@@ -48,6 +50,7 @@ pub(crate) fn needs(needed: Vec<RuleRow>) -> FnJudge<impl FnMut(&[RuleRow]) -> b
 pub(crate) fn rule(antecedents: &[f64], q: f64) -> RuleRow {
     RuleRow {
         antecedents: antecedents.to_vec(),
+        dont_care: friq_core::rule::DontCare::NONE,
         q,
         provenance: Provenance::Learned,
     }

@@ -30,12 +30,16 @@ impl<'a> RuleView<'a> {
         }
     }
 
-    /// Each antecedent of `rule` as its term (or value), in dimension order.
+    /// Each antecedent of `rule` as its term (or value), in dimension order; a don't care as
+    /// `*`.
     fn antecedent_terms(&self, rule: &RuleRow) -> Vec<String> {
         rule.antecedents
             .iter()
             .enumerate()
             .map(|(k, &a)| {
+                if rule.dont_care.contains(k) {
+                    return friq_host::tsv::DONT_CARE.to_string();
+                }
                 let points = self.points.get(k).map_or(&[][..], Vec::as_slice);
                 let terms = self.terms.get(k).map_or(&[][..], Vec::as_slice);
                 term(a, points, terms)
@@ -93,10 +97,13 @@ impl<'a> RuleView<'a> {
         let max_abs = rules.iter().map(|r| r.q.abs()).fold(0.0, f64::max);
         let names = self.names();
         for (n, r) in rules.iter().enumerate() {
+            // A don't care is no condition: the sentence leaves it out.
             let parts: Vec<String> = names
                 .iter()
                 .zip(self.antecedent_terms(r))
-                .map(|(name, t)| format!("{name} is {t}"))
+                .enumerate()
+                .filter(|&(k, _)| !r.dont_care.contains(k))
+                .map(|(_, (name, t))| format!("{name} is {t}"))
                 .collect();
             let _ = write!(
                 o,
