@@ -166,11 +166,7 @@ impl Session {
 
     /// The rules, in rule order.
     pub fn rules(&self) -> Vec<RuleRow> {
-        with_typed!(&self.typed, t => t.agent.rules.iter().map(|r| RuleRow {
-            antecedents: r.antecedents.to_vec(),
-            q: r.q,
-            provenance: r.provenance,
-        }).collect())
+        with_typed!(&self.typed, t => crate::train::rows(&t.agent.rules))
     }
 
     /// Starts an episode at observation `obs` and returns the action index to apply: ε of the

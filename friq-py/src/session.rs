@@ -2,7 +2,7 @@
 
 use crate::errors::OrPy;
 use crate::obs::Obs;
-use friq_core::rule::Provenance;
+use friq_core::rule::{DontCare, Provenance};
 use friq_host::config::{Profile, BUILTIN_PROFILES};
 use friq_host::deploy::{self, ScalarType};
 use friq_host::expert::ExpertFile;
@@ -52,6 +52,7 @@ impl Rules {
             .map(|(antecedents, q, p)| {
                 Ok(RuleRow {
                     antecedents,
+                    dont_care: DontCare::NONE,
                     q,
                     provenance: provenance_of(&p)?,
                 })
@@ -65,11 +66,23 @@ impl Rules {
     }
 
     /// The rules as `(antecedents, q, provenance)` tuples: the state values, then the action
-    /// value; provenance `corner`, `expert:K` or `learned`.
-    fn to_list(&self) -> Vec<(Vec<f64>, f64, String)> {
+    /// value; provenance `corner`, `expert:K` or `learned`. A rule with "don't care"
+    /// antecedents (from `friq reduce --strategy antecedent-redundancy`) has no such tuple: an
+    /// error rather than a rule that silently cares.
+    fn to_list(&self) -> PyResult<Vec<(Vec<f64>, f64, String)>> {
         self.rows
             .iter()
-            .map(|r| (r.antecedents.clone(), r.q, provenance_name(r.provenance)))
+            .enumerate()
+            .map(|(k, r)| {
+                if r.dont_care != DontCare::NONE {
+                    return Err(crate::errors::to_py(friq_host::error::HostError::Usage(
+                        format!(
+                            "rule {k} has don't-care antecedents, which a rule list cannot hold"
+                        ),
+                    )));
+                }
+                Ok((r.antecedents.clone(), r.q, provenance_name(r.provenance)))
+            })
             .collect()
     }
 }
