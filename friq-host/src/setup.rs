@@ -475,7 +475,7 @@ pub fn plant(p: &Profile) -> Result<Plant, HostError> {
         EnvironmentKind::External => {
             return Err(p.invalid(
                 "environment",
-                "the plant is external: friq cannot simulate it (train it with friq_host::train::train_plant or from Python)",
+                "`external`: the plant is external, friq cannot simulate it (train it with friq_host::train::train_plant or from Python)",
             ))
         }
         EnvironmentKind::GymMountainCar => {
