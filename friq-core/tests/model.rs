@@ -2,60 +2,24 @@
 
 use friq_core::env::ObservationGrid;
 use friq_core::model::{
-    crc32, encode, frame, Controller, DimSpec, ModelError, ModelScalar, ModelSpec, PlantSpec,
+    encode, frame, Controller, DimSpec, ModelError, ModelScalar, ModelSpec, PlantSpec,
     QuantizerSpec, Recorded, Text,
 };
 use friq_core::prelude::*;
 use friq_core::{Error, ScalarKind};
 
+#[path = "support/golden.rs"]
+mod golden;
+
 const GOLDEN: &[u8] = include_bytes!("../../fixtures/models/golden-small.friq");
 
 fn small(buf: &mut [u8]) -> usize {
-    let flat = [ScalingPoint {
-        point: 0.0,
-        left: 1.0,
-        right: 1.0,
-    }];
-    let dims = [
-        DimSpec {
-            name: "x",
-            universe_points: 5,
-            universe_step: 0.5,
-            scaling: &flat,
-            grid: &[-1.0, 0.0, 1.0],
-            grid_step: 1.0,
-            terms: &["NEG", "ZERO", "POS"],
-        },
-        DimSpec {
-            name: "a",
-            universe_points: 3,
-            universe_step: 1.0,
-            scaling: &flat,
-            grid: &[],
-            grid_step: 1.0,
-            terms: &[],
-        },
-    ];
-    let spec = ModelSpec {
-        quantizer: QuantizerSpec::Grid,
-        recorded: Recorded::new(PlantSpec::External, &[0.0], 100),
-        shepard: Shepard {
-            power: 2,
-            mode: PowerMode::Multiplied,
-        },
-        dims: &dims,
-        actions: &[-1.0, 1.0],
-    };
-    let rule = |x: f64, a: f64, q: f64, provenance| Rule {
-        antecedents: [x, a],
-        q,
-        provenance,
-    };
+    let spec = golden::spec();
     let rules = [
-        rule(-1.0, -1.0, 1.0, Provenance::Corner),
-        rule(-1.0, 1.0, 0.0, Provenance::Corner),
-        rule(1.0, -1.0, -0.5, Provenance::Expert(2)),
-        rule(1.0, 1.0, 2.0, Provenance::Learned),
+        golden::rule(-1.0, -1.0, 1.0, Provenance::Corner),
+        golden::rule(-1.0, 1.0, 0.0, Provenance::Corner),
+        golden::rule(1.0, -1.0, -0.5, Provenance::Expert(2)),
+        golden::rule(1.0, 1.0, 2.0, Provenance::Learned),
     ];
     encode::<f32, 2>(&spec, &rules, buf).unwrap()
 }
@@ -64,13 +28,6 @@ fn small_vec() -> Vec<u8> {
     let mut buf = [0u8; 512];
     let n = small(&mut buf);
     buf[..n].to_vec()
-}
-
-/// Rewrites the CRC after a deliberate edit, so that the check after it is reached.
-fn recrc(bytes: &mut [u8]) {
-    let n = bytes.len() - 4;
-    let c = crc32(&bytes[..n]);
-    bytes[n..].copy_from_slice(&c.to_le_bytes());
 }
 
 #[test]
@@ -224,7 +181,7 @@ fn typed_errors() {
     );
     let mut b = bytes.clone();
     b[6] = 9;
-    recrc(&mut b);
+    golden::recrc(&mut b);
     assert!(matches!(
         c32.load(&b),
         Err(Error::Model(ModelError::UnknownScalarKind { code: 9, .. }))
@@ -413,7 +370,7 @@ fn corruptions<S: ModelScalar, const D: usize, const N: usize, const P: usize>(
         for &mask in masks {
             let mut b = bytes.to_vec();
             b[i] ^= mask;
-            recrc(&mut b);
+            golden::recrc(&mut b);
             let fresh = outcome(&mut Box::<Controller<S, D, N, P>>::default(), &b);
             let again = outcome(&mut reused, &b);
             assert_eq!(

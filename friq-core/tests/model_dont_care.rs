@@ -4,61 +4,25 @@
 
 use friq_core::fixed_point::Fx16;
 use friq_core::model::{
-    crc32, encode, encode_dont_care, Controller, DimSpec, ModelError, ModelSpec, PlantSpec,
-    QuantizerSpec, Recorded, DONT_CARE_VERSION, VERSION,
+    encode, encode_dont_care, Controller, DimSpec, ModelError, ModelSpec, PlantSpec, QuantizerSpec,
+    Recorded, DONT_CARE_VERSION, VERSION,
 };
 use friq_core::prelude::*;
 use friq_core::Error;
+
+#[path = "support/golden.rs"]
+mod golden;
 
 const GOLDEN: &[u8] = include_bytes!("../../fixtures/models/golden-dont-care.friq");
 
 /// The golden example of FORMAT.md (one state `x`, actions ±1), with rule 1 not caring about
 /// `x`: "whatever x, action +1 is worth 0.5".
 fn encode_with(dont_care: &[DontCare], buf: &mut [u8]) -> Result<usize, ModelError> {
-    let flat = [ScalingPoint {
-        point: 0.0,
-        left: 1.0,
-        right: 1.0,
-    }];
-    let dims = [
-        DimSpec {
-            name: "x",
-            universe_points: 5,
-            universe_step: 0.5,
-            scaling: &flat,
-            grid: &[-1.0, 0.0, 1.0],
-            grid_step: 1.0,
-            terms: &["NEG", "ZERO", "POS"],
-        },
-        DimSpec {
-            name: "a",
-            universe_points: 3,
-            universe_step: 1.0,
-            scaling: &flat,
-            grid: &[],
-            grid_step: 1.0,
-            terms: &[],
-        },
-    ];
-    let spec = ModelSpec {
-        quantizer: QuantizerSpec::Grid,
-        recorded: Recorded::new(PlantSpec::External, &[0.0], 100),
-        shepard: Shepard {
-            power: 2,
-            mode: PowerMode::Multiplied,
-        },
-        dims: &dims,
-        actions: &[-1.0, 1.0],
-    };
-    let rule = |x: f64, a: f64, q: f64, provenance| Rule {
-        antecedents: [x, a],
-        q,
-        provenance,
-    };
+    let spec = golden::spec();
     let rules = [
-        rule(-1.0, -1.0, 1.0, Provenance::Corner),
-        rule(0.5, 1.0, 0.5, Provenance::Learned),
-        rule(1.0, -1.0, -0.5, Provenance::Expert(2)),
+        golden::rule(-1.0, -1.0, 1.0, Provenance::Corner),
+        golden::rule(0.5, 1.0, 0.5, Provenance::Learned),
+        golden::rule(1.0, -1.0, -0.5, Provenance::Expert(2)),
     ];
     if dont_care.is_empty() {
         return encode::<f32, 2>(&spec, &rules, buf);
@@ -72,12 +36,6 @@ fn golden() -> Vec<u8> {
     let mut buf = [0u8; 512];
     let n = encode_with(&MASKS, &mut buf).unwrap();
     buf[..n].to_vec()
-}
-
-fn recrc(bytes: &mut [u8]) {
-    let n = bytes.len() - 4;
-    let c = crc32(&bytes[..n]);
-    bytes[n..].copy_from_slice(&c.to_le_bytes());
 }
 
 /// Regenerated with `FRIQ_BLESS=1 cargo test -p friq-core --test model_dont_care`.
@@ -222,16 +180,16 @@ fn hostile_sets_are_refused() {
     // The action cared for.
     let mut b = GOLDEN.to_vec();
     b[set_offset(0)] = 0b10;
-    recrc(&mut b);
+    golden::recrc(&mut b);
     assert_eq!(c.load(&b), Err(Error::InvalidDontCare { dim: 1 }));
     // No such antecedent.
     b[set_offset(0)] = 0x80;
-    recrc(&mut b);
+    golden::recrc(&mut b);
     assert_eq!(c.load(&b), Err(Error::InvalidDontCare { dim: 7 }));
     // A don't care written as another value than 0.
     let mut b = GOLDEN.to_vec();
     b[set_offset(0)] = 0b01;
-    recrc(&mut b);
+    golden::recrc(&mut b);
     assert!(matches!(
         c.load(&b),
         Err(Error::Model(ModelError::Malformed { .. }))
