@@ -158,21 +158,32 @@ pub fn export_loaded(
         dims: &dims,
         actions: &actions,
     };
-    let bytes = match states {
-        1 => encode_dims::<2>(&spec, rules, scalar, origin),
-        2 => encode_dims::<3>(&spec, rules, scalar, origin),
-        3 => encode_dims::<4>(&spec, rules, scalar, origin),
-        4 => encode_dims::<5>(&spec, rules, scalar, origin),
-        5 => encode_dims::<6>(&spec, rules, scalar, origin),
-        _ => encode_dims::<7>(&spec, rules, scalar, origin),
-    }?;
+    let bytes = encode(&spec, rules, scalar, origin)?;
     // The file must load back into the controller it was made for.
     let loaded = load(&bytes, origin)?;
     Ok((bytes, loaded))
 }
 
+/// The rules encoded in `scalar` with the spec's dimensions (2 to 7, the action included; the
+/// count is checked before: more are encoded as 7 and refused for their antecedent count).
+pub(super) fn encode(
+    spec: &ModelSpec<'_>,
+    rules: &[RuleRow],
+    scalar: ScalarType,
+    origin: &str,
+) -> Result<Vec<u8>, HostError> {
+    match spec.dims.len() {
+        2 => encode_dims::<2>(spec, rules, scalar, origin),
+        3 => encode_dims::<3>(spec, rules, scalar, origin),
+        4 => encode_dims::<4>(spec, rules, scalar, origin),
+        5 => encode_dims::<5>(spec, rules, scalar, origin),
+        6 => encode_dims::<6>(spec, rules, scalar, origin),
+        _ => encode_dims::<7>(spec, rules, scalar, origin),
+    }
+}
+
 /// The rules as `D`-antecedent rules, encoded in `scalar`.
-pub(super) fn encode_dims<const D: usize>(
+fn encode_dims<const D: usize>(
     spec: &ModelSpec<'_>,
     rules: &[RuleRow],
     scalar: ScalarType,

@@ -2,7 +2,7 @@
 //! grids, actions, Shepard weighting, quantizer and record, so that a rewritten file differs
 //! from its source only in the rule section (`friq reduce`).
 
-use super::export::encode_dims;
+use super::export::encode;
 use super::loaded::LoadedModel;
 use crate::error::HostError;
 use crate::train::RuleRow;
@@ -50,15 +50,7 @@ pub fn rewrite(
         dims: &dims,
         actions: &actions,
     };
-    let scalar = model.scalar;
-    match dims.len() {
-        2 => encode_dims::<2>(&spec, rules, scalar, origin),
-        3 => encode_dims::<3>(&spec, rules, scalar, origin),
-        4 => encode_dims::<4>(&spec, rules, scalar, origin),
-        5 => encode_dims::<5>(&spec, rules, scalar, origin),
-        6 => encode_dims::<6>(&spec, rules, scalar, origin),
-        _ => encode_dims::<7>(&spec, rules, scalar, origin),
-    }
+    encode(&spec, rules, model.scalar, origin)
 }
 
 #[cfg(test)]
